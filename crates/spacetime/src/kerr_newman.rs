@@ -1,0 +1,296 @@
+//! The Kerr–Newman family (Schwarzschild, Kerr, Reissner–Nordström, Kerr–Newman) in
+//! Kerr–Schild Cartesian coordinates (t, x, y, z), geometric units G = c = 1.
+//!
+//! g_μν = η_μν + f l_μ l_ν,  g^{μν} = η^{μν} − f l^μ l^ν  (l null for η and for g), with
+//!   f = r²(2Mr − Q²)/(r⁴ + a²z²),
+//!   l_μ = (1, (rx + ay)/(r² + a²), (ry − ax)/(r² + a²), z/r),
+//!   r² = ½[R² − a² + √((R² − a²)² + 4a²z²)],  R² = x² + y² + z²
+//! (Kerr & Schild 1965; Visser, "The Kerr spacetime: a brief introduction", eq. 40ff;
+//! the charge enters f only, Debever 1971). r is the Boyer–Lindquist radius; the map
+//! to Boyer–Lindquist-like angles is x + iy = (r + ia) sin θ e^{iφ̃}, z = r cos θ, with
+//! φ̃ the ingoing Kerr azimuth. For a > 0 the hole turns towards +φ (counter-clockwise
+//! seen from +z): the ZAMO angular velocity −g_tφ/g_φφ is positive.
+//!
+//! **The r < 0 sheet.** For a ≠ 0 the surface r = 0 is the disk z = 0, x² + y² < a²,
+//! bounded by the ring singularity. The formula above only gives r ≥ 0, and its l_z = z/r
+//! jumps sign across the disk. The analytic continuation through the disk is the same
+//! formula with r → −r: a ray that crosses the disk continues on the r < 0 sheet, where
+//! f has the sign of −M (gravity repels) and a second asymptotically flat sky lies at
+//! r → −∞. The integrator carries a `sheet` = ±1 per ray and flips it when a step crosses
+//! the disk; every formula here takes r signed. Because f → 0 on the disk the metric is
+//! continuous there, so no value jumps when the sheet flips.
+//!
+//! Negative M and |a| > M (or a² + Q² > M²) are allowed: without a horizon the ring (or
+//! the point r = 0 for a = 0) is naked, and rays that come within `SINGULARITY_SIGMA` of
+//! it end with fate `singularity`.
+
+use crate::linalg::{Mat4, Vec4};
+
+/// Rays whose Σ = r² + a² cos²θ (in units of M², or of the largest parameter squared)
+/// drops below this end at the singularity: curvature there grows like M/Σ^{3/2}.
+pub const SINGULARITY_SIGMA: f64 = 1e-6;
+
+/// Kerr–Newman parameters, geometric units: `mass` M, `spin` a = J/M (same unit as M,
+/// either sign, any size), `charge` Q (same unit).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KerrNewman {
+    pub mass: f64,
+    pub spin: f64,
+    pub charge: f64,
+}
+
+impl KerrNewman {
+    /// The length scale used for tolerances: the largest of |M|, |a|, |Q| (or 1 when all vanish).
+    pub fn scale(&self) -> f64 {
+        let s = self.mass.abs().max(self.spin.abs()).max(self.charge.abs());
+        if s > 0.0 {
+            s
+        } else {
+            1.0
+        }
+    }
+
+    /// Signed Boyer–Lindquist radius of a Cartesian point on the given sheet.
+    /// Cancellation-free in both regimes: for R² < a² the root is written as
+    /// 2a²z²/(√(…) − (R² − a²)).
+    pub fn radius(&self, x: f64, y: f64, z: f64, sheet: f64) -> f64 {
+        let a2 = self.spin * self.spin;
+        let w = x * x + y * y + z * z - a2;
+        let d = (w * w + 4.0 * a2 * z * z).sqrt();
+        let r2 = if w >= 0.0 {
+            0.5 * (w + d)
+        } else {
+            2.0 * a2 * z * z / (d - w)
+        };
+        sheet * r2.sqrt()
+    }
+
+    /// Σ = r² + a² cos²θ = (r⁴ + a²z²)/r², which vanishes only on the singularity.
+    pub fn sigma(&self, x: f64, y: f64, z: f64) -> f64 {
+        let r = self.radius(x, y, z, 1.0);
+        let a2 = self.spin * self.spin;
+        if r == 0.0 {
+            // On the disk interior z = 0 too; Σ = a² cos²θ = a² − ρ² there.
+            return (a2 - x * x - y * y).max(0.0);
+        }
+        r * r + a2 * (z / r) * (z / r)
+    }
+
+    /// f and l (no gradients): enough for the metric itself.
+    pub fn f_and_l(&self, x: f64, y: f64, z: f64, sheet: f64) -> (f64, [f64; 3], f64) {
+        let (m, a, q) = (self.mass, self.spin, self.charge);
+        let r = self.radius(x, y, z, sheet);
+        let r2 = r * r;
+        let den = r2 * r2 + a * a * z * z;
+        let f = if den > 0.0 {
+            r2 * (2.0 * m * r - q * q) / den
+        } else {
+            0.0
+        };
+        let ra = r2 + a * a;
+        let lz = if r != 0.0 { z / r } else { 0.0 };
+        ((f), [(r * x + a * y) / ra, (r * y - a * x) / ra, lz], r)
+    }
+
+    /// Covariant metric g_μν.
+    pub fn g_cov(&self, pos: &Vec4, sheet: f64) -> Mat4 {
+        let (f, l, _) = self.f_and_l(pos[1], pos[2], pos[3], sheet);
+        let lc = [1.0, l[0], l[1], l[2]];
+        let mut g = crate::linalg::MINKOWSKI;
+        for (mu, row) in g.iter_mut().enumerate() {
+            for (nu, v) in row.iter_mut().enumerate() {
+                *v += f * lc[mu] * lc[nu];
+            }
+        }
+        g
+    }
+
+    /// Contravariant metric g^{μν} = η^{μν} − f l^μ l^ν, l^μ = (−1, l_x, l_y, l_z).
+    pub fn g_con(&self, pos: &Vec4, sheet: f64) -> Mat4 {
+        let (f, l, _) = self.f_and_l(pos[1], pos[2], pos[3], sheet);
+        let lu = [-1.0, l[0], l[1], l[2]];
+        let mut g = crate::linalg::MINKOWSKI;
+        for (mu, row) in g.iter_mut().enumerate() {
+            for (nu, v) in row.iter_mut().enumerate() {
+                *v -= f * lu[mu] * lu[nu];
+            }
+        }
+        g
+    }
+
+    /// Hamilton's equations for H = ½ g^{μν} p_μ p_ν = ½(η^{μν} p_μ p_ν − f L²),
+    /// L = l^μ p_μ = −p_t + l·p:
+    ///   dx^μ/dλ = η^{μν} p_ν − f L l^μ,
+    ///   dp_i/dλ = −∂_i H = ½ L² ∂_i f + f L ∂_i L,   dp_t/dλ = 0.
+    /// The gradients follow from differentiating r⁴ − (R² − a²) r² − a² z² = 0:
+    ///   ∂_x r = x r/D, ∂_y r = y r/D, ∂_z r = z (r² + a²)/(r D),
+    ///   D = √((R² − a²)² + 4a²z²) = 2r² − R² + a²,
+    /// and with ∂_i l_x = [∂_i r (x − 2r l_x) + r δ_ix + a δ_iy]/(r² + a²),
+    /// ∂_i l_y = [∂_i r (y − 2r l_y) + r δ_iy − a δ_ix]/(r² + a²), ∂_i l_z = (δ_iz − l_z ∂_i r)/r,
+    /// ∂_i L = ∂_i r · C + (explicit terms), C = [p_x(x − 2r l_x) + p_y(y − 2r l_y)]/(r² + a²) − p_z l_z/r.
+    /// Written out flat (two divisions, two square roots) because this is the inner loop
+    /// of every ray. Returns (dx/dλ, dp/dλ, H).
+    #[inline]
+    pub fn hamilton(&self, pos: &Vec4, p: &Vec4, sheet: f64) -> (Vec4, Vec4, f64) {
+        let (m, a, q) = (self.mass, self.spin, self.charge);
+        let (x, y, z) = (pos[1], pos[2], pos[3]);
+        let a2 = a * a;
+        let q2 = q * q;
+        let w = x * x + y * y + z * z - a2;
+        let d = (w * w + 4.0 * a2 * z * z).sqrt();
+        let r2 = if w >= 0.0 {
+            0.5 * (w + d)
+        } else {
+            2.0 * a2 * z * z / (d - w)
+        };
+        let r = sheet * r2.sqrt();
+        let ra = r2 + a2;
+        let den = r2 * r2 + a2 * z * z;
+        // Two independent divisions instead of four (they dominate the latency).
+        let inv_rd = 1.0 / (r * d);
+        let inv_ra_den = 1.0 / (ra * den);
+        let inv_r = inv_rd * d;
+        let inv_d = inv_rd * r;
+        let inv_ra = inv_ra_den * den;
+        let inv_den = inv_ra_den * ra;
+
+        let num = r2 * (2.0 * m * r - q2);
+        let f = num * inv_den;
+        // ∂f/∂r at fixed z, and the explicit ∂f/∂z through a²z².
+        let f_r = ((6.0 * m * r2 - 2.0 * q2 * r) - f * 4.0 * r2 * r) * inv_den;
+        let f_z = -f * 2.0 * a2 * z * inv_den;
+        let r_x = x * r * inv_d;
+        let r_y = y * r * inv_d;
+        let r_z = z * ra * inv_r * inv_d;
+
+        let lx = (r * x + a * y) * inv_ra;
+        let ly = (r * y - a * x) * inv_ra;
+        let lz = z * inv_r;
+        let big_l = -p[0] + lx * p[1] + ly * p[2] + lz * p[3];
+        let fl = f * big_l;
+        let dx = [-p[0] + fl, p[1] - fl * lx, p[2] - fl * ly, p[3] - fl * lz];
+
+        let c = (p[1] * (x - 2.0 * r * lx) + p[2] * (y - 2.0 * r * ly)) * inv_ra - p[3] * lz * inv_r;
+        let half_l2 = 0.5 * big_l * big_l;
+        let common = half_l2 * f_r + fl * c;
+        let dp = [
+            0.0,
+            r_x * common + fl * (p[1] * r - p[2] * a) * inv_ra,
+            r_y * common + fl * (p[1] * a + p[2] * r) * inv_ra,
+            r_z * common + half_l2 * f_z + fl * p[3] * inv_r,
+        ];
+        let h = 0.5 * (-p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]) - 0.5 * fl * big_l;
+        (dx, dp, h)
+    }
+
+    /// Δ(r) = r² − 2Mr + a² + Q² (Boyer–Lindquist), signed r.
+    pub fn delta(&self, r: f64) -> f64 {
+        r * r - 2.0 * self.mass * r + self.spin * self.spin + self.charge * self.charge
+    }
+
+    /// Horizon radii (roots of Δ), outer first, signed: for M < 0 they lie on the r < 0
+    /// sheet. Empty for a naked singularity (a² + Q² > M²).
+    pub fn horizons(&self) -> Vec<f64> {
+        let m = self.mass;
+        let disc = m * m - self.spin * self.spin - self.charge * self.charge;
+        if m == 0.0 || disc < 0.0 {
+            return Vec::new();
+        }
+        let s = disc.sqrt();
+        if m > 0.0 {
+            vec![m + s, m - s]
+        } else {
+            vec![m - s, m + s]
+        }
+    }
+
+    /// Cartesian Kerr–Schild position of the Boyer–Lindquist point (r, θ, φ̃).
+    pub fn cartesian_from_spheroidal(&self, r: f64, theta: f64, phi: f64) -> [f64; 3] {
+        let a = self.spin;
+        let (st, ct) = theta.sin_cos();
+        let (sp, cp) = phi.sin_cos();
+        [(r * cp - a * sp) * st, (r * sp + a * cp) * st, r * ct]
+    }
+
+    /// Boyer–Lindquist-like (r, θ, φ̃) of a Cartesian Kerr–Schild point (r signed by sheet).
+    pub fn spheroidal_from_cartesian(&self, x: f64, y: f64, z: f64, sheet: f64) -> [f64; 3] {
+        let a = self.spin;
+        let r = self.radius(x, y, z, sheet);
+        let cos_theta = if r != 0.0 {
+            (z / r).clamp(-1.0, 1.0)
+        } else {
+            0.0
+        };
+        let theta = cos_theta.acos();
+        // x + iy = (r + ia) sinθ e^{iφ̃}  ⇒  φ̃ = arg(x + iy) − arg(r + ia).
+        let phi = y.atan2(x) - a.atan2(r);
+        [r, theta, wrap_angle(phi)]
+    }
+
+    /// Jacobian ∂(t̄, x, y, z)/∂(t, r, θ, φ) from Boyer–Lindquist to Kerr–Schild
+    /// coordinates at (r, θ, φ̃), with dt̄ = dt + (2Mr − Q²)/Δ dr and dφ̃ = dφ + a/Δ dr
+    /// (ingoing Kerr coordinates). Row = KS coordinate, column = BL coordinate.
+    pub fn jacobian_ks_from_bl(&self, r: f64, theta: f64, phi: f64) -> Mat4 {
+        let (m, a, q) = (self.mass, self.spin, self.charge);
+        let delta = self.delta(r);
+        let dt_dr = (2.0 * m * r - q * q) / delta;
+        let dphi_dr = a / delta;
+        let (st, ct) = theta.sin_cos();
+        let (sp, cp) = phi.sin_cos();
+        let x = (r * cp - a * sp) * st;
+        let y = (r * sp + a * cp) * st;
+        // ∂/∂φ̃ of (x, y) is (−y, x); ∂/∂r at fixed φ̃ is (cos φ̃ sinθ, sin φ̃ sinθ).
+        let dx_dr = cp * st - y * dphi_dr;
+        let dy_dr = sp * st + x * dphi_dr;
+        [
+            [1.0, dt_dr, 0.0, 0.0],
+            [0.0, dx_dr, (r * cp - a * sp) * ct, -y],
+            [0.0, dy_dr, (r * sp + a * cp) * ct, x],
+            [0.0, ct, -r * st, 0.0],
+        ]
+    }
+
+    /// Carter's constant Q = p_θ² + cos²θ (L_z²/sin²θ − a²E²) of a null ray from its
+    /// Kerr–Schild state; p_θ = p_μ ∂x^μ/∂θ (t̄ and φ̃ do not depend on θ).
+    pub fn carter_constant(&self, pos: &Vec4, p: &Vec4, sheet: f64) -> f64 {
+        let a = self.spin;
+        let [r, theta, phi] = self.spheroidal_from_cartesian(pos[1], pos[2], pos[3], sheet);
+        let (st, ct) = theta.sin_cos();
+        let (sp, cp) = phi.sin_cos();
+        let p_theta = p[1] * (r * cp - a * sp) * ct + p[2] * (r * sp + a * cp) * ct - p[3] * r * st;
+        let energy = -p[0];
+        let lz = pos[1] * p[2] - pos[2] * p[1];
+        let s2 = st * st;
+        let axial = if s2 > 1e-300 { lz * lz / s2 } else { 0.0 };
+        p_theta * p_theta + ct * ct * (axial - a * a * energy * energy)
+    }
+
+    /// Equatorial (θ = π/2) Boyer–Lindquist metric functions g_tt, g_tφ, g_φφ and their
+    /// r-derivatives at signed radius r: with h = (2Mr − Q²)/r²,
+    /// g_tt = −(1 − h), g_tφ = −a h, g_φφ = r² + a² + a² h.
+    pub fn equatorial(&self, r: f64) -> crate::orbits::EquatorialMetric {
+        let (m, a, q) = (self.mass, self.spin, self.charge);
+        let h = (2.0 * m * r - q * q) / (r * r);
+        let dh = -2.0 * m / (r * r) + 2.0 * q * q / (r * r * r);
+        crate::orbits::EquatorialMetric {
+            g_tt: -(1.0 - h),
+            g_tphi: -a * h,
+            g_phiphi: r * r + a * a + a * a * h,
+            d_g_tt: dh,
+            d_g_tphi: -a * dh,
+            d_g_phiphi: 2.0 * r + a * a * dh,
+        }
+    }
+}
+
+/// Wraps an angle to (−π, π].
+pub fn wrap_angle(phi: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let mut p = phi % two_pi;
+    if p <= -std::f64::consts::PI {
+        p += two_pi;
+    } else if p > std::f64::consts::PI {
+        p -= two_pi;
+    }
+    p
+}
