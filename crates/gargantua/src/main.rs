@@ -1,1 +1,126 @@
-fn main(){}
+//! `gargantua` — command-line interface of the Gargantua black hole renderer.
+//!
+//! Exit codes: 0 success, 1 a run-time failure (e.g. an output that cannot be written),
+//! 2 bad input (scene file, `--set`, arguments) with a message naming the problem.
+
+mod trace;
+
+use clap::{Args, Parser, Subcommand};
+use scene::{Scene, SceneError};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "gargantua",
+    version,
+    about = "Renders black holes as general relativity says they look.",
+    long_about = "Gargantua traces light along null geodesics of a chosen spacetime \
+(Schwarzschild, Kerr, Reissner–Nordström, Kerr–Newman, negative mass, naked \
+singularities, the Ellis wormhole, or a metric you type in).\n\n\
+Units are geometric (G = c = 1): lengths in units of the mass M, angles in degrees.\n\
+Scene keys can come from a TOML file and be overridden with --set KEY=VALUE, e.g.\n  \
+gargantua trace --set spacetime.kind=kerr --set spacetime.spin=0.9 --alpha 3 --beta 0"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Trace one light ray backwards from the camera and print a JSON report.
+    Trace(TraceArgs),
+}
+
+/// Options shared by every command that reads a scene.
+#[derive(Args, Clone)]
+struct SceneArgs {
+    /// Scene file (TOML). Without one, every key takes its default.
+    scene: Option<PathBuf>,
+    /// Override a scene key, e.g. --set spacetime.spin=0.9 (repeatable; VALUE is TOML,
+    /// a bare word is a string).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
+}
+
+impl SceneArgs {
+    fn load(&self) -> Result<Scene, SceneError> {
+        let (text, origin) = match &self.scene {
+            Some(path) => (
+                std::fs::read_to_string(path).map_err(|e| {
+                    SceneError::new("", format!("cannot read scene file {}: {e}", path.display()))
+                })?,
+                path.display().to_string(),
+            ),
+            None => (String::new(), "(defaults)".to_string()),
+        };
+        Scene::from_toml_with_overrides(&text, &origin, &self.overrides)
+    }
+}
+
+#[derive(Args)]
+struct TraceArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Image-plane coordinate α in units of M (to the right). Kerr–Newman family: Bardeen's
+    /// α, fixing λ = L_z/E = −α sin i; other spacetimes: screen position at the camera's distance.
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
+    alpha: f64,
+    /// Image-plane coordinate β in units of M (up); Kerr–Newman: η = β² + (α² − a²) cos² i.
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
+    beta: f64,
+    /// Also print the points along the ray (t, x, y, z after every accepted step).
+    #[arg(long)]
+    path: bool,
+}
+
+/// A failure with its exit code.
+pub struct Failure {
+    pub code: u8,
+    pub message: String,
+}
+
+impl From<SceneError> for Failure {
+    fn from(e: SceneError) -> Self {
+        Failure {
+            code: 2,
+            message: format!("error in scene: {e}"),
+        }
+    }
+}
+
+impl Failure {
+    pub fn input(message: impl Into<String>) -> Self {
+        Failure {
+            code: 2,
+            message: message.into(),
+        }
+    }
+    pub fn runtime(message: impl Into<String>) -> Self {
+        Failure {
+            code: 1,
+            message: message.into(),
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        Command::Trace(args) => {
+            let scene = args.scene.load()?;
+            trace::run(&scene, args.alpha, args.beta, args.path)
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("gargantua: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}

@@ -1,0 +1,614 @@
+//! # scene — the scene description and its file format
+//!
+//! The only crate that knows the TOML format. A scene is read in three steps:
+//! 1. the text is parsed as TOML (syntax errors carry line and column);
+//! 2. `--set KEY=VALUE` overrides are merged into the table (VALUE is a TOML value;
+//!    a bare word is taken as a string, so `--set spacetime.kind=kerr` works);
+//! 3. the table is deserialised with every section `deny_unknown_fields`, so a misspelt
+//!    key is an error naming its full dotted path with a did-you-mean, and then every
+//!    value is validated ([`Scene::validate`]) with a message saying what is allowed.
+//!
+//! Units: geometric (G = c = 1), lengths in units of M; angles in the file are degrees.
+
+use serde::{Deserialize, Serialize};
+use spacetime::custom::{CustomCoordinates, CustomMetricSpec};
+use spacetime::{CustomSpacetime, Spacetime};
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// A problem with the scene, phrased for the person who wrote it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneError {
+    /// Dotted key the problem is about (empty when it is about the file as a whole).
+    pub key: String,
+    pub message: String,
+}
+
+impl SceneError {
+    pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
+        SceneError {
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.key.is_empty() {
+            write!(f, "{}", self.message)
+        } else {
+            write!(f, "`{}`: {}", self.key, self.message)
+        }
+    }
+}
+impl std::error::Error for SceneError {}
+
+/// Kinds of spacetime a scene can name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SpacetimeKind {
+    Flat,
+    Schwarzschild,
+    #[default]
+    Kerr,
+    ReissnerNordstrom,
+    KerrNewman,
+    EllisWormhole,
+    Custom,
+}
+
+impl SpacetimeKind {
+    pub const ALL: [SpacetimeKind; 7] = [
+        SpacetimeKind::Flat,
+        SpacetimeKind::Schwarzschild,
+        SpacetimeKind::Kerr,
+        SpacetimeKind::ReissnerNordstrom,
+        SpacetimeKind::KerrNewman,
+        SpacetimeKind::EllisWormhole,
+        SpacetimeKind::Custom,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SpacetimeKind::Flat => "flat",
+            SpacetimeKind::Schwarzschild => "schwarzschild",
+            SpacetimeKind::Kerr => "kerr",
+            SpacetimeKind::ReissnerNordstrom => "reissner-nordstrom",
+            SpacetimeKind::KerrNewman => "kerr-newman",
+            SpacetimeKind::EllisWormhole => "ellis-wormhole",
+            SpacetimeKind::Custom => "custom",
+        }
+    }
+
+    /// Which of the parameters `mass`, `spin`, `charge`, `throat` the kind uses.
+    fn parameters(self) -> &'static [&'static str] {
+        match self {
+            SpacetimeKind::Flat => &[],
+            SpacetimeKind::Schwarzschild => &["mass"],
+            SpacetimeKind::Kerr => &["mass", "spin"],
+            SpacetimeKind::ReissnerNordstrom => &["mass", "charge"],
+            SpacetimeKind::KerrNewman => &["mass", "spin", "charge"],
+            SpacetimeKind::EllisWormhole => &["throat"],
+            SpacetimeKind::Custom => &["mass", "spin", "charge", "throat"],
+        }
+    }
+}
+
+/// `[spacetime]`: which metric, with parameters in geometric units.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpacetimeSection {
+    /// flat | schwarzschild | kerr | reissner-nordstrom | kerr-newman | ellis-wormhole | custom
+    #[serde(default)]
+    pub kind: SpacetimeKind,
+    /// M, any sign (negative mass repels light). Default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    /// a = J/M in units of M, any sign and size (|a| > M is a naked singularity). Default 0.9 for kerr, 0.5 for kerr-newman.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spin: Option<f64>,
+    /// Q in units of M. Default 0.5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub charge: Option<f64>,
+    /// Ellis wormhole throat radius b₀ in units of length. Default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub throat: Option<f64>,
+    /// The user-defined metric, for kind = custom.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub custom: Option<CustomSection>,
+}
+
+impl Default for SpacetimeSection {
+    fn default() -> Self {
+        SpacetimeSection {
+            kind: SpacetimeKind::Kerr,
+            mass: None,
+            spin: None,
+            charge: None,
+            throat: None,
+            custom: None,
+        }
+    }
+}
+
+/// Coordinates of a custom metric's expressions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Coordinates {
+    /// (t, r, theta, phi)
+    #[default]
+    Spherical,
+    /// (t, x, y, z)
+    Cartesian,
+}
+
+/// `[spacetime.custom]`: g_μν typed in as expressions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CustomSection {
+    /// spherical (t, r, theta, phi) or cartesian (t, x, y, z).
+    #[serde(default)]
+    pub coordinates: Coordinates,
+    /// Named constants usable in the expressions (besides `mass`, `spin`, `charge`, `throat`).
+    #[serde(default)]
+    pub parameters: BTreeMap<String, f64>,
+    /// Components keyed by two coordinate names joined by `_`: `t_t`, `r_r`, `theta_theta`, `t_phi`, ...
+    pub metric: BTreeMap<String, String>,
+    /// Outer horizon radius; found automatically (where g^rr = 0 on the equator) when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub horizon: Option<f64>,
+    /// Length scale for tolerances and searches. Default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale: Option<f64>,
+}
+
+/// `[camera]`: where the observer is.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSection {
+    /// Distance from the centre in units of M (Boyer–Lindquist r; proper distance from the
+    /// throat for the wormhole, negative for its far side). Default 1000.
+    #[serde(default = "default_distance")]
+    pub distance: f64,
+    /// Degrees from the +spin (+z) axis, 0..=180. Default 90 (edge-on).
+    #[serde(default = "default_inclination")]
+    pub inclination: f64,
+    /// Degrees about the spin axis. Default 0.
+    #[serde(default)]
+    pub azimuth: f64,
+}
+
+fn default_distance() -> f64 {
+    1000.0
+}
+fn default_inclination() -> f64 {
+    90.0
+}
+
+impl Default for CameraSection {
+    fn default() -> Self {
+        CameraSection {
+            distance: default_distance(),
+            inclination: default_inclination(),
+            azimuth: 0.0,
+        }
+    }
+}
+
+/// `[integrator]`: geodesic integration settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntegratorSection {
+    /// Relative error per Dormand–Prince step, 1e-14..=1e-3.
+    #[serde(default = "default_tolerance")]
+    pub tolerance: f64,
+    /// Accepted steps per ray before it ends as max_steps, 10..=10⁸.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
+    /// Radius beyond which outgoing rays count as escaped (default: 10⁴ M or twice the camera distance).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub escape_radius: Option<f64>,
+}
+
+fn default_tolerance() -> f64 {
+    spacetime::TraceOptions::default().tolerance
+}
+fn default_max_steps() -> u64 {
+    spacetime::TraceOptions::default().max_steps as u64
+}
+
+impl Default for IntegratorSection {
+    fn default() -> Self {
+        IntegratorSection {
+            tolerance: default_tolerance(),
+            max_steps: default_max_steps(),
+            escape_radius: None,
+        }
+    }
+}
+
+/// A whole scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    #[serde(default)]
+    pub spacetime: SpacetimeSection,
+    #[serde(default)]
+    pub camera: CameraSection,
+    #[serde(default)]
+    pub integrator: IntegratorSection,
+}
+
+/// Parses TOML text into a table; the error carries line and column.
+pub fn parse_table(text: &str, origin: &str) -> Result<toml::Table, SceneError> {
+    text.parse::<toml::Table>()
+        .map_err(|e| SceneError::new("", format!("{origin}: TOML syntax error: {e}")))
+}
+
+/// Applies one `KEY=VALUE` override to a table.
+pub fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), SceneError> {
+    let Some((key, value)) = assignment.split_once('=') else {
+        return Err(SceneError::new(
+            "",
+            format!("--set `{assignment}`: expected KEY=VALUE, e.g. --set spacetime.spin=0.9"),
+        ));
+    };
+    let key = key.trim();
+    let value_text = value.trim();
+    if key.is_empty() {
+        return Err(SceneError::new("", format!("--set `{assignment}`: the key is empty")));
+    }
+    let parts: Vec<&str> = key.split('.').map(str::trim).collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(SceneError::new(key, "malformed dotted key (empty part)"));
+    }
+    // A TOML value if it parses as one, otherwise the bare text as a string.
+    let value = match format!("v = {value_text}").parse::<toml::Table>() {
+        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(value_text.into())),
+        Err(_) => toml::Value::String(value_text.to_string()),
+    };
+    let mut cursor = table;
+    for (i, part) in parts.iter().enumerate() {
+        if i + 1 == parts.len() {
+            cursor.insert(part.to_string(), value);
+            return Ok(());
+        }
+        let entry = cursor
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        match entry {
+            toml::Value::Table(t) => cursor = t,
+            _ => {
+                return Err(SceneError::new(
+                    parts[..=i].join("."),
+                    "is a value, not a section, so it has no sub-keys",
+                ))
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Levenshtein distance, for did-you-mean suggestions.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            cur[j + 1] = (prev[j] + usize::from(ca != *cb)).min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// The closest of `candidates` to `word`, if it is close enough to be a likely typo.
+pub fn did_you_mean<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    candidates
+        .into_iter()
+        .map(|c| (edit_distance(word, c), c))
+        .filter(|(d, c)| *d <= 2.max(c.len() / 3))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
+
+/// Turns a serde error at `path` into a message naming the full key, with a did-you-mean.
+fn deserialize_error(err: serde_path_to_error::Error<toml::de::Error>) -> SceneError {
+    let path = err.path().to_string();
+    let inner = err.into_inner();
+    let msg = inner.message().to_string();
+    // serde: "unknown field `spinn`, expected one of `kind`, `mass`, ..."
+    if let Some(rest) = msg.strip_prefix("unknown field `") {
+        let (field, tail) = rest.split_once('`').unwrap_or((rest, ""));
+        let expected: Vec<&str> = tail.split('`').skip(1).step_by(2).collect();
+        let section = path.rsplit_once('.').map(|(s, _)| s).unwrap_or("");
+        let full = if path.is_empty() || path == "." { field.to_string() } else { path.clone() };
+        let mut message = format!("unknown key `{full}`");
+        if let Some(s) = did_you_mean(field, expected.iter().copied()) {
+            let suggestion = if section.is_empty() || section == "." {
+                s.to_string()
+            } else {
+                format!("{section}.{s}")
+            };
+            message.push_str(&format!(" (did you mean `{suggestion}`?)"));
+        }
+        if !expected.is_empty() {
+            let where_ = if section.is_empty() || section == "." {
+                "at the top level".to_string()
+            } else {
+                format!("in [{section}]")
+            };
+            message.push_str(&format!("; allowed {where_}: {}", expected.join(", ")));
+        }
+        return SceneError::new(full, message);
+    }
+    if let Some(rest) = msg.strip_prefix("unknown variant `") {
+        let (variant, tail) = rest.split_once('`').unwrap_or((rest, ""));
+        let expected: Vec<&str> = tail.split('`').skip(1).step_by(2).collect();
+        let mut message = format!("unknown value `{variant}`");
+        if let Some(s) = did_you_mean(variant, expected.iter().copied()) {
+            message.push_str(&format!(" (did you mean `{s}`?)"));
+        }
+        message.push_str(&format!("; allowed: {}", expected.join(", ")));
+        return SceneError::new(path, message);
+    }
+    SceneError::new(path, msg)
+}
+
+impl Scene {
+    /// Builds a scene from TOML text (may be empty) and `--set` overrides, validated.
+    pub fn from_toml_with_overrides(text: &str, origin: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+        let mut table = parse_table(text, origin)?;
+        for o in overrides {
+            apply_override(&mut table, o)?;
+        }
+        Scene::from_table(table)
+    }
+
+    /// Deserialises and validates a table.
+    pub fn from_table(table: toml::Table) -> Result<Scene, SceneError> {
+        let scene: Scene = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(deserialize_error)?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// The scene as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Checks every value and the relations between them.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        let st = &self.spacetime;
+        let kind = st.kind;
+        let used = kind.parameters();
+        for (name, value) in [("mass", st.mass), ("spin", st.spin), ("charge", st.charge), ("throat", st.throat)] {
+            let key = format!("spacetime.{name}");
+            if let Some(v) = value {
+                if !v.is_finite() {
+                    return Err(SceneError::new(key, format!("must be a finite number, got {v}")));
+                }
+                if !used.contains(&name) {
+                    let kinds: Vec<&str> = SpacetimeKind::ALL
+                        .iter()
+                        .filter(|k| k.parameters().contains(&name) && **k != SpacetimeKind::Custom)
+                        .map(|k| k.name())
+                        .collect();
+                    return Err(SceneError::new(
+                        key,
+                        format!(
+                            "does not apply to spacetime.kind = \"{}\"; it is a parameter of {}",
+                            kind.name(),
+                            kinds.join(", ")
+                        ),
+                    ));
+                }
+            }
+        }
+        if let Some(m) = st.mass {
+            if m == 0.0 && kind != SpacetimeKind::Custom {
+                return Err(SceneError::new(
+                    "spacetime.mass",
+                    "must not be 0 (use spacetime.kind = \"flat\" for empty space); negative values are allowed",
+                ));
+            }
+        }
+        if let Some(b) = st.throat {
+            if !(b > 0.0) {
+                return Err(SceneError::new("spacetime.throat", format!("must be > 0, got {b}")));
+            }
+        }
+        match (kind, &st.custom) {
+            (SpacetimeKind::Custom, None) => {
+                return Err(SceneError::new(
+                    "spacetime.custom",
+                    "spacetime.kind = \"custom\" needs a [spacetime.custom] section with a [spacetime.custom.metric] table of components",
+                ))
+            }
+            (k, Some(_)) if k != SpacetimeKind::Custom => {
+                return Err(SceneError::new(
+                    "spacetime.custom",
+                    format!("only applies to spacetime.kind = \"custom\" (kind is \"{}\")", k.name()),
+                ))
+            }
+            _ => {}
+        }
+        if let Some(c) = &st.custom {
+            for (name, v) in &c.parameters {
+                if !v.is_finite() {
+                    return Err(SceneError::new(
+                        format!("spacetime.custom.parameters.{name}"),
+                        format!("must be a finite number, got {v}"),
+                    ));
+                }
+            }
+            if let Some(h) = c.horizon {
+                if !(h > 0.0 && h.is_finite()) {
+                    return Err(SceneError::new("spacetime.custom.horizon", format!("must be a positive radius, got {h}")));
+                }
+            }
+            if let Some(s) = c.scale {
+                if !(s > 0.0 && s.is_finite()) {
+                    return Err(SceneError::new("spacetime.custom.scale", format!("must be a positive length, got {s}")));
+                }
+            }
+        }
+
+        let cam = &self.camera;
+        if !cam.distance.is_finite() || cam.distance == 0.0 || cam.distance.abs() > 1e12 {
+            return Err(SceneError::new(
+                "camera.distance",
+                format!("must be a non-zero finite distance up to 1e12 M, got {}", cam.distance),
+            ));
+        }
+        if cam.distance < 0.0 && kind != SpacetimeKind::EllisWormhole {
+            return Err(SceneError::new(
+                "camera.distance",
+                format!(
+                    "must be > 0 for spacetime.kind = \"{}\" (negative distances place the camera on the far side of an ellis-wormhole)",
+                    kind.name()
+                ),
+            ));
+        }
+        if !(0.0..=180.0).contains(&cam.inclination) {
+            return Err(SceneError::new(
+                "camera.inclination",
+                format!("must be between 0 and 180 degrees (from the +spin axis), got {}", cam.inclination),
+            ));
+        }
+        if !cam.azimuth.is_finite() {
+            return Err(SceneError::new("camera.azimuth", format!("must be a finite angle in degrees, got {}", cam.azimuth)));
+        }
+
+        let it = &self.integrator;
+        if !(1e-14..=1e-3).contains(&it.tolerance) {
+            return Err(SceneError::new(
+                "integrator.tolerance",
+                format!("must be between 1e-14 and 1e-3, got {}", it.tolerance),
+            ));
+        }
+        if !(10..=100_000_000).contains(&it.max_steps) {
+            return Err(SceneError::new(
+                "integrator.max_steps",
+                format!("must be between 10 and 100000000, got {}", it.max_steps),
+            ));
+        }
+        if let Some(r) = it.escape_radius {
+            if !(r > 0.0 && r.is_finite()) {
+                return Err(SceneError::new("integrator.escape_radius", format!("must be a positive radius, got {r}")));
+            }
+        }
+
+        // The camera must be outside the horizon.
+        let spacetime = self.build_spacetime()?;
+        if let Some(&rh) = spacetime.horizons().first() {
+            if rh > 0.0 && cam.distance <= rh {
+                return Err(SceneError::new(
+                    "camera.distance",
+                    format!(
+                        "{} is inside the outer horizon at r = {rh:.6} M: no observer can stay there; use camera.distance > {rh:.6}",
+                        cam.distance
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The spacetime the scene describes (defaults filled in).
+    pub fn build_spacetime(&self) -> Result<Spacetime, SceneError> {
+        let st = &self.spacetime;
+        let mass = st.mass.unwrap_or(1.0);
+        let kn = |spin: f64, charge: f64| {
+            Spacetime::KerrNewman(spacetime::kerr_newman::KerrNewman { mass, spin, charge })
+        };
+        Ok(match st.kind {
+            SpacetimeKind::Flat => Spacetime::Flat,
+            SpacetimeKind::Schwarzschild => kn(0.0, 0.0),
+            SpacetimeKind::Kerr => kn(st.spin.unwrap_or(0.9), 0.0),
+            SpacetimeKind::ReissnerNordstrom => kn(0.0, st.charge.unwrap_or(0.5)),
+            SpacetimeKind::KerrNewman => kn(st.spin.unwrap_or(0.5), st.charge.unwrap_or(0.5)),
+            SpacetimeKind::EllisWormhole => Spacetime::Ellis(spacetime::ellis::EllisWormhole {
+                throat: st.throat.unwrap_or(1.0),
+            }),
+            SpacetimeKind::Custom => {
+                let c = st.custom.as_ref().ok_or_else(|| SceneError::new("spacetime.custom", "missing"))?;
+                let mut parameters: Vec<(String, f64)> = Vec::new();
+                for (name, v) in [("mass", st.mass), ("spin", st.spin), ("charge", st.charge), ("throat", st.throat)] {
+                    if let Some(v) = v {
+                        parameters.push((name.into(), v));
+                    }
+                }
+                for (k, v) in &c.parameters {
+                    if parameters.iter().any(|(n, _)| n == k) {
+                        return Err(SceneError::new(
+                            format!("spacetime.custom.parameters.{k}"),
+                            "is also given as spacetime.{k}; give it once",
+                        ));
+                    }
+                    parameters.push((k.clone(), *v));
+                }
+                let spec = CustomMetricSpec {
+                    coordinates: match c.coordinates {
+                        Coordinates::Spherical => CustomCoordinates::Spherical,
+                        Coordinates::Cartesian => CustomCoordinates::Cartesian,
+                    },
+                    components: c.metric.iter().map(|(k, v)| (k.clone(), v.clone())).collect(),
+                    parameters,
+                };
+                let cs = CustomSpacetime::new(&spec, c.horizon, c.scale.unwrap_or(1.0)).map_err(|e| match e {
+                    spacetime::SpacetimeError::Custom(ce) => {
+                        let key = if ce.component.is_empty() {
+                            "spacetime.custom.parameters".to_string()
+                        } else {
+                            format!("spacetime.custom.metric.{}", ce.component)
+                        };
+                        SceneError::new(key, format!("\n{ce}"))
+                    }
+                    other => SceneError::new("spacetime.custom", other.to_string()),
+                })?;
+                Spacetime::Custom(Box::new(cs))
+            }
+        })
+    }
+
+    /// Camera placement in radians.
+    pub fn camera_placement(&self) -> spacetime::CameraPlacement {
+        spacetime::CameraPlacement {
+            distance: self.camera.distance,
+            inclination: self.camera.inclination.to_radians(),
+            azimuth: self.camera.azimuth.to_radians(),
+        }
+    }
+
+    /// Integrator settings.
+    pub fn trace_options(&self) -> spacetime::TraceOptions {
+        spacetime::TraceOptions {
+            tolerance: self.integrator.tolerance,
+            max_steps: self.integrator.max_steps as usize,
+            escape_radius: self.integrator.escape_radius,
+            ..Default::default()
+        }
+    }
+
+    /// A caption such as "Kerr  a = 0.9 M" for figures.
+    pub fn caption(&self) -> String {
+        let st = &self.spacetime;
+        let m = st.mass.unwrap_or(1.0);
+        match st.kind {
+            SpacetimeKind::Flat => "Flat (Minkowski) space".into(),
+            SpacetimeKind::Schwarzschild => format!("Schwarzschild  M = {m}"),
+            SpacetimeKind::Kerr => format!("Kerr  M = {m}, a = {} M", st.spin.unwrap_or(0.9)),
+            SpacetimeKind::ReissnerNordstrom => format!("Reissner–Nordström  M = {m}, Q = {} M", st.charge.unwrap_or(0.5)),
+            SpacetimeKind::KerrNewman => format!(
+                "Kerr–Newman  M = {m}, a = {} M, Q = {} M",
+                st.spin.unwrap_or(0.5),
+                st.charge.unwrap_or(0.5)
+            ),
+            SpacetimeKind::EllisWormhole => format!("Ellis wormhole  b₀ = {}", st.throat.unwrap_or(1.0)),
+            SpacetimeKind::Custom => "User-defined metric".into(),
+        }
+    }
+}

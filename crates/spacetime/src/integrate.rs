@@ -38,6 +38,9 @@ pub struct TraceOptions {
     pub escape_radius: Option<f64>,
     /// Upper bound on a step, as a fraction of r / |dx/dλ|.
     pub max_step_fraction: f64,
+    /// End ingoing rays as soon as they are inside the prograde photon orbit (they cannot
+    /// escape). Turn off when something between there and the horizon must be seen.
+    pub capture_inside_photon_orbit: bool,
 }
 
 impl Default for TraceOptions {
@@ -47,6 +50,7 @@ impl Default for TraceOptions {
             max_steps: 200_000,
             escape_radius: None,
             max_step_fraction: 0.5,
+            capture_inside_photon_orbit: true,
         }
     }
 }
@@ -235,7 +239,10 @@ pub fn trace(
     observer: &mut impl StepObserver,
 ) -> RayResult {
     let system = System { spacetime };
-    let bounds = spacetime.boundaries();
+    let mut bounds = spacetime.boundaries();
+    if !options.capture_inside_photon_orbit {
+        bounds.photon_capture = None;
+    }
     let scale = spacetime.scale();
     let stationary = spacetime.is_stationary();
     let tol = options.tolerance;
@@ -265,7 +272,7 @@ pub fn trace(
         result.fate = Fate::Error("the initial state or the metric at the camera is not finite".into());
         return result;
     }
-    if let Some(t) = spacetime.termination(&start.pos, sheet, &bounds) {
+    if let Some(t) = spacetime.termination(&start.pos, &[k1[0], k1[1], k1[2], k1[3]], sheet, &bounds) {
         result.fate = match t {
             Termination::Horizon => Fate::Horizon,
             Termination::Singularity => Fate::Singularity,
@@ -360,14 +367,14 @@ pub fn trace(
         result.max_hamiltonian = result.max_hamiltonian.max(habs);
         result.min_radius = result.min_radius.min(spacetime.radius(&state.pos, sheet).abs());
 
-        if let Some(t) = spacetime.termination(&state.pos, sheet, &bounds) {
+        let vel = [k1[0], k1[1], k1[2], k1[3]];
+        if let Some(t) = spacetime.termination(&state.pos, &vel, sheet, &bounds) {
             result.fate = match t {
                 Termination::Horizon => Fate::Horizon,
                 Termination::Singularity => Fate::Singularity,
             };
             break;
         }
-        let vel = [k1[0], k1[1], k1[2], k1[3]];
         if let Some(universe) = spacetime.escaping(&state.pos, &vel, sheet, escape_radius) {
             result.fate = Fate::Escaped {
                 direction: spacetime.sky_direction(&state.pos, &vel, sheet, universe),

@@ -92,6 +92,16 @@ impl KerrNewman {
         ((f), [(r * x + a * y) / ra, (r * y - a * x) / ra, lz], r)
     }
 
+    /// dr/dλ of a ray at `pos` (Boyer–Lindquist radius `r` there) moving with coordinate
+    /// velocity `vel`: ∇r · dx/dλ with ∇r from [`KerrNewman::hamilton`]'s formulae.
+    pub fn radial_velocity(&self, pos: &Vec4, vel: &Vec4, r: f64) -> f64 {
+        let a2 = self.spin * self.spin;
+        let (x, y, z) = (pos[1], pos[2], pos[3]);
+        let w = x * x + y * y + z * z - a2;
+        let d = (w * w + 4.0 * a2 * z * z).sqrt();
+        (x * r * vel[1] + y * r * vel[2] + z * (r * r + a2) / r * vel[3]) / d
+    }
+
     /// Covariant metric g_μν.
     pub fn g_cov(&self, pos: &Vec4, sheet: f64) -> Mat4 {
         let (f, l, _) = self.f_and_l(pos[1], pos[2], pos[3], sheet);

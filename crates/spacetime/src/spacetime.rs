@@ -67,6 +67,10 @@ pub struct Boundaries {
     pub capture_radius: f64,
     /// Σ below which a ray counts as having hit the singularity.
     pub singular_sigma: f64,
+    /// Inside this radius an ingoing ray is certainly captured (just inside the prograde
+    /// photon orbit, the smallest radius at which a photon from infinity can turn);
+    /// `None` disables the shortcut.
+    pub photon_capture: Option<f64>,
 }
 
 /// Constants of motion of a ray (per unit of the photon's energy scale).
@@ -364,10 +368,15 @@ impl Spacetime {
     /// Where rays end, computed once per ray rather than per step.
     pub fn boundaries(&self) -> Boundaries {
         let horizon = self.horizons().first().copied();
+        let photon_capture = match (horizon, self.photon_orbit(Direction::Prograde)) {
+            (Some(h), Some(rp)) if h > 0.0 && rp > h => Some(rp * (1.0 - 1e-6)),
+            _ => None,
+        };
         Boundaries {
             horizon,
             capture_radius: horizon.map_or(0.0, |h| h.abs() + self.horizon_margin()),
             singular_sigma: SINGULARITY_SIGMA * self.scale() * self.scale(),
+            photon_capture,
         }
     }
 
@@ -378,9 +387,12 @@ impl Spacetime {
     /// reaches the past horizon at t → −∞). It ends once it is within a margin of the
     /// outer horizon smaller than any photon turning point: photons from infinity turn
     /// no closer than the prograde photon orbit, so a margin of a quarter of the gap
-    /// (at most 10⁻² M) never captures a ray that would have escaped.
+    /// (at most 10⁻² M) never captures a ray that would have escaped. Sooner still, an
+    /// ingoing ray (dr/dλ < 0) inside the prograde photon orbit is certainly captured
+    /// (no photon from infinity turns there), which spares the integrator the ray's
+    /// spiral onto the horizon; `bounds.photon_capture` controls this shortcut.
     #[inline]
-    pub fn termination(&self, pos: &Vec4, sheet: f64, bounds: &Boundaries) -> Option<Termination> {
+    pub fn termination(&self, pos: &Vec4, vel: &Vec4, sheet: f64, bounds: &Boundaries) -> Option<Termination> {
         match self {
             Spacetime::Flat | Spacetime::Ellis(_) => None,
             Spacetime::KerrNewman(kn) => {
@@ -389,6 +401,11 @@ impl Spacetime {
                     // Horizons lie on the sheet where r has the sign of M.
                     if r * rh > 0.0 && r.abs() < bounds.capture_radius {
                         return Some(Termination::Horizon);
+                    }
+                    if let Some(rc) = bounds.photon_capture {
+                        if r > 0.0 && r < rc && kn.radial_velocity(pos, vel, r) < 0.0 {
+                            return Some(Termination::Horizon);
+                        }
                     }
                 }
                 let a2 = kn.spin * kn.spin;
@@ -402,7 +419,9 @@ impl Spacetime {
             }
             Spacetime::Custom(c) => {
                 let r = linalg::norm3(&linalg::spatial(pos));
-                if bounds.horizon.is_some() && r < bounds.capture_radius {
+                let inward = pos[1] * vel[1] + pos[2] * vel[2] + pos[3] * vel[3] < 0.0;
+                let inside_orbit = bounds.photon_capture.is_some_and(|rc| r < rc);
+                if bounds.horizon.is_some() && (r < bounds.capture_radius || (inside_orbit && inward)) {
                     Some(Termination::Horizon)
                 } else if r < 1e-6 * c.scale {
                     Some(Termination::Singularity)

@@ -1,0 +1,104 @@
+//! `gargantua trace`: one ray, reported as JSON.
+
+use crate::Failure;
+use scene::Scene;
+use serde_json::{json, Value};
+use spacetime::integrate::PathRecorder;
+use spacetime::launch::image_plane_ray;
+use spacetime::linalg::{angle_between, spatial};
+use spacetime::{trace, Direction, Fate, Spacetime};
+
+/// Relative drift |end − start| / max(|start|, floor): the floor keeps quantities that
+/// vanish for the ray (L_z of a ray in a meridian plane, Q of an equatorial one) from
+/// dividing by zero; it is the natural size of the quantity (E, E·M, E²M²).
+fn drift(start: f64, end: f64, floor: f64) -> f64 {
+    (end - start).abs() / start.abs().max(floor)
+}
+
+fn position_json(spacetime: &Spacetime, pos: &[f64; 4], sheet: f64) -> Value {
+    let [r, theta, phi] = spacetime.spherical(pos, sheet);
+    json!({
+        "t": pos[0], "x": pos[1], "y": pos[2], "z": pos[3],
+        "r": r, "theta": theta, "phi": phi, "sheet": sheet as i64,
+    })
+}
+
+/// Facts about the spacetime for the report.
+pub fn facts_json(spacetime: &Spacetime) -> Value {
+    let orbit = |f: &dyn Fn(Direction) -> Option<f64>| {
+        json!({"prograde": f(Direction::Prograde), "retrograde": f(Direction::Retrograde)})
+    };
+    json!({
+        "horizons": spacetime.horizons(),
+        "photon_orbit": orbit(&|d| spacetime.photon_orbit(d)),
+        "isco": orbit(&|d| spacetime.isco(d)),
+    })
+}
+
+pub fn run(scene: &Scene, alpha: f64, beta: f64, with_path: bool) -> Result<(), Failure> {
+    if !alpha.is_finite() || !beta.is_finite() {
+        return Err(Failure::input(format!("--alpha and --beta must be finite numbers, got {alpha}, {beta}")));
+    }
+    let spacetime = scene.build_spacetime()?;
+    let camera = scene.camera_placement();
+    let start = image_plane_ray(&spacetime, &camera, alpha, beta).map_err(|e| Failure::input(e.0))?;
+    let options = scene.trace_options();
+    let mut recorder = PathRecorder::default();
+    let result = trace(&spacetime, start, &options, &mut recorder);
+
+    // The photon's own momentum is p = −k (the integrated state is the backward ray).
+    let physical = |k: &[f64; 4]| [-k[0], -k[1], -k[2], -k[3]];
+    let c0 = spacetime.conserved(&start.pos, &physical(&start.p), start.sheet);
+    let c1 = spacetime.conserved(&result.end.pos, &physical(&result.end.p), result.end.sheet);
+    let scale = spacetime.scale();
+    let e_scale = c0.energy.abs().max(1e-300);
+    let mut conserved = json!({
+        "energy": {"start": c0.energy, "end": c1.energy, "relative_drift": drift(c0.energy, c1.energy, e_scale)},
+        "angular_momentum": {"start": c0.angular_momentum, "end": c1.angular_momentum,
+            "relative_drift": drift(c0.angular_momentum, c1.angular_momentum, e_scale * scale)},
+    });
+    if let (Some(q0), Some(q1)) = (c0.carter, c1.carter) {
+        conserved["carter"] = json!({"start": q0, "end": q1,
+            "relative_drift": drift(q0, q1, e_scale * e_scale * scale * scale)});
+    }
+
+    let mut report = json!({
+        "spacetime": {"kind": scene.spacetime.kind.name(), "description": scene.caption(), "facts": facts_json(&spacetime)},
+        "camera": {"distance": scene.camera.distance, "inclination_deg": scene.camera.inclination, "azimuth_deg": scene.camera.azimuth},
+        "ray": {"alpha": alpha, "beta": beta,
+            "launch": if matches!(spacetime, Spacetime::KerrNewman(_)) { "bardeen" } else { "screen" }},
+        "fate": result.fate.name(),
+        "steps": result.steps,
+        "rejected_steps": result.rejected,
+        "final_position": position_json(&spacetime, &result.end.pos, result.end.sheet),
+        "min_radius": result.min_radius,
+        "hamiltonian": result.hamiltonian,
+        "max_hamiltonian": result.max_hamiltonian,
+        "affine_parameter": result.affine,
+        "conserved": conserved,
+    });
+    match &result.fate {
+        Fate::Escaped { direction, universe } => {
+            let d = direction;
+            let theta = d[0].hypot(d[1]).atan2(d[2]);
+            let phi = d[1].atan2(d[0]);
+            report["escape_direction"] = json!({
+                "theta": theta, "phi": phi, "vector": d,
+                "sky": if *universe > 0 { "home" } else { "second" },
+            });
+            // Deflection: angle between the photon's direction of travel where it came
+            // from (−d) and where it goes after the camera (both asymptotic).
+            let (dx0, _, _) = spacetime.hamilton(&start.pos, &start.p, start.sheet);
+            let v0 = spatial(&dx0);
+            let future = spacetime.sky_direction(&start.pos, &[0.0, -v0[0], -v0[1], -v0[2]], start.sheet, 1);
+            report["deflection"] = json!(angle_between(&future, &[-d[0], -d[1], -d[2]]));
+        }
+        Fate::Error(reason) => report["error"] = json!(reason),
+        _ => {}
+    }
+    if with_path {
+        report["path"] = json!(recorder.points);
+    }
+    println!("{}", serde_json::to_string_pretty(&report).map_err(|e| Failure::runtime(e.to_string()))?);
+    Ok(())
+}
