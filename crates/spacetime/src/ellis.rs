@@ -45,7 +45,7 @@ impl EllisWormhole {
     /// Hamilton's equations for H = ½(−p_t² + |p|²/Φ):
     ///   dx^i/dλ = p_i/Φ,  dp_i/dλ = ½|p|² ∂_iΦ/Φ²,
     ///   ∂_iΦ = −(1 + b₀²/R²) b₀² x_i/R⁴.
-    #[inline]
+    #[inline(always)]
     pub fn hamilton(&self, pos: &Vec4, p: &Vec4) -> (Vec4, Vec4, f64) {
         let b2 = self.throat * self.throat;
         let r2 = pos[1] * pos[1] + pos[2] * pos[2] + pos[3] * pos[3];

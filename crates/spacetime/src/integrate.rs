@@ -46,7 +46,7 @@ pub struct TraceOptions {
 impl Default for TraceOptions {
     fn default() -> Self {
         TraceOptions {
-            tolerance: 1e-10,
+            tolerance: 3e-10,
             max_steps: 200_000,
             escape_radius: None,
             max_step_fraction: 0.5,
@@ -190,21 +190,6 @@ fn combine(y: &Y, h: f64, terms: &[(f64, &Y)]) -> Y {
     out
 }
 
-struct System<'a> {
-    spacetime: &'a Spacetime,
-}
-
-impl System<'_> {
-    /// Right-hand side at `y`, evaluated on the sheet reached from the step's start.
-    #[inline(always)]
-    fn rhs(&self, y: &Y, start: &Y, sheet: f64) -> (Y, f64) {
-        let (x, p) = split(y);
-        let s = self.spacetime.sheet_after(&[start[0], start[1], start[2], start[3]], &x, sheet);
-        let (dx, dp, h) = self.spacetime.hamilton(&x, &p, s);
-        ([dx[0], dx[1], dx[2], dx[3], dp[0], dp[1], dp[2], dp[3]], h)
-    }
-}
-
 /// Bends an escaping ray's direction by the deflection still ahead of it. For a ray at
 /// position x with unit direction d far from a monopole mass M, the remaining weak-field
 /// deflection is (2M/b)(1 − cos ψ), with b the impact parameter and ψ the angle between
@@ -238,161 +223,281 @@ pub fn trace(
     options: &TraceOptions,
     observer: &mut impl StepObserver,
 ) -> RayResult {
-    let system = System { spacetime };
-    let mut bounds = spacetime.boundaries();
-    if !options.capture_inside_photon_orbit {
-        bounds.photon_capture = None;
-    }
-    let scale = spacetime.scale();
-    let stationary = spacetime.is_stationary();
-    let tol = options.tolerance;
-    let r_start = linalg::norm3(&linalg::spatial(&start.pos));
-    let escape_radius = options
-        .escape_radius
-        .unwrap_or_else(|| (1e4 * scale).max(2.0 * r_start));
+    let mut out = run_lanes::<_, 1>(spacetime, std::slice::from_ref(&start), options, std::slice::from_mut(observer));
+    out.pop().expect("one ray in, one result out")
+}
 
-    let mut y: Y = [
-        start.pos[0], start.pos[1], start.pos[2], start.pos[3], start.p[0], start.p[1], start.p[2], start.p[3],
-    ];
-    let mut sheet = start.sheet;
-    let mut state = start;
-    let (mut k1, h0) = system.rhs(&y, &y, sheet);
-    let mut result = RayResult {
-        fate: Fate::MaxSteps,
-        steps: 0,
-        rejected: 0,
-        start,
-        end: start,
-        min_radius: spacetime.radius(&start.pos, sheet).abs(),
-        hamiltonian: h0.abs(),
-        max_hamiltonian: h0.abs(),
-        affine: 0.0,
-    };
-    if y.iter().chain(k1.iter()).any(|v| !v.is_finite()) {
-        result.fate = Fate::Error("the initial state or the metric at the camera is not finite".into());
-        return result;
+/// Traces many rays, several at a time in interleaved lanes: the Runge–Kutta stages of
+/// one ray form a chain of dependent divisions and square roots, and interleaving
+/// independent rays lets the processor overlap those latencies. Each ray keeps its own
+/// step size and fate; results are identical to [`trace`] ray by ray.
+/// `observers[i]` follows ray `i`.
+pub fn trace_many<O: StepObserver>(
+    spacetime: &Spacetime,
+    starts: &[RayState],
+    options: &TraceOptions,
+    observers: &mut [O],
+) -> Vec<RayResult> {
+    assert_eq!(starts.len(), observers.len(), "one observer per ray");
+    run_lanes::<O, LANES>(spacetime, starts, options, observers)
+}
+
+/// Rays integrated together by [`trace_many`].
+pub const LANES: usize = 4;
+
+/// What every lane shares.
+struct Context<'a> {
+    spacetime: &'a Spacetime,
+    bounds: crate::Boundaries,
+    options: &'a TraceOptions,
+    scale: f64,
+    stationary: bool,
+}
+
+/// One ray in flight.
+struct Lane {
+    ray: usize,
+    y: Y,
+    k1: Y,
+    h: f64,
+    sheet: f64,
+    state: RayState,
+    result: RayResult,
+    last_rejected: bool,
+    escape_radius: f64,
+}
+
+impl Context<'_> {
+    /// Right-hand side at `y`, on the sheet reached from the step's start.
+    #[inline(always)]
+    fn rhs(&self, y: &Y, start: &Y, sheet: f64) -> (Y, f64) {
+        let (x, p) = split(y);
+        let s = self.spacetime.sheet_after(&[start[0], start[1], start[2], start[3]], &x, sheet);
+        let (dx, dp, h) = self.spacetime.hamilton(&x, &p, s);
+        ([dx[0], dx[1], dx[2], dx[3], dp[0], dp[1], dp[2], dp[3]], h)
     }
-    if let Some(t) = spacetime.termination(&start.pos, &[k1[0], k1[1], k1[2], k1[3]], sheet, &bounds) {
-        result.fate = match t {
+
+    fn terminated(&self, t: Termination) -> Fate {
+        match t {
             Termination::Horizon => Fate::Horizon,
             Termination::Singularity => Fate::Singularity,
-        };
-        return result;
+        }
     }
-    let speed = |k: &Y| (k[1] * k[1] + k[2] * k[2] + k[3] * k[3]).sqrt().max(1e-300);
-    let mut h = 1e-2 * r_start.max(scale) / speed(&k1);
-    let mut lambda = 0.0;
-    let mut last_rejected = false;
 
-    loop {
-        if result.steps >= options.max_steps {
-            result.fate = Fate::MaxSteps;
-            break;
+    /// Sets a ray up; returns its result at once if it ends before the first step.
+    fn start(&self, ray: usize, start: RayState) -> Result<Lane, RayResult> {
+        let y: Y = [
+            start.pos[0], start.pos[1], start.pos[2], start.pos[3], start.p[0], start.p[1], start.p[2], start.p[3],
+        ];
+        let sheet = start.sheet;
+        let (k1, h0) = self.rhs(&y, &y, sheet);
+        let r_start = linalg::norm3(&linalg::spatial(&start.pos));
+        let mut result = RayResult {
+            fate: Fate::MaxSteps,
+            steps: 0,
+            rejected: 0,
+            start,
+            end: start,
+            min_radius: self.spacetime.radius(&start.pos, sheet).abs(),
+            hamiltonian: h0.abs(),
+            max_hamiltonian: h0.abs(),
+            affine: 0.0,
+        };
+        if y.iter().chain(k1.iter()).any(|v| !v.is_finite()) {
+            result.fate = Fate::Error("the initial state or the metric at the camera is not finite".into());
+            return Err(result);
         }
-        // Step cap h ≤ fraction · r/|v|, compared in squares to spare two square roots.
-        let r2_here = (y[1] * y[1] + y[2] * y[2] + y[3] * y[3]).max(scale * scale);
-        let v2 = k1[1] * k1[1] + k1[2] * k1[2] + k1[3] * k1[3];
-        let frac = options.max_step_fraction;
-        if h * h * v2 > frac * frac * r2_here {
-            h = frac * r2_here.sqrt() / v2.sqrt().max(1e-300);
+        if let Some(t) = self.spacetime.termination(&start.pos, &[k1[0], k1[1], k1[2], k1[3]], sheet, &self.bounds) {
+            result.fate = self.terminated(t);
+            return Err(result);
         }
-        h = h.min(observer.max_step(&state));
-        if !(h > 1e-15 * scale) {
-            result.fate = Fate::Error(format!(
-                "step size underflow at r = {:.6e} (the metric varies too fast to integrate)",
-                spacetime.radius(&state.pos, sheet)
-            ));
-            break;
-        }
-
-        let (k2, _) = system.rhs(&combine(&y, h, &[(A21, &k1)]), &y, sheet);
-        let (k3, _) = system.rhs(&combine(&y, h, &[(A31, &k1), (A32, &k2)]), &y, sheet);
-        let (k4, _) = system.rhs(&combine(&y, h, &[(A41, &k1), (A42, &k2), (A43, &k3)]), &y, sheet);
-        let (k5, _) = system.rhs(&combine(&y, h, &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)]), &y, sheet);
-        let (k6, _) = system.rhs(
-            &combine(&y, h, &[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)]),
-            &y,
+        let speed = (k1[1] * k1[1] + k1[2] * k1[2] + k1[3] * k1[3]).sqrt().max(1e-300);
+        Ok(Lane {
+            ray,
+            y,
+            k1,
+            h: 1e-2 * r_start.max(self.scale) / speed,
             sheet,
-        );
-        let y_new = combine(&y, h, &[(B1, &k1), (B3, &k3), (B4, &k4), (B5, &k5), (B6, &k6)]);
-        let (k7, h_new) = system.rhs(&y_new, &y, sheet);
+            state: start,
+            result,
+            last_rejected: false,
+            escape_radius: self.options.escape_radius.unwrap_or_else(|| (1e4 * self.scale).max(2.0 * r_start)),
+        })
+    }
+
+    /// Chooses the next trial step; `Some(fate)` if the ray must stop first.
+    fn prepare(&self, lane: &mut Lane, observer: &mut impl StepObserver) -> Option<Fate> {
+        if lane.result.steps >= self.options.max_steps {
+            return Some(Fate::MaxSteps);
+        }
+        let (y, k1) = (&lane.y, &lane.k1);
+        // Step cap h ≤ fraction · r/|v|, compared in squares to spare two square roots.
+        let r2_here = (y[1] * y[1] + y[2] * y[2] + y[3] * y[3]).max(self.scale * self.scale);
+        let v2 = k1[1] * k1[1] + k1[2] * k1[2] + k1[3] * k1[3];
+        let frac = self.options.max_step_fraction;
+        if lane.h * lane.h * v2 > frac * frac * r2_here {
+            lane.h = frac * r2_here.sqrt() / v2.sqrt().max(1e-300);
+        }
+        lane.h = lane.h.min(observer.max_step(&lane.state));
+        if !(lane.h > 1e-15 * self.scale) {
+            return Some(Fate::Error(format!(
+                "step size underflow at r = {:.6e} (the metric varies too fast to integrate)",
+                self.spacetime.radius(&lane.state.pos, lane.sheet)
+            )));
+        }
+        None
+    }
+
+    /// Stage `s` (1..=5 → k2..k6) of a lane's trial step.
+    #[inline(always)]
+    fn stage(&self, lane: &Lane, k: &[Y; 7], s: usize) -> Y {
+        let (y, h) = (&lane.y, lane.h);
+        let arg = match s {
+            1 => combine(y, h, &[(A21, &lane.k1)]),
+            2 => combine(y, h, &[(A31, &lane.k1), (A32, &k[1])]),
+            3 => combine(y, h, &[(A41, &lane.k1), (A42, &k[1]), (A43, &k[2])]),
+            4 => combine(y, h, &[(A51, &lane.k1), (A52, &k[1]), (A53, &k[2]), (A54, &k[3])]),
+            _ => combine(y, h, &[(A61, &lane.k1), (A62, &k[1]), (A63, &k[2]), (A64, &k[3]), (A65, &k[4])]),
+        };
+        self.rhs(&arg, y, lane.sheet).0
+    }
+
+    /// Accepts or rejects a trial step from its stages; `Some(fate)` when the ray ends.
+    fn finish(&self, lane: &mut Lane, k: &[Y; 7], observer: &mut impl StepObserver) -> Option<Fate> {
+        let tol = self.options.tolerance;
+        let (y, h, k1) = (lane.y, lane.h, lane.k1);
+        let y_new = combine(&y, h, &[(B1, &k1), (B3, &k[2]), (B4, &k[3]), (B5, &k[4]), (B6, &k[5])]);
+        let (k7, h_new) = self.rhs(&y_new, &y, lane.sheet);
 
         // Error estimate, scaled per group (see the module docs).
         let mut err = [0.0; 8];
-        for i in 0..8 {
-            err[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+        for (i, e) in err.iter_mut().enumerate() {
+            *e = h * (E1 * k1[i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k7[i]);
         }
         let sq = |v: &Y, o: usize| v[o] * v[o] + v[o + 1] * v[o + 1] + v[o + 2] * v[o + 2];
-        let pos_scale = tol * sq(&y, 1).max(sq(&y_new, 1)).sqrt().max(scale);
+        let pos_scale = tol * sq(&y, 1).max(sq(&y_new, 1)).sqrt().max(self.scale);
         let mom_scale = tol * sq(&y, 5).max(sq(&y_new, 5)).sqrt().max(1e-300);
         let mut e = 0.0_f64;
         for i in 1..4 {
             e = e.max(err[i].abs() / pos_scale).max(err[i + 4].abs() / mom_scale);
         }
-        if !stationary {
-            e = e.max(err[0].abs() / (tol * y[0].abs().max(scale)));
+        if !self.stationary {
+            e = e.max(err[0].abs() / (tol * y[0].abs().max(self.scale)));
             e = e.max(err[4].abs() / (tol * y[4].abs().max(1e-300)));
         }
         let finite = e.is_finite() && y_new.iter().chain(k7.iter()).all(|v| v.is_finite());
         if !finite || e > 1.0 {
-            result.rejected += 1;
-            let fac = if finite { (0.9 * e.powf(-0.2)).clamp(0.1, 0.9) } else { 0.25 };
-            h *= fac;
-            last_rejected = true;
-            if result.rejected > 50 * options.max_steps.max(1000) {
-                result.fate = Fate::Error("too many rejected steps".into());
-                break;
+            lane.result.rejected += 1;
+            lane.h *= if finite { (0.9 * e.powf(-0.2)).clamp(0.1, 0.9) } else { 0.25 };
+            lane.last_rejected = true;
+            if lane.result.rejected > 50 * self.options.max_steps.max(1000) {
+                return Some(Fate::Error("too many rejected steps".into()));
             }
-            continue;
+            return None;
         }
 
         // Accept.
         let (x_new, p_new) = split(&y_new);
-        let new_sheet = spacetime.sheet_after(&state.pos, &x_new, sheet);
-        let next = RayState {
-            pos: x_new,
-            p: p_new,
-            sheet: new_sheet,
-        };
-        result.steps += 1;
-        lambda += h;
-        let keep_going = observer.accept(&state, &next, h);
-        let flipped = new_sheet != sheet;
-        y = y_new;
-        sheet = new_sheet;
-        state = next;
-        k1 = if flipped { system.rhs(&y, &y, sheet).0 } else { k7 };
+        let new_sheet = self.spacetime.sheet_after(&lane.state.pos, &x_new, lane.sheet);
+        let next = RayState { pos: x_new, p: p_new, sheet: new_sheet };
+        lane.result.steps += 1;
+        lane.result.affine += h;
+        let keep_going = observer.accept(&lane.state, &next, h);
+        let flipped = new_sheet != lane.sheet;
+        lane.y = y_new;
+        lane.sheet = new_sheet;
+        lane.state = next;
+        lane.k1 = if flipped { self.rhs(&y_new, &y_new, new_sheet).0 } else { k7 };
         let habs = h_new.abs();
-        result.hamiltonian = habs;
-        result.max_hamiltonian = result.max_hamiltonian.max(habs);
-        result.min_radius = result.min_radius.min(spacetime.radius(&state.pos, sheet).abs());
+        lane.result.hamiltonian = habs;
+        lane.result.max_hamiltonian = lane.result.max_hamiltonian.max(habs);
+        let r_now = self.spacetime.radius(&lane.state.pos, new_sheet).abs();
+        lane.result.min_radius = lane.result.min_radius.min(r_now);
 
-        let vel = [k1[0], k1[1], k1[2], k1[3]];
-        if let Some(t) = spacetime.termination(&state.pos, &vel, sheet, &bounds) {
-            result.fate = match t {
-                Termination::Horizon => Fate::Horizon,
-                Termination::Singularity => Fate::Singularity,
-            };
-            break;
+        let vel = [lane.k1[0], lane.k1[1], lane.k1[2], lane.k1[3]];
+        if let Some(t) = self.spacetime.termination(&lane.state.pos, &vel, new_sheet, &self.bounds) {
+            return Some(self.terminated(t));
         }
-        if let Some(universe) = spacetime.escaping(&state.pos, &vel, sheet, escape_radius) {
-            result.fate = Fate::Escaped {
-                direction: spacetime.sky_direction(&state.pos, &vel, sheet, universe),
+        if let Some(universe) = self.spacetime.escaping(&lane.state.pos, &vel, new_sheet, lane.escape_radius) {
+            return Some(Fate::Escaped {
+                direction: self.spacetime.sky_direction(&lane.state.pos, &vel, new_sheet, universe),
                 universe,
-            };
-            break;
+            });
         }
         if !keep_going {
-            result.fate = Fate::Absorbed;
+            return Some(Fate::Absorbed);
+        }
+        let fac = if e > 0.0 { 0.9 * e.powf(-0.2) } else { 5.0 };
+        let fac = if lane.last_rejected { fac.min(1.0) } else { fac.min(5.0) };
+        lane.h *= fac.max(0.2);
+        lane.last_rejected = false;
+        None
+    }
+}
+
+fn run_lanes<O: StepObserver, const L: usize>(
+    spacetime: &Spacetime,
+    starts: &[RayState],
+    options: &TraceOptions,
+    observers: &mut [O],
+) -> Vec<RayResult> {
+    let mut bounds = spacetime.boundaries();
+    if !options.capture_inside_photon_orbit {
+        bounds.photon_capture = None;
+    }
+    let ctx = Context {
+        spacetime,
+        bounds,
+        options,
+        scale: spacetime.scale(),
+        stationary: spacetime.is_stationary(),
+    };
+    let n = starts.len();
+    let mut results: Vec<Option<RayResult>> = vec![None; n];
+    let mut lanes: [Option<Lane>; L] = std::array::from_fn(|_| None);
+    let mut next = 0;
+    let end = |lane: Lane, fate: Fate, results: &mut Vec<Option<RayResult>>| {
+        let mut r = lane.result;
+        r.fate = fate;
+        r.end = lane.state;
+        results[lane.ray] = Some(r);
+    };
+    loop {
+        for slot in lanes.iter_mut() {
+            while slot.is_none() && next < n {
+                match ctx.start(next, starts[next]) {
+                    Ok(lane) => *slot = Some(lane),
+                    Err(done) => results[next] = Some(done),
+                }
+                next += 1;
+            }
+        }
+        if lanes.iter().all(Option::is_none) {
             break;
         }
-
-        let fac = if e > 0.0 { 0.9 * e.powf(-0.2) } else { 5.0 };
-        let fac = if last_rejected { fac.min(1.0) } else { fac.min(5.0) };
-        h *= fac.max(0.2);
-        last_rejected = false;
+        for slot in lanes.iter_mut() {
+            if let Some(lane) = slot {
+                if let Some(fate) = ctx.prepare(lane, &mut observers[lane.ray]) {
+                    end(slot.take().expect("lane"), fate, &mut results);
+                }
+            }
+        }
+        // The stages, interleaved across lanes.
+        let mut k = [[[0.0; 8]; 7]; L];
+        for s in 1..6 {
+            for (lane, kl) in lanes.iter().zip(k.iter_mut()) {
+                if let Some(lane) = lane {
+                    kl[s] = ctx.stage(lane, kl, s);
+                }
+            }
+        }
+        for (slot, kl) in lanes.iter_mut().zip(k.iter()) {
+            if let Some(lane) = slot {
+                if let Some(fate) = ctx.finish(lane, kl, &mut observers[lane.ray]) {
+                    end(slot.take().expect("lane"), fate, &mut results);
+                }
+            }
+        }
     }
-    result.end = state;
-    result.affine = lambda;
-    result
+    results.into_iter().map(|r| r.expect("every ray ends")).collect()
 }

@@ -140,7 +140,7 @@ impl KerrNewman {
     /// ∂_i L = ∂_i r · C + (explicit terms), C = [p_x(x − 2r l_x) + p_y(y − 2r l_y)]/(r² + a²) − p_z l_z/r.
     /// Written out flat (two divisions, two square roots) because this is the inner loop
     /// of every ray. Returns (dx/dλ, dp/dλ, H).
-    #[inline]
+    #[inline(always)]
     pub fn hamilton(&self, pos: &Vec4, p: &Vec4, sheet: f64) -> (Vec4, Vec4, f64) {
         let (m, a, q) = (self.mass, self.spin, self.charge);
         let (x, y, z) = (pos[1], pos[2], pos[3]);

@@ -229,7 +229,7 @@ impl Spacetime {
     }
 
     /// Hamilton's equations: (dx^μ/dλ = ∂H/∂p_μ, dp_μ/dλ = −∂H/∂x^μ, H).
-    #[inline]
+    #[inline(always)]
     pub fn hamilton(&self, pos: &Vec4, p: &Vec4, sheet: f64) -> (Vec4, Vec4, f64) {
         match self {
             Spacetime::Flat => (
@@ -255,7 +255,7 @@ impl Spacetime {
     /// `to` that crosses z = 0 inside the ring x² + y² < a² passes through the disk r = 0
     /// onto the other sheet (see [`crate::kerr_newman`]). Used for each Runge–Kutta stage
     /// relative to the step's start, so every stage sees the smooth continuation.
-    #[inline]
+    #[inline(always)]
     pub fn sheet_after(&self, from: &Vec4, to: &Vec4, sheet: f64) -> f64 {
         if let Spacetime::KerrNewman(kn) = self {
             if kn.spin != 0.0 && from[3] * to[3] < 0.0 {
