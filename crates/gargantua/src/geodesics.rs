@@ -27,6 +27,9 @@
 //! Output is PNG (own anti-aliased rasteriser for the geometry, plotters with the
 //! embedded DejaVu Sans for text) or SVG (plotters' SVG backend), chosen by extension.
 
+// `!(x > 0.0)` is used on purpose: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -824,13 +827,14 @@ fn draw_texts<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, texts: &[TextCm
     Ok(())
 }
 
-/// Raster canvas: geometry composited in linear light with analytic anti-aliasing,
-/// text by plotters on the final 8-bit image.
+/// Raster canvas: geometry composited in linear light (16 bits a channel) with
+/// analytic anti-aliasing, text by plotters on the final 8-bit image.
 struct PngCanvas {
     w: usize,
     h: usize,
-    lin: Vec<f32>,
-    cov: Vec<f32>,
+    lin: Vec<u16>,
+    /// Coverage of the polyline being drawn (0–255), and the pixels it touched.
+    cov: Vec<u8>,
     touched: Vec<usize>,
     texts: Vec<TextCmd>,
 }
@@ -860,8 +864,8 @@ impl PngCanvas {
         PngCanvas {
             w,
             h,
-            lin: vec![0.0; 3 * w * h],
-            cov: vec![0.0; w * h],
+            lin: vec![0; 3 * w * h],
+            cov: vec![0; w * h],
             touched: Vec::new(),
             texts: Vec::new(),
         }
@@ -870,7 +874,8 @@ impl PngCanvas {
     fn blend(&mut self, idx: usize, color: [f32; 3], a: f32) {
         let p = &mut self.lin[3 * idx..3 * idx + 3];
         for i in 0..3 {
-            p[i] += (color[i] - p[i]) * a;
+            let v = p[i] as f32 / 65535.0;
+            p[i] = ((v + (color[i] - v) * a).clamp(0.0, 1.0) * 65535.0 + 0.5) as u16;
         }
     }
 
@@ -900,10 +905,10 @@ impl PngCanvas {
                     0.0
                 };
                 let d = (cx - p.0 - t * dx).hypot(cy - p.1 - t * dy);
-                let c = (hw + 0.5 - d).clamp(0.0, 1.0) as f32;
-                if c > 0.0 {
+                let c = ((hw + 0.5 - d).clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+                if c > 0 {
                     let idx = j * self.w + i;
-                    if self.cov[idx] == 0.0 {
+                    if self.cov[idx] == 0 {
                         self.touched.push(idx);
                     }
                     if c > self.cov[idx] {
@@ -915,14 +920,19 @@ impl PngCanvas {
     }
 
     fn finish(self, path: &Path) -> Result<(), String> {
-        let mut rgb: Vec<u8> = self.lin.iter().map(|&c| linear_to_srgb(c)).collect();
+        let PngCanvas { w, h, lin, cov, texts, .. } = self;
+        drop(cov);
+        let lut: Vec<u8> = (0..=4096).map(|i| linear_to_srgb(i as f32 / 4096.0)).collect();
+        let mut rgb: Vec<u8> = lin.iter().map(|&c| lut[(c as usize * 4096 + 32767) / 65535]).collect();
+        drop(lin);
+        let size = (w as u32, h as u32);
         {
-            let area = BitMapBackend::with_buffer(&mut rgb, (self.w as u32, self.h as u32)).into_drawing_area();
-            draw_texts(&area, &self.texts)?;
+            let area = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+            draw_texts(&area, &texts)?;
             area.present().map_err(|e| format!("cannot draw text: {e}"))?;
         }
-        let area = BitMapBackend::new(path, (self.w as u32, self.h as u32)).into_drawing_area();
-        let image = BitMapElement::with_owned_buffer((0, 0), (self.w as u32, self.h as u32), rgb)
+        let area = BitMapBackend::new(path, size).into_drawing_area();
+        let image = BitMapElement::with_owned_buffer((0, 0), size, rgb)
             .ok_or_else(|| "internal error: image buffer has the wrong size".to_string())?;
         area.draw(&image).map_err(|e| format!("cannot draw the image: {e}"))?;
         area.present().map_err(|e| format!("cannot write {}: {e}", path.display()))
@@ -987,8 +997,8 @@ impl Canvas for PngCanvas {
         let c = Self::lin_color(color);
         let touched = std::mem::take(&mut self.touched);
         for &idx in &touched {
-            let a = self.cov[idx] * alpha as f32;
-            self.cov[idx] = 0.0;
+            let a = self.cov[idx] as f32 / 255.0 * alpha as f32;
+            self.cov[idx] = 0;
             self.blend(idx, c, a);
         }
         self.touched = touched;
@@ -1001,16 +1011,14 @@ impl Canvas for PngCanvas {
 }
 
 /// Vector canvas through plotters' SVG backend.
-struct SvgCanvas {
-    area: DrawingArea<SVGBackend<'static>, Shift>,
+struct SvgCanvas<'a> {
+    area: DrawingArea<SVGBackend<'a>, Shift>,
     texts: Vec<TextCmd>,
     error: Option<String>,
 }
 
-impl SvgCanvas {
-    fn new(path: &Path, w: u32, h: u32) -> SvgCanvas {
-        // SVGBackend borrows its path; a leaked copy of a short path is harmless.
-        let path: &'static Path = Box::leak(path.to_path_buf().into_boxed_path());
+impl<'a> SvgCanvas<'a> {
+    fn new(path: &'a Path, w: u32, h: u32) -> SvgCanvas<'a> {
         SvgCanvas {
             area: SVGBackend::new(path, (w, h)).into_drawing_area(),
             texts: Vec::new(),
@@ -1045,7 +1053,7 @@ fn ipt(p: (f64, f64)) -> (i32, i32) {
     (p.0.round() as i32, p.1.round() as i32)
 }
 
-impl Canvas for SvgCanvas {
+impl Canvas for SvgCanvas<'_> {
     fn fill_rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, color: Rgb, alpha: f64) {
         let r = self
             .area
@@ -1198,6 +1206,8 @@ enum Stroke {
 enum Glyph {
     Line { color: Rgb, alpha: f64, width: f64, stroke: Stroke },
     Disk { fill: Rgb, rim: Rgb },
+    /// A small filled dot.
+    Dot { color: Rgb },
     /// No glyph: a small grey note.
     Note,
 }
@@ -1259,14 +1269,17 @@ impl Scene<'_> {
 
         // Grid, frame and ticks.
         let step = tick_step(l.xr.min(l.yr));
+        // Thin axis-parallel lines on pixel centres stay crisp.
+        let snap = |v: f64| v.floor() + 0.5;
         let (x0, y0, x1, y1) = l.clip_rect();
+        let (x0, y0, x1, y1) = (snap(x0), snap(y0), snap(x1), snap(y1));
         let tick_size = 15.0 * s;
         let fmt_tick = |v: f64| fmt_num((v / step).round() * step);
         let mut k = (-l.xr / step).ceil() as i64;
         while (k as f64) * step <= l.xr + 1e-9 * step {
             let v = k as f64 * step;
-            let (px, _) = l.px(v, 0.0);
-            c.polyline(&[(px, y0), (px, y1)], 1.0 * s, GRID, if k == 0 { 0.11 } else { 0.05 });
+            let px = snap(l.px(v, 0.0).0);
+            c.polyline(&[(px, y0), (px, y1)], 1.0 * s, GRID, if k == 0 { 0.09 } else { 0.04 });
             c.polyline(&[(px, y1), (px, y1 + 6.0 * s)], 1.2 * s, FRAME, 1.0);
             c.text(TextCmd {
                 text: fmt_tick(v),
@@ -1283,8 +1296,8 @@ impl Scene<'_> {
         let mut k = (-l.yr / step).ceil() as i64;
         while (k as f64) * step <= l.yr + 1e-9 * step {
             let v = k as f64 * step;
-            let (_, py) = l.px(0.0, v);
-            c.polyline(&[(x0, py), (x1, py)], 1.0 * s, GRID, if k == 0 { 0.11 } else { 0.05 });
+            let py = snap(l.px(0.0, v).1);
+            c.polyline(&[(x0, py), (x1, py)], 1.0 * s, GRID, if k == 0 { 0.09 } else { 0.04 });
             c.polyline(&[(x0 - 6.0 * s, py), (x0, py)], 1.2 * s, FRAME, 1.0);
             c.text(TextCmd {
                 text: fmt_tick(v),
@@ -1399,7 +1412,7 @@ impl Scene<'_> {
         }
 
         // Frame.
-        c.polyline(&[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)], 1.2 * s, FRAME, 1.0);
+        c.polyline(&[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)], (1.2 * s).max(1.0), FRAME, 1.0);
 
         // Title and subtitle.
         c.text(TextCmd {
@@ -1514,12 +1527,17 @@ impl Scene<'_> {
             ));
         }
         if let Some(ring) = f.singularity {
-            let text = if ring > 0.0 {
-                format!("naked ring singularity  r = 0 (radius {} M)", fmt_num(ring))
+            if ring > 0.0 {
+                circles.push((
+                    line(SINGULARITY, 0.95, 2.0 * s, Stroke::Solid),
+                    format!("naked ring singularity  r = 0 (radius {} M)", fmt_num(ring)),
+                ));
             } else {
-                "naked singularity  r = 0".to_string()
-            };
-            circles.push((line(SINGULARITY, 0.95, 2.0 * s, Stroke::Solid), text));
+                circles.push((
+                    Glyph::Dot { color: SINGULARITY },
+                    "naked singularity  r = 0".to_string(),
+                ));
+            }
         }
         for &(d, _, r) in &f.photon {
             let name = match d {
@@ -1561,10 +1579,11 @@ impl Scene<'_> {
             .fold(0.0, f64::max);
         let w = pad * 2.0 + glyph_w + 10.0 * s + text_w;
         let h = pad * 2.0 + row * entries.len() as f64 - (row - size);
-        let bx = l.left + 14.0 * s;
-        let by = if top { l.top + 14.0 * s } else { l.top + l.ph - 14.0 * s - h };
+        let bx = (l.left + 14.0 * s).floor() + 0.5;
+        let by = (if top { l.top + 14.0 * s } else { l.top + l.ph - 14.0 * s - h }).floor() + 0.5;
+        let (w, h) = (w.round(), h.round());
         c.fill_rect(bx, by, bx + w, by + h, (11, 15, 33), 0.8);
-        c.polyline(&[(bx, by), (bx + w, by), (bx + w, by + h), (bx, by + h), (bx, by)], 1.0 * s, FRAME, 0.7);
+        c.polyline(&[(bx, by), (bx + w, by), (bx + w, by + h), (bx, by + h), (bx, by)], s.max(1.0), FRAME, 0.7);
         for (i, (glyph, text)) in entries.iter().enumerate() {
             let cy = by + pad + row * i as f64 + 0.5 * size;
             let gx = bx + pad;
@@ -1592,6 +1611,9 @@ impl Scene<'_> {
                     let ctr = (gx + 0.5 * glyph_w, cy);
                     c.fill_disk(ctr, 8.0 * s, fill, 1.0);
                     c.polyline(&circle_points(ctr, 8.0 * s), 1.2 * s, rim, 0.9);
+                }
+                Glyph::Dot { color } => {
+                    c.fill_disk((gx + 0.5 * glyph_w, cy), 3.5 * s, color, 1.0);
                 }
                 Glyph::Note => {
                     tx = gx;

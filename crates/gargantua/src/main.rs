@@ -3,6 +3,7 @@
 //! Exit codes: 0 success, 1 a run-time failure (e.g. an output that cannot be written),
 //! 2 bad input (scene file, `--set`, arguments) with a message naming the problem.
 
+mod geodesics;
 mod trace;
 
 use clap::{Args, Parser, Subcommand};
@@ -31,6 +32,8 @@ struct Cli {
 enum Command {
     /// Trace one light ray backwards from the camera and print a JSON report.
     Trace(TraceArgs),
+    /// Draw a fan of light rays in the equatorial plane (PNG or SVG).
+    Geodesics(GeodesicsArgs),
 }
 
 /// Options shared by every command that reads a scene.
@@ -75,6 +78,30 @@ struct TraceArgs {
     path: bool,
 }
 
+#[derive(Args)]
+struct GeodesicsArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Output file, .png or .svg.
+    #[arg(short, long, default_value = "rays.png")]
+    output: PathBuf,
+    /// Number of rays in the fan (1..=2000).
+    #[arg(long, default_value_t = 41)]
+    rays: usize,
+    /// Half-width of the plotted square, in M.
+    #[arg(long, default_value_t = 20.0)]
+    extent: f64,
+    /// Impact parameters span ±this, in M.
+    #[arg(long, default_value_t = 12.0)]
+    max_impact: f64,
+    /// Image width in pixels (100..=8000).
+    #[arg(long, default_value_t = 1200)]
+    width: u32,
+    /// Image height in pixels (100..=8000).
+    #[arg(long, default_value_t = 1200)]
+    height: u32,
+}
+
 /// A failure with its exit code.
 pub struct Failure {
     pub code: u8,
@@ -110,6 +137,27 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Trace(args) => {
             let scene = args.scene.load()?;
             trace::run(&scene, args.alpha, args.beta, args.path)
+        }
+        Command::Geodesics(args) => {
+            let scene = args.scene.load()?;
+            let spacetime = scene.build_spacetime()?;
+            let options = geodesics::GeodesicsOptions {
+                rays: args.rays,
+                extent: args.extent,
+                max_impact: args.max_impact,
+                width: args.width,
+                height: args.height,
+            };
+            let summary = geodesics::draw(&spacetime, &scene.caption(), &options, &args.output).map_err(Failure::input)?;
+            eprintln!(
+                "wrote {}: {} rays, {} captured, {} escaped, {} other",
+                args.output.display(),
+                summary.rays,
+                summary.captured,
+                summary.escaped,
+                summary.other
+            );
+            Ok(())
         }
     }
 }

@@ -10,6 +10,9 @@
 //!
 //! Units: geometric (G = c = 1), lengths in units of M; angles in the file are degrees.
 
+mod render_sections;
+pub use render_sections::*;
+
 use serde::{Deserialize, Serialize};
 use spacetime::custom::{CustomCoordinates, CustomMetricSpec};
 use spacetime::{CustomSpacetime, Spacetime};
@@ -177,6 +180,19 @@ pub struct CameraSection {
     /// Degrees about the spin axis. Default 0.
     #[serde(default)]
     pub azimuth: f64,
+    /// Full vertical angle of view in degrees, 0.01..=179. Default 30.
+    #[serde(default = "default_fov")]
+    pub fov: f64,
+    /// Point the camera looks at, Cartesian (x, y, z) in M. Default the centre.
+    #[serde(default)]
+    pub target: [f64; 3],
+    /// Rotation of the picture about the viewing direction, degrees. Default 0.
+    #[serde(default)]
+    pub roll: f64,
+}
+
+fn default_fov() -> f64 {
+    30.0
 }
 
 fn default_distance() -> f64 {
@@ -192,6 +208,9 @@ impl Default for CameraSection {
             distance: default_distance(),
             inclination: default_inclination(),
             azimuth: 0.0,
+            fov: default_fov(),
+            target: [0.0; 3],
+            roll: 0.0,
         }
     }
 }
@@ -238,6 +257,20 @@ pub struct Scene {
     pub camera: CameraSection,
     #[serde(default)]
     pub integrator: IntegratorSection,
+    #[serde(default)]
+    pub image: ImageSection,
+    #[serde(default)]
+    pub disk: DiskSection,
+    #[serde(default)]
+    pub orbital: OrbitalSection,
+    #[serde(default)]
+    pub sky: SkySection,
+    #[serde(default)]
+    pub effects: EffectsSection,
+    #[serde(default)]
+    pub post: PostSection,
+    #[serde(default)]
+    pub time: TimeSection,
 }
 
 /// Parses TOML text into a table; the error carries line and column.
@@ -486,6 +519,18 @@ impl Scene {
         if !cam.azimuth.is_finite() {
             return Err(SceneError::new("camera.azimuth", format!("must be a finite angle in degrees, got {}", cam.azimuth)));
         }
+        if !(cam.fov >= 0.01 && cam.fov <= 179.0) {
+            return Err(SceneError::new("camera.fov", format!("must be a vertical angle of view between 0.01 and 179 degrees, got {}", cam.fov)));
+        }
+        if cam.target.iter().any(|v| !v.is_finite()) || !cam.roll.is_finite() {
+            return Err(SceneError::new("camera.target", "camera.target and camera.roll must be finite"));
+        }
+        validate_image(&self.image)?;
+        validate_disk(&self.disk)?;
+        validate_orbital(&self.orbital)?;
+        validate_sky(&self.sky)?;
+        validate_post(&self.post)?;
+        validate_time(&self.time)?;
 
         let it = &self.integrator;
         if !(1e-14..=1e-3).contains(&it.tolerance) {

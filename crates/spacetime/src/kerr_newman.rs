@@ -203,7 +203,9 @@ impl KerrNewman {
     pub fn horizons(&self) -> Vec<f64> {
         let m = self.mass;
         let disc = m * m - self.spin * self.spin - self.charge * self.charge;
-        if m == 0.0 || disc < 0.0 {
+        // For M < 0 the roots are negative; they exist only on the r < 0 sheet, which a
+        // non-spinning spacetime does not have (there r = 0 is a point, not a disk).
+        if m == 0.0 || disc < 0.0 || (m < 0.0 && self.spin == 0.0) {
             return Vec::new();
         }
         let s = disc.sqrt();
