@@ -51,7 +51,7 @@ pub mod tonemap;
 
 pub use blackbody::{
     blackbody_chromaticity, blackbody_rgb_unit, blackbody_xyz, blackbody_xyz_with,
-    BlackbodyTable, Observer,
+    blackbody_radiance_rgb, BlackbodyTable, Observer,
 };
 pub use cmf::{cmf_table, cmf_wss};
 pub use planck::{planck_radiance, planck_radiance_nm};

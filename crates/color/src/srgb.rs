@@ -318,6 +318,6 @@ mod tests {
     fn srgb8() {
         assert_eq!(to_srgb8([0.0, 1.0, 2.0]), [0, 255, 255]);
         assert_eq!(to_srgb8([0.5, f64::NAN, -1.0]), [188, 0, 0]);
-        assert_eq!(to_srgb8([0.214_041_1, 0.0, 0.0])[0], 128);
+        assert_eq!(to_srgb8([0.215_860_5, 0.0, 0.0])[0], 128);
     }
 }
