@@ -72,8 +72,13 @@ pub fn luminance(temperature_k: f64) -> f64 {
 
 /// Linear sRGB of a blackbody normalised to unit luminance (Y = 1), 1 nm table.
 ///
-/// Not clipped: below ≈ 1900 K the blue component is negative (the Planckian locus
-/// leaves the sRGB triangle past its red–green edge; see [`crate::srgb::clip_to_gamut`]).
+/// "Unit luminance" means CIE Y = 1 exactly (the Y row of
+/// [`crate::srgb::LINEAR_SRGB_TO_XYZ`]); the Rec. 709 weights of
+/// [`crate::srgb::luminance`] give 1 ± 1e-4 × (|r| + |g| + |b|).
+///
+/// Not clipped: below ≈ 1901 K the blue component is negative, below ≈ 964 K the green
+/// one too (the Planckian locus leaves the sRGB triangle across its red–green edge; see
+/// [`crate::srgb::clip_to_gamut`]).
 /// For T so low that everything underflows (≲ 60 K) returns the T → 0 limit, the colour
 /// of the 830 nm end of the table.
 pub fn blackbody_rgb_unit(temperature_k: f64) -> [f64; 3] {
@@ -102,7 +107,8 @@ fn unit_rgb(xyz: [f64; 3]) -> [f64; 3] {
 /// Texel `i` (of `len()`) holds, for T_i = T_min (T_max/T_min)^(i/(len−1)):
 ///
 /// `[r, g, b, ln Y]` — `r, g, b`: linear sRGB of the blackbody normalised to luminance
-/// Y = 1 ([`blackbody_rgb_unit`]; not clipped, so the blue of T ≲ 1900 K is negative);
+/// Y = 1 ([`blackbody_rgb_unit`]; not clipped, so the blue of T < 1901 K and the green
+/// of T < 964 K are negative);
 /// `ln Y`: natural log of [`luminance`] (W sr⁻¹ m⁻²).
 ///
 /// So `radiance_rgb(T) = rgb_unit(T) * luminance(T)`. Lookups interpolate linearly in
@@ -141,18 +147,36 @@ impl BlackbodyTable {
             t_min > 0.0 && t_max > t_min && t_max.is_finite(),
             "BlackbodyTable: need 0 < t_min < t_max, got {t_min} .. {t_max}"
         );
-        assert!(len >= 2, "BlackbodyTable: need at least 2 texels, got {len}");
+        assert!(
+            len >= 2,
+            "BlackbodyTable: need at least 2 texels, got {len}"
+        );
         let ln_t_min = t_min.ln();
         let ln_step = (t_max.ln() - ln_t_min) / (len - 1) as f64;
         let texels = (0..len)
             .map(|i| {
-                let t = if i == len - 1 { t_max } else { (ln_t_min + i as f64 * ln_step).exp() };
+                let t = if i == len - 1 {
+                    t_max
+                } else {
+                    (ln_t_min + i as f64 * ln_step).exp()
+                };
                 let xyz = blackbody_xyz(t);
                 let rgb = unit_rgb(xyz);
-                [rgb[0] as f32, rgb[1] as f32, rgb[2] as f32, xyz[1].ln() as f32]
+                [
+                    rgb[0] as f32,
+                    rgb[1] as f32,
+                    rgb[2] as f32,
+                    xyz[1].ln() as f32,
+                ]
             })
             .collect();
-        Self { t_min, t_max, ln_t_min, ln_step, texels }
+        Self {
+            t_min,
+            t_max,
+            ln_t_min,
+            ln_step,
+            texels,
+        }
     }
 
     /// The process-wide default table (500 K – 100 000 K, 1024 texels), built on first
@@ -204,6 +228,9 @@ impl BlackbodyTable {
     /// Continuous texel index s ∈ [0, len − 1] of temperature `t` (clamped; NaN and
     /// T ≤ 0 map to 0, +∞ to len − 1).
     pub fn index_coord(&self, t: f64) -> f64 {
+        if t >= self.t_max {
+            return (self.len() - 1) as f64;
+        }
         let s = (t.ln() - self.ln_t_min) / self.ln_step;
         if s.is_nan() {
             0.0
@@ -227,7 +254,9 @@ impl BlackbodyTable {
     }
 
     /// Unit-luminance linear sRGB colour of a blackbody at `t` (Y = 1, not clipped),
-    /// interpolated linearly in ln T, clamped to the table ends.
+    /// interpolated linearly in ln T, clamped to the table ends (T ≤ T_min, NaN → the
+    /// T_min colour; T ≥ T_max → the T_max colour). Measured error of the default table
+    /// mid-texel: 3.3e-6 of the largest channel.
     pub fn lookup(&self, t: f64) -> [f32; 3] {
         let v = self.interp(t);
         [v[0] as f32, v[1] as f32, v[2] as f32]
@@ -239,17 +268,22 @@ impl BlackbodyTable {
         luminance(t)
     }
 
-    /// Y(T) from the table, ln Y interpolated linearly in ln T (relative error ~1e-6
-    /// inside the table). Outside [T_min, T_max] extrapolates with the end slope
+    /// Y(T) from the table, ln Y interpolated linearly in ln T. Relative error of the
+    /// default table, measured mid-texel: 1.2e-4 at 500 K (where ln Y ≈ −c₂/(λT) curves
+    /// most in ln T), 4e-5 at 2000 K, 2e-5 at 5000 K, 6e-7 at 90 000 K. Outside [T_min, T_max] extrapolates with the end slope
     /// d ln Y / d ln T — a reasonable continuation (Y ∝ T towards Rayleigh–Jeans at the
     /// hot end), but use [`Self::luminance`] where accuracy matters there.
     pub fn luminance_interp(&self, t: f64) -> f64 {
-        if !(t > 0.0) {
+        if t.is_nan() || t <= 0.0 {
             return 0.0;
         }
         let n = self.len();
         let s = (t.ln() - self.ln_t_min) / self.ln_step;
-        let i = if s < 0.0 { 0 } else { (s.floor() as usize).min(n - 2) };
+        let i = if s < 0.0 {
+            0
+        } else {
+            (s.floor() as usize).min(n - 2)
+        };
         let f = s - i as f64;
         let (a, b) = (self.texels[i][3] as f64, self.texels[i + 1][3] as f64);
         (a + f * (b - a)).exp()
@@ -276,7 +310,10 @@ impl BlackbodyTable {
 
     /// The texels as little-endian bytes (16 per texel), for APIs that take `&[u8]`.
     pub fn to_le_bytes(&self) -> Vec<u8> {
-        self.as_f32_slice().iter().flat_map(|v| v.to_le_bytes()).collect()
+        self.as_f32_slice()
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect()
     }
 }
 

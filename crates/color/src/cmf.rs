@@ -45,8 +45,10 @@ fn lobe(lambda: f64, mu: f64, sigma_lo: f64, sigma_hi: f64) -> f64 {
 /// ```
 ///
 /// λ in nm. Defined for all λ (it decays smoothly instead of stopping at 360/830 nm).
-/// Accuracy against the table: see the crate tests (max |Δ| ≈ 0.02 on x̄, ȳ, z̄ whose
-/// peaks are ≈ 1–1.8; blackbody chromaticity within 0.001 for T ≥ 3000 K).
+/// Accuracy against the 1 nm table (measured in the tests): max |Δ| = 0.0148 for x̄ (at
+/// 631 nm), 0.0076 for ȳ (528 nm), 0.0238 for z̄ (425 nm) (peaks ≈ 1.06, 1, 1.78);
+/// Planckian chromaticity within max(|Δx|, |Δy|) = 1.03e-3 at 3000 K, < 1e-3 above
+/// ≈ 3030 K, < 2e-4 above 6000 K; ≈ 1e-2 at 1000 K.
 pub fn cmf_wss(lambda_nm: f64) -> [f64; 3] {
     let l = lambda_nm;
     let x = 1.056 * lobe(l, 599.8, 37.9, 31.0) + 0.362 * lobe(l, 442.0, 16.0, 26.7)
@@ -72,7 +74,10 @@ mod tests {
         assert_eq!(cmf_table(600.0), [1.0622, 0.631, 0.0008]);
         assert_eq!(cmf_table(450.0), [0.33620, 0.038, 1.77211]);
         // ȳ peaks at 555 nm with value 1.
-        let peak = CIE_1931_2DEG.iter().max_by(|a, b| a[2].total_cmp(&b[2])).unwrap();
+        let peak = CIE_1931_2DEG
+            .iter()
+            .max_by(|a, b| a[2].total_cmp(&b[2]))
+            .unwrap();
         assert_eq!(peak[0], 555.0);
     }
 
@@ -99,9 +104,9 @@ mod tests {
                 max[k] = max[k].max((f[k] - row[k + 1]).abs());
             }
         }
-        // Measured: see the report in the crate docs / tests/reference.rs.
-        assert!(max[0] < 0.03, "x̄ max |Δ| = {}", max[0]);
-        assert!(max[1] < 0.03, "ȳ max |Δ| = {}", max[1]);
-        assert!(max[2] < 0.05, "z̄ max |Δ| = {}", max[2]);
+        // Measured 0.0148, 0.0076, 0.0238 (see cmf_wss docs).
+        assert!(max[0] < 0.016, "x̄ max |Δ| = {}", max[0]);
+        assert!(max[1] < 0.008, "ȳ max |Δ| = {}", max[1]);
+        assert!(max[2] < 0.025, "z̄ max |Δ| = {}", max[2]);
     }
 }

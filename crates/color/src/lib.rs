@@ -21,12 +21,13 @@
 //!   luminance Y is (Y, Y, Y). The XYZ→sRGB matrix is the one in
 //!   `shared/reference/physics-values.md`; its inverse is computed from it at compile
 //!   time, so the round trip is exact to rounding.
-//! * **Out-of-gamut values are kept.** Blackbodies cooler than ≈ 1900 K (and the
-//!   Planckian locus around ≈ 3000–4000 K only marginally) lie outside the sRGB gamut:
-//!   their linear sRGB has a slightly negative component (blue for cool bodies). Tables
-//!   and conversions keep the signed linear values; call [`srgb::clip_to_gamut`]
-//!   (desaturation towards the white of equal luminance) when a non-negative colour is
-//!   needed.
+//! * **Out-of-gamut values are kept.** The Planckian locus leaves the sRGB triangle
+//!   (across its red–green edge) below ≈ 1901 K: cooler blackbodies have a negative
+//!   *blue* component, and below ≈ 964 K a negative green one as well. Hotter ones are
+//!   inside the gamut all the way to T → ∞ (limit chromaticity ≈ (0.2399, 0.2341));
+//!   red never goes negative. Tables and conversions keep the signed linear values;
+//!   call [`srgb::clip_to_gamut`] (desaturation towards the white of equal luminance)
+//!   when a non-negative colour is needed.
 //! * **Redshift:** a blackbody at T seen with frequency ratio g is a blackbody at g T, so
 //!   a Doppler/gravitationally shifted emitter is coloured by looking up `g * T` (and its
 //!   ȳ-weighted radiance is `luminance(g T)`; the bolometric one scales as g⁴).
@@ -50,8 +51,8 @@ pub mod srgb;
 pub mod tonemap;
 
 pub use blackbody::{
-    blackbody_chromaticity, blackbody_rgb_unit, blackbody_xyz, blackbody_xyz_with,
-    blackbody_radiance_rgb, BlackbodyTable, Observer,
+    blackbody_chromaticity, blackbody_radiance_rgb, blackbody_rgb_unit, blackbody_xyz,
+    blackbody_xyz_with, BlackbodyTable, Observer,
 };
 pub use cmf::{cmf_table, cmf_wss};
 pub use planck::{planck_radiance, planck_radiance_nm};

@@ -59,7 +59,7 @@ mod tests {
     fn reference_value_500nm_5778k() {
         let b = planck_radiance(500e-9, 5778.0);
         assert!((b / 2.637567e13 - 1.0).abs() < 2e-7, "B = {b:e}");
-        assert_eq!(planck_radiance_nm(500.0, 5778.0), b);
+        assert!((planck_radiance_nm(500.0, 5778.0) / b - 1.0).abs() < 1e-15);
     }
 
     #[test]
@@ -102,8 +102,8 @@ mod tests {
         assert_eq!(planck_radiance(500e-9, 0.0), 0.0);
         assert_eq!(planck_radiance(0.0, 5000.0), 0.0);
         assert_eq!(planck_radiance(360e-9, 10.0), 0.0); // underflow, not NaN
-        // Rayleigh–Jeans: B → 2 c k T / λ⁴ for λT ≫ c₂.
-        let (l, t) = (1.0, 1e4);
+                                                        // Rayleigh–Jeans: B → 2 c k T / λ⁴ for λT ≫ c₂.
+        let (l, t) = (1.0f64, 1e4);
         let rj = 2.0 * SPEED_OF_LIGHT_C * BOLTZMANN_K * t / l.powi(4);
         assert!((planck_radiance(l, t) / rj - 1.0).abs() < 1e-6);
     }

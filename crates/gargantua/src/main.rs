@@ -4,6 +4,7 @@
 //! 2 bad input (scene file, `--set`, arguments) with a message naming the problem.
 
 mod geodesics;
+mod render_cmd;
 mod trace;
 
 use clap::{Args, Parser, Subcommand};
@@ -34,6 +35,49 @@ enum Command {
     Trace(TraceArgs),
     /// Draw a fan of light rays in the equatorial plane (PNG or SVG).
     Geodesics(GeodesicsArgs),
+    /// Render a scene file or preset to PNG (8-bit sRGB) or EXR (linear float channels).
+    Render(RenderArgs),
+    /// Print the fully resolved scene (every default filled in) as TOML.
+    Scene(ScenePrintArgs),
+    /// List the built-in presets.
+    Presets,
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// Scene file (TOML) or preset name (see `gargantua presets`); default: the
+    /// `interstellar` preset.
+    scene: Option<String>,
+    /// Override a scene key, e.g. --set disk.temperature=9000 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
+    /// Output image: .png (tone-mapped sRGB) or .exr (linear RGB + bolometric, redshift, radius).
+    #[arg(short, long, default_value = "gargantua.png")]
+    output: PathBuf,
+    /// Image width in pixels (image.width).
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height in pixels (image.height).
+    #[arg(long)]
+    height: Option<u32>,
+    /// Samples per pixel (image.spp).
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Write render statistics (rays, steps, fates, seconds, nan_pixels) as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    stats: Option<PathBuf>,
+    /// No progress bar or summary.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct ScenePrintArgs {
+    /// Scene file or preset name; default: the `interstellar` preset.
+    scene: Option<String>,
+    /// Override a scene key (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
 }
 
 /// Options shared by every command that reads a scene.
@@ -137,6 +181,28 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Trace(args) => {
             let scene = args.scene.load()?;
             trace::run(&scene, args.alpha, args.beta, args.path)
+        }
+        Command::Render(args) => {
+            let mut overrides = args.overrides.clone();
+            for (key, v) in [("image.width", args.width), ("image.height", args.height), ("image.spp", args.spp)] {
+                if let Some(v) = v {
+                    overrides.push(format!("{key}={v}"));
+                }
+            }
+            let scene = render_cmd::load(args.scene.as_deref(), &overrides)?;
+            render_cmd::render(
+                &scene,
+                &render_cmd::RenderRequest { output: &args.output, stats: args.stats.as_deref(), quiet: args.quiet },
+            )
+        }
+        Command::Scene(args) => {
+            let scene = render_cmd::load(args.scene.as_deref(), &args.overrides)?;
+            render_cmd::print_scene(&scene);
+            Ok(())
+        }
+        Command::Presets => {
+            render_cmd::presets();
+            Ok(())
         }
         Command::Geodesics(args) => {
             let scene = args.scene.load()?;

@@ -93,18 +93,14 @@ impl Orbital {
     /// The error message says which range was violated, e.g.
     /// `"l must be in 0..n (n = 3), got l = 3"`.
     pub fn new(n: u32, l: u32, m: i32, kind: OrbitalKind) -> Result<Self, String> {
-        if n < 1 || n > MAX_PRINCIPAL {
-            return Err(format!(
-                "n must be in 1..={MAX_PRINCIPAL}, got n = {n}"
-            ));
+        if !(1..=MAX_PRINCIPAL).contains(&n) {
+            return Err(format!("n must be in 1..={MAX_PRINCIPAL}, got n = {n}"));
         }
         if l >= n {
             return Err(format!("l must be in 0..n (n = {n}), got l = {l}"));
         }
         if m.unsigned_abs() > l {
-            return Err(format!(
-                "m must be in -l..=l (l = {l}), got m = {m}"
-            ));
+            return Err(format!("m must be in -l..=l (l = {l}), got m = {m}"));
         }
         let mu = m.unsigned_abs();
         // (n−l−1)!/(n+l)! = 1/∏_{j=n−l}^{n+l} j: a product of 2l+1 factors, no overflow.
@@ -196,7 +192,11 @@ impl Orbital {
         match self.kind {
             OrbitalKind::Real => {
                 // √2 (−1)^m P cos|m|φ or sin|m|φ; angular_factor already holds the trig part.
-                let sign = if self.m.unsigned_abs() % 2 == 1 { -1.0 } else { 1.0 };
+                let sign = if self.m.unsigned_abs() % 2 == 1 {
+                    -1.0
+                } else {
+                    1.0
+                };
                 (sign * amplitude, 0.0)
             }
             OrbitalKind::Complex => {
@@ -276,7 +276,11 @@ impl Orbital {
         let r = (s2 + x[2] * x[2]).sqrt();
         // At the origin the direction is undefined; any choice works because ρ^l = 0 there
         // for l > 0 and Y_00 is constant.
-        let (cos_theta, sin_theta) = if r > 0.0 { (x[2] / r, s2.sqrt() / r) } else { (1.0, 0.0) };
+        let (cos_theta, sin_theta) = if r > 0.0 {
+            (x[2] / r, s2.sqrt() / r)
+        } else {
+            (1.0, 0.0)
+        };
         let mu = self.m.unsigned_abs();
         let p = legendre_cos_sin(self.l, mu, cos_theta, sin_theta);
         match self.kind {
@@ -602,7 +606,16 @@ mod tests {
     #[test]
     fn mean_radius_matches_closed_form() {
         let rule = GaussLegendre::new(8);
-        for (n, l) in [(1, 0), (2, 0), (2, 1), (3, 2), (4, 1), (6, 3), (10, 9), (12, 0)] {
+        for (n, l) in [
+            (1, 0),
+            (2, 0),
+            (2, 1),
+            (3, 2),
+            (4, 1),
+            (6, 3),
+            (10, 9),
+            (12, 0),
+        ] {
             let orbital = Orbital::new(n, l, 0, OrbitalKind::Complex).unwrap();
             let r_max = orbital.radius_containing(1.0 - 1e-12) * 1.5;
             let panels = (r_max / 0.25).ceil() as usize;
@@ -707,7 +720,10 @@ mod tests {
                         let orbital = Orbital::new(n, l, m, kind).unwrap();
                         for p in points {
                             let d = orbital.density(p);
-                            assert!(d.is_finite() && d >= 0.0, "({n},{l},{m}) {kind:?} {p:?}: {d}");
+                            assert!(
+                                d.is_finite() && d >= 0.0,
+                                "({n},{l},{m}) {kind:?} {p:?}: {d}"
+                            );
                         }
                         assert!(orbital.extent().is_finite() && orbital.extent() > 0.0);
                         assert!(orbital.max_density_estimate() > 0.0);
@@ -749,11 +765,16 @@ mod tests {
         for (n, l) in [(3, 2), (4, 3), (5, 1)] {
             for m in 1..=(l as i32) {
                 let plus = Orbital::new(n, l, m, OrbitalKind::Real).unwrap().density(p);
-                let minus = Orbital::new(n, l, -m, OrbitalKind::Real).unwrap().density(p);
+                let minus = Orbital::new(n, l, -m, OrbitalKind::Real)
+                    .unwrap()
+                    .density(p);
                 for sign in [1, -1] {
                     let complex = Orbital::new(n, l, sign * m, OrbitalKind::Complex).unwrap();
                     let c = complex.density(p);
-                    assert!((0.5 * (plus + minus) - c).abs() < 1e-14 * c, "({n},{l},{m})");
+                    assert!(
+                        (0.5 * (plus + minus) - c).abs() < 1e-14 * c,
+                        "({n},{l},{m})"
+                    );
                     let (re, im) = complex.wavefunction(p);
                     assert!((re * re + im * im - c).abs() < 1e-14 * c);
                 }
@@ -770,8 +791,12 @@ mod tests {
         // Y_{l,−m} = (−1)^m Y*_lm, R real: ψ_{n,l,−m} = (−1)^m ψ*_{n,l,m}.
         let p = [0.4, 1.7, -0.9];
         for m in 1..=3i32 {
-            let (a_re, a_im) = Orbital::new(4, 3, m, OrbitalKind::Complex).unwrap().wavefunction(p);
-            let (b_re, b_im) = Orbital::new(4, 3, -m, OrbitalKind::Complex).unwrap().wavefunction(p);
+            let (a_re, a_im) = Orbital::new(4, 3, m, OrbitalKind::Complex)
+                .unwrap()
+                .wavefunction(p);
+            let (b_re, b_im) = Orbital::new(4, 3, -m, OrbitalKind::Complex)
+                .unwrap()
+                .wavefunction(p);
             let sign = if m % 2 == 1 { -1.0 } else { 1.0 };
             assert!((b_re - sign * a_re).abs() < 1e-15);
             assert!((b_im + sign * a_im).abs() < 1e-15);
@@ -788,10 +813,15 @@ mod tests {
             let inside: f64 = (0..panels)
                 .map(|i| {
                     let a = radius * i as f64 / panels as f64;
-                    rule.integrate(a, a + radius / panels as f64, |r| orbital.radial_probability(r))
+                    rule.integrate(a, a + radius / panels as f64, |r| {
+                        orbital.radial_probability(r)
+                    })
                 })
                 .sum();
-            assert!((inside - EXTENT_FRACTION).abs() < 1e-10, "n = {n}, l = {l}: {inside}");
+            assert!(
+                (inside - EXTENT_FRACTION).abs() < 1e-10,
+                "n = {n}, l = {l}: {inside}"
+            );
         }
         // 1s: P(<R) = 1 − e^{−2R}(1 + 2R + 2R²); solve for 0.999 independently.
         let one_s = Orbital::new(1, 0, 0, OrbitalKind::Complex).unwrap();
@@ -820,7 +850,10 @@ mod tests {
                     largest = largest.max(orbital.density(u));
                 }
                 assert!(largest <= peak * (1.0 + 1e-9), "({n},{l},{m}) {kind:?}");
-                assert!(largest > 0.5 * peak, "({n},{l},{m}) {kind:?}: {largest} vs {peak}");
+                assert!(
+                    largest > 0.5 * peak,
+                    "({n},{l},{m}) {kind:?}: {largest} vs {peak}"
+                );
             }
         }
     }

@@ -11,22 +11,23 @@
 //! [`Perlin::noise3`] is Perlin's *Improved Noise* reference implementation:
 //!
 //! * the point's unit lattice cell is found with `floor`; the cell's corner
-//!   indices are wrapped with `i32 & 255`, which is well defined for negative
+//!   integer indices are wrapped with `& 255`, which is well defined for negative
 //!   coordinates in two's complement (so noise is continuous across 0);
 //! * each of the 8 corners is hashed through the 256-entry permutation `P`:
 //!   `P[(P[(P[x] + y) & 255] + z) & 255]` — the `& 255` replaces the 512-entry
 //!   "doubled" table of the reference code and gives identical values;
 //! * the hash's low 4 bits pick one of the 12 cube-edge gradients
 //!   `(±1,±1,0), (±1,0,±1), (0,±1,±1)`, four of them repeated to make 16
-//!   (`(1,1,0), (-1,1,0), (0,-1,1), (0,-1,-1)`), exactly as in Perlin's `grad`;
+//!   (`(1,1,0), (-1,1,0), (0,-1,1), (0,-1,-1)`), exactly as in Perlin's `grad`
+//!   (evaluated from the table [`GRADIENTS`] instead of branches — same values);
 //! * corner contributions `g · (p − corner)` are blended with the quintic fade
 //!   `6t⁵ − 15t⁴ + 10t³`, whose first *and second* derivatives vanish at 0 and 1,
 //!   so the noise is C² across cell faces (the 1985 cubic `3t² − 2t³` is only C¹,
 //!   which shows as creases once the noise is used as a density or bump).
 //!
 //! The value is exactly 0 at every integer lattice point and lies in about
-//! [−1.04, 1.04]; it is *not* rescaled, so it matches the reference bit for bit
-//! when built with [`Perlin::reference`] (Perlin's own table).
+//! [−1.04, 1.04]; it is *not* rescaled, so with [`Perlin::reference`] (Perlin's
+//! own table) it reproduces his Java `ImprovedNoise` values (tested to 1e-15).
 //!
 //! # Seeding: reproducible permutation from a `u32`
 //!
@@ -57,8 +58,10 @@
 //! unless the shader is compiled without contraction). The two precisions agree to
 //! ~1e-6 for coordinates of magnitude ≲ 100; f32 loses the fractional part
 //! entirely beyond 2²⁴, so keep noise coordinates small (the disk uses `r / scale`).
-//! Lattice indices come from `floor(x) as i32`, which saturates outside the i32
-//! range like WGSL's `i32(f32)`.
+//! Lattice indices are `floor(c)` as a 64-bit integer (computed by truncation),
+//! then `& 255`; a WGSL port can use `i32(floor(c)) & 255`, which gives the same
+//! index for |c| < 2³¹ (f32 has no fractional bits left long before that). The
+//! 64 bits matter on the CPU only: high octaves of the f64 fBm reach 10¹⁰.
 //!
 //! # Fractal sums
 //!
@@ -68,6 +71,12 @@
 //! octaves — adding octaves adds detail, not amplitude. [`Perlin::turbulence`] is
 //! the same sum of `|noise|` (Perlin 1985's "turbulence"), in [0, ~1], giving the
 //! billowy, creased look of hot plasma.
+//!
+//! [`Perlin::noise3_periodic_x`] and [`Perlin::fbm_periodic_x`] are the same
+//! noise with the x lattice index taken modulo an integer period, so a pattern
+//! can wrap around the disk's azimuth without a seam (x = φ/2π × period); the
+//! fBm scales the period by `lacunarity^i` per octave, exact for integer
+//! lacunarity.
 //!
 //! Octave `i` is additionally shifted by `i × OCTAVE_OFFSET` (a fixed vector of
 //! f32-exact constants). Without the shift, with an integer lacunarity every octave
@@ -142,7 +151,8 @@ pub struct Perlin {
 /// for both precisions guarantees the f64 and f32 paths evaluate the same
 /// expressions in the same order — the f32 instance is the shader's reference.
 macro_rules! perlin_impl {
-    ($t:ty, $noise:ident, $fbm:ident, $turb:ident, $sum:ident, $prec:literal) => {
+    ($t:ty, $noise:ident, $fbm:ident, $turb:ident, $noise_px:ident, $fbm_px:ident,
+     $lattice:ident, $sum:ident, $prec:literal) => {
         #[doc = concat!("Improved Perlin noise at `p` in ", $prec, ".")]
         ///
         /// About [−1.04, 1.04], exactly 0 at integer lattice points, C² smooth.
@@ -151,21 +161,65 @@ macro_rules! perlin_impl {
         #[inline]
         pub fn $noise(&self, p: [$t; 3]) -> $t {
             let [x, y, z] = p;
-            let (fx, fy, fz) = (x.floor(), y.floor(), z.floor());
-            // Saturating float→int (as WGSL's i32()), then two's-complement `& 255`
-            // is the lattice index modulo 256, correct for negative cells too.
-            let xi = (fx as i32 & 255) as usize;
-            let yi = (fy as i32 & 255) as usize;
-            let zi = (fz as i32 & 255) as usize;
+            // floor via truncation: `floor` is a libm call on baseline x86-64, and
+            // this is exactly floor(c) for |c| < 2⁶³ (see `floor_i64`).
+            let (ix, iy, iz) = (floor_i64(x), floor_i64(y), floor_i64(z));
+            let (fx, fy, fz) = (ix as $t, iy as $t, iz as $t);
+            // Two's-complement `& 255` is the lattice index modulo 256, correct for
+            // negative cells too (−1 → 255).
+            let xi = (ix & 255) as usize;
+            let yi = (iy & 255) as usize;
+            let zi = (iz & 255) as usize;
             // Position inside the cell, in [0, 1].
-            let (x, y, z) = (x - fx, y - fy, z - fz);
+            let frac = [x - fx, y - fy, z - fz];
+            self.$lattice(frac, xi, (xi + 1) & 255, yi, zi)
+        }
+
+        #[doc = concat!("Noise in ", $prec, " that is periodic in x with integer period `period`: `f(x + period, y, z) = f(x, y, z)`.")]
+        ///
+        /// The x lattice index is taken modulo `period` before hashing (so any
+        /// period ≥ 1 works, not only divisors of 256); y and z are as in the
+        /// plain noise, which this equals bit for bit on `0 ≤ x < period − 1` when
+        /// `period` is a multiple of 256. For wrapping a pattern around an angle:
+        /// `x = φ / 2π · period`. The lattice arithmetic is 64-bit so periods and
+        /// coordinates beyond 2³¹ (high octaves of large periods) stay exact.
+        ///
+        /// # Panics
+        /// If `period < 1`.
+        #[inline]
+        pub fn $noise_px(&self, p: [$t; 3], period: i64) -> $t {
+            assert!(period >= 1, "noise period must be >= 1, got {period}");
+            let [x, y, z] = p;
+            let ix = floor_i64(x);
+            let fx = ix as $t;
+            let x0 = ix.rem_euclid(period);
+            let x1 = if x0 + 1 == period { 0 } else { x0 + 1 };
+            let (iy, iz) = (floor_i64(y), floor_i64(z));
+            let (fy, fz) = (iy as $t, iz as $t);
+            let frac = [x - fx, y - fy, z - fz];
+            self.$lattice(
+                frac,
+                (x0 & 255) as usize,
+                (x1 & 255) as usize,
+                (iy & 255) as usize,
+                (iz & 255) as usize,
+            )
+        }
+
+        /// The 8-corner gradient blend of Perlin 2002, given the position inside
+        /// the cell and the wrapped lattice indices of its low (`xi0`, `yi`, `zi`)
+        /// and high-x (`xi1`) corners (the high y/z corners are `+ 1`, wrapped by
+        /// the `& 255` of the hash). Shared by the plain and periodic noise.
+        #[inline(always)]
+        fn $lattice(&self, frac: [$t; 3], xi0: usize, xi1: usize, yi: usize, zi: usize) -> $t {
+            let [x, y, z] = frac;
             let (u, v, w) = (fade(x), fade(y), fade(z));
 
             let pm = &self.perm;
-            let a = pm[xi] as usize + yi;
+            let a = pm[xi0 & 255] as usize + yi;
             let aa = pm[a & 255] as usize + zi;
             let ab = pm[(a + 1) & 255] as usize + zi;
-            let b = pm[(xi + 1) & 255] as usize + yi;
+            let b = pm[xi1 & 255] as usize + yi;
             let ba = pm[b & 255] as usize + zi;
             let bb = pm[(b + 1) & 255] as usize + zi;
             let h = |i: usize| pm[i & 255];
@@ -194,15 +248,31 @@ macro_rules! perlin_impl {
         /// noise's own range (≈ [−1, 1]) for any octave count. Typical values:
         /// `lacunarity = 2`, `gain = 0.5`. Returns 0 when `octaves == 0`.
         pub fn $fbm(&self, p: [$t; 3], octaves: u32, lacunarity: $t, gain: $t) -> $t {
-            self.$sum(p, octaves, lacunarity, gain, false)
+            self.$sum(p, 0, octaves, lacunarity, gain, false)
+        }
+
+        #[doc = concat!("fBm in ", $prec, " periodic in x with integer period `period` (see the periodic noise).")]
+        ///
+        /// Octave `i` uses the periodic noise with period `round(period · lacunarity^i)`,
+        /// so the sum is exactly periodic when `lacunarity` is an integer (2, 3, 4);
+        /// with a fractional lacunarity the higher octaves would show a seam.
+        /// Otherwise identical to the plain fBm (same offsets, weights, normalisation).
+        ///
+        /// # Panics
+        /// If `period < 1`.
+        pub fn $fbm_px(&self, p: [$t; 3], period: i32, octaves: u32, lacunarity: $t, gain: $t) -> $t {
+            assert!(period >= 1, "noise period must be >= 1, got {period}");
+            self.$sum(p, period as i64, octaves, lacunarity, gain, false)
         }
 
         #[doc = concat!("Turbulence in ", $prec, ": like the fBm but summing `|noise|`; in [0, ~1].")]
         pub fn $turb(&self, p: [$t; 3], octaves: u32, lacunarity: $t, gain: $t) -> $t {
-            self.$sum(p, octaves, lacunarity, gain, true)
+            self.$sum(p, 0, octaves, lacunarity, gain, true)
         }
 
-        fn $sum(&self, p: [$t; 3], octaves: u32, lacunarity: $t, gain: $t, abs: bool) -> $t {
+        /// Shared fractal sum; `period == 0` means not periodic.
+        #[inline(always)]
+        fn $sum(&self, p: [$t; 3], period: i64, octaves: u32, lacunarity: $t, gain: $t, abs: bool) -> $t {
             let off = [
                 OCTAVE_OFFSET[0] as $t,
                 OCTAVE_OFFSET[1] as $t,
@@ -219,7 +289,13 @@ macro_rules! perlin_impl {
                     p[1] * freq + s * off[1],
                     p[2] * freq + s * off[2],
                 ];
-                let n = self.$noise(q);
+                let n = if period == 0 {
+                    self.$noise(q)
+                } else {
+                    // In f64 so large periods × frequencies round to the right integer.
+                    let octave_period = (period as f64 * freq as f64).round() as i64;
+                    self.$noise_px(q, octave_period.max(1))
+                };
                 sum += amp * if abs { n.abs() } else { n };
                 norm += amp.abs();
                 freq *= lacunarity;
@@ -238,7 +314,9 @@ macro_rules! perlin_impl {
 impl Perlin {
     /// Noise whose permutation is [`permutation_from_seed`]`(seed)`.
     pub fn new(seed: u32) -> Self {
-        Self { perm: permutation_from_seed(seed) }
+        Self {
+            perm: permutation_from_seed(seed),
+        }
     }
 
     /// Noise built on an explicit permutation table.
@@ -249,7 +327,10 @@ impl Perlin {
     pub fn from_permutation(perm: [u8; 256]) -> Self {
         let mut seen = [false; 256];
         for &v in &perm {
-            assert!(!seen[v as usize], "Perlin::from_permutation: value {v} appears twice");
+            assert!(
+                !seen[v as usize],
+                "Perlin::from_permutation: value {v} appears twice"
+            );
             seen[v as usize] = true;
         }
         Self { perm }
@@ -258,7 +339,9 @@ impl Perlin {
     /// Noise with Perlin's own 2002 table ([`REFERENCE_PERMUTATION`]), for checking
     /// against published `ImprovedNoise` values.
     pub fn reference() -> Self {
-        Self { perm: REFERENCE_PERMUTATION }
+        Self {
+            perm: REFERENCE_PERMUTATION,
+        }
     }
 
     /// The 256-entry permutation table, for upload to the GPU back end.
@@ -277,26 +360,102 @@ impl Perlin {
         out
     }
 
-    perlin_impl!(f64, noise3, fbm, turbulence, fractal_sum, "f64");
-    perlin_impl!(f32, noise3_f32, fbm_f32, turbulence_f32, fractal_sum_f32, "f32 (the GPU reference)");
+    perlin_impl!(
+        f64,
+        noise3,
+        fbm,
+        turbulence,
+        noise3_periodic_x,
+        fbm_periodic_x,
+        lattice,
+        fractal_sum,
+        "f64"
+    );
+    perlin_impl!(
+        f32,
+        noise3_f32,
+        fbm_f32,
+        turbulence_f32,
+        noise3_periodic_x_f32,
+        fbm_periodic_x_f32,
+        lattice_f32,
+        fractal_sum_f32,
+        "f32 (the GPU reference)"
+    );
+}
+
+/// [`GRADIENTS`] with each component cast to `$t`, evaluated at compile time.
+macro_rules! grad_table {
+    ($t:ty) => {{
+        let mut out = [[0.0 as $t; 3]; 16];
+        let mut i = 0;
+        while i < 16 {
+            let mut c = 0;
+            while c < 3 {
+                out[i][c] = GRADIENTS[i][c] as $t;
+                c += 1;
+            }
+            i += 1;
+        }
+        out
+    }};
 }
 
 /// Generic float operations shared by both precisions (private; only what the
 /// macro needs, so the expression order is fixed in one place).
-trait NoiseFloat: Copy + core::ops::Add<Output = Self> + core::ops::Sub<Output = Self> + core::ops::Mul<Output = Self> + core::ops::Neg<Output = Self> {
+trait NoiseFloat:
+    Copy
+    + PartialOrd
+    + core::ops::Add<Output = Self>
+    + core::ops::Sub<Output = Self>
+    + core::ops::Mul<Output = Self>
+    + core::ops::Neg<Output = Self>
+{
     const SIX: Self;
     const FIFTEEN: Self;
     const TEN: Self;
+    /// [`GRADIENTS`] as `Self`, converted at compile time (converting the `i8`
+    /// components per call cost more than the rest of `grad`).
+    const GRADIENTS: [[Self; 3]; 16];
+    fn from_i64(v: i64) -> Self;
+    fn trunc_i64(self) -> i64;
 }
 impl NoiseFloat for f64 {
     const SIX: Self = 6.0;
     const FIFTEEN: Self = 15.0;
     const TEN: Self = 10.0;
+    const GRADIENTS: [[Self; 3]; 16] = grad_table!(f64);
+    #[inline(always)]
+    fn from_i64(v: i64) -> Self {
+        v as f64
+    }
+    #[inline(always)]
+    fn trunc_i64(self) -> i64 {
+        self as i64
+    }
 }
 impl NoiseFloat for f32 {
     const SIX: Self = 6.0;
     const FIFTEEN: Self = 15.0;
     const TEN: Self = 10.0;
+    const GRADIENTS: [[Self; 3]; 16] = grad_table!(f32);
+    #[inline(always)]
+    fn from_i64(v: i64) -> Self {
+        v as f32
+    }
+    #[inline(always)]
+    fn trunc_i64(self) -> i64 {
+        self as i64
+    }
+}
+
+/// `floor(c)` as an `i64`: truncate toward zero (saturating), then step down by
+/// one for negative non-integers. Equals `c.floor() as i64` for every |c| < 2⁶³;
+/// NaN gives 0. A shader uses `i32(floor(c))` — same value for |c| < 2³¹.
+#[inline(always)]
+fn floor_i64<T: NoiseFloat>(c: T) -> i64 {
+    let t = c.trunc_i64();
+    t - (c < T::from_i64(t)) as i64
 }
 
 /// Quintic fade 6t⁵ − 15t⁴ + 10t³ in Perlin's Horner order `t³(t(6t − 15) + 10)`.
@@ -311,20 +470,40 @@ fn lerp<T: NoiseFloat>(t: T, a: T, b: T) -> T {
     a + t * (b - a)
 }
 
-/// Dot product of `(x, y, z)` with the gradient selected by the hash's low 4 bits
-/// (12 cube edges + 4 repeats), branch structure exactly as in Perlin 2002.
+/// Perlin's 16 gradients, `GRADIENTS[hash & 15]`: the 12 cube-edge midpoints
+/// followed by the 4 repeats `(1,1,0), (-1,1,0), (0,-1,1), (0,-1,-1)`. This is
+/// the table form of the branches in Perlin's `grad` (same vectors, same order);
+/// a shader can use it as a `const` array.
+pub const GRADIENTS: [[i8; 3]; 16] = [
+    [1, 1, 0],
+    [-1, 1, 0],
+    [1, -1, 0],
+    [-1, -1, 0],
+    [1, 0, 1],
+    [-1, 0, 1],
+    [1, 0, -1],
+    [-1, 0, -1],
+    [0, 1, 1],
+    [0, -1, 1],
+    [0, 1, -1],
+    [0, -1, -1],
+    [1, 1, 0],
+    [0, -1, 1],
+    [-1, 1, 0],
+    [0, -1, -1],
+];
+
+/// `GRADIENTS[hash & 15] · (x, y, z)`, evaluated as `(gx·x + gy·y) + gz·z`.
+///
+/// Perlin's reference selects components with data-dependent branches; with
+/// incoherent hashes (high octaves, random access) those mispredict, and noise3
+/// measured ~1.6× slower that way. Multiplying by the exact components
+/// 0/±1 gives the same value as his `±u ± v` (up to the sign of an exact zero),
+/// branch-free — which is also how a GPU evaluates it.
 #[inline(always)]
 fn grad<T: NoiseFloat>(hash: u8, x: T, y: T, z: T) -> T {
-    let h = hash & 15;
-    let u = if h < 8 { x } else { y };
-    let v = if h < 4 {
-        y
-    } else if h == 12 || h == 14 {
-        x
-    } else {
-        z
-    };
-    (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
+    let g = &T::GRADIENTS[(hash & 15) as usize];
+    g[0] * x + g[1] * y + g[2] * z
 }
 
 #[cfg(test)]
@@ -350,7 +529,8 @@ mod tests {
 
     fn is_permutation(p: &[u8; 256]) -> bool {
         let mut seen = [false; 256];
-        p.iter().all(|&v| !std::mem::replace(&mut seen[v as usize], true))
+        p.iter()
+            .all(|&v| !std::mem::replace(&mut seen[v as usize], true))
     }
 
     #[test]
@@ -366,19 +546,24 @@ mod tests {
     }
 
     #[test]
-    fn pcg32_matches_published_recipe() {
-        // Pin the generator's first outputs so a silent change (which would break
-        // CPU/GPU agreement) fails loudly. Values computed by hand from the recipe
-        // in the module docs: state0 = 0 -> state1 = 2891336453.
+    fn pcg32_and_shuffle_are_pinned() {
+        // Pin the generator and the shuffle so a silent change (which would break
+        // CPU/GPU agreement) fails loudly. Expected values come from an independent
+        // Python transcription of the recipe in the module docs.
         let mut s = 0u32;
-        let r = pcg32_next(&mut s);
-        assert_eq!(s, 2_891_336_453);
-        let word = ((s >> ((s >> 28) + 4)) ^ s).wrapping_mul(277_803_737);
-        assert_eq!(r, (word >> 22) ^ word);
-        // And the permutation for seed 0 is pinned by its first entries.
-        let p = permutation_from_seed(0);
-        let again: Vec<u8> = p[..8].to_vec();
-        assert_eq!(again, permutation_from_seed(0)[..8].to_vec());
+        let first: Vec<u32> = (0..4).map(|_| pcg32_next(&mut s)).collect();
+        assert_eq!(
+            first,
+            [129_708_002, 582_399_676, 1_006_035_121, 1_462_727_737]
+        );
+        assert_eq!(
+            permutation_from_seed(0)[..16],
+            [0, 162, 20, 140, 75, 2, 223, 73, 22, 12, 31, 97, 21, 203, 186, 245]
+        );
+        assert_eq!(
+            permutation_from_seed(42)[..16],
+            [250, 242, 184, 128, 211, 176, 17, 9, 97, 41, 147, 3, 143, 224, 229, 217]
+        );
     }
 
     #[test]
@@ -386,11 +571,15 @@ mod tests {
         let n = Perlin::new(7);
         let packed = n.permutation_packed_u32();
         for i in 0..256 {
-            assert_eq!(((packed[i / 4] >> (8 * (i % 4))) & 255) as u8, n.permutation()[i]);
+            assert_eq!(
+                ((packed[i / 4] >> (8 * (i % 4))) & 255) as u8,
+                n.permutation()[i]
+            );
         }
     }
 
     #[test]
+    #[allow(clippy::approx_constant)] // 3.14 is the published input, not π
     fn matches_perlin_reference_value() {
         // Ken Perlin's Java ImprovedNoise.noise(3.14, 42, 7) = 0.13691995878400012.
         let v = Perlin::reference().noise3([3.14, 42.0, 7.0]);
@@ -403,6 +592,30 @@ mod tests {
         let mut p = REFERENCE_PERMUTATION;
         p[0] = p[1];
         let _ = Perlin::from_permutation(p);
+    }
+
+    #[test]
+    fn gradient_table_equals_perlins_branches() {
+        // Perlin's original `grad`, verbatim, against the table form used here.
+        fn reference(hash: u8, x: f64, y: f64, z: f64) -> f64 {
+            let h = hash & 15;
+            let u = if h < 8 { x } else { y };
+            let v = if h < 4 {
+                y
+            } else if h == 12 || h == 14 {
+                x
+            } else {
+                z
+            };
+            (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
+        }
+        let mut rng = Rng(1);
+        for _ in 0..1000 {
+            let [x, y, z] = rng.point(-2.0, 2.0);
+            for h in 0..=255u8 {
+                assert_eq!(grad(h, x, y, z), reference(h, x, y, z), "hash {h}");
+            }
+        }
     }
 
     #[test]
@@ -419,7 +632,10 @@ mod tests {
                 differ += 1;
             }
         }
-        assert!(differ > 900, "only {differ}/1000 points differ between seeds");
+        assert!(
+            differ > 900,
+            "only {differ}/1000 points differ between seeds"
+        );
     }
 
     #[test]
@@ -464,8 +680,9 @@ mod tests {
         let mean = s1 / count as f64;
         let sd = (s2 / count as f64 - mean * mean).sqrt();
         assert!(mean.abs() < 0.01, "mean {mean}");
-        // Improved noise has sd ≈ 0.19 over uniformly random points.
-        assert!((0.12..0.3).contains(&sd), "sd {sd}");
+        // Improved noise has sd ≈ 0.27 over uniformly random points (measured
+        // 0.2665 over 10⁶); a broken hash or fade moves it far from that.
+        assert!((0.22..0.32).contains(&sd), "sd {sd}");
     }
 
     #[test]
@@ -495,17 +712,27 @@ mod tests {
         let n = Perlin::new(77);
         let mut rng = Rng(5);
         let mut worst_same_input = 0.0f64;
+        let mut worst = 0.0f64;
         for _ in 0..100_000 {
-            let p = rng.point(-100.0, 100.0);
+            // |p| ≤ 10: rounding p itself to f32 costs ≤ 5e-7 per coordinate.
+            let p = rng.point(-10.0, 10.0);
             let pf = [p[0] as f32, p[1] as f32, p[2] as f32];
             let a = n.noise3(p);
             let b = n.noise3_f32(pf) as f64;
-            assert!((a - b).abs() < 1e-5, "{p:?}: {a} vs {b}");
-            // Same (f32-rounded) input: only the arithmetic precision differs.
-            let a2 = n.noise3([pf[0] as f64, pf[1] as f64, pf[2] as f64]);
-            worst_same_input = worst_same_input.max((a2 - b).abs());
+            worst = worst.max((a - b).abs());
+            // Farther out, compare on the same (f32-rounded) input so that only the
+            // arithmetic precision differs, not the f32 quantisation of the point.
+            let q = rng.point(-1000.0, 1000.0);
+            let qf = [q[0] as f32, q[1] as f32, q[2] as f32];
+            let a2 = n.noise3([qf[0] as f64, qf[1] as f64, qf[2] as f64]);
+            let b2 = n.noise3_f32(qf) as f64;
+            worst_same_input = worst_same_input.max((a2 - b2).abs());
         }
-        assert!(worst_same_input < 2e-6, "{worst_same_input}");
+        assert!(worst < 1e-5, "f32 vs f64 differ by {worst}");
+        assert!(
+            worst_same_input < 1e-5,
+            "same-input f32 vs f64 differ by {worst_same_input}"
+        );
         for _ in 0..10_000 {
             let p = rng.point(-10.0, 10.0);
             let pf = [p[0] as f32, p[1] as f32, p[2] as f32];
@@ -524,7 +751,7 @@ mod tests {
         assert_eq!(f(0.0), 0.0);
         assert_eq!(f(1.0), 1.0);
         assert!((f(0.5) - 0.5).abs() < 1e-15);
-        for t in [0.1, 0.37, 0.8] {
+        for t in [0.1f64, 0.37, 0.8] {
             let exact = 6.0 * t.powi(5) - 15.0 * t.powi(4) + 10.0 * t.powi(3);
             assert!((f(t) - exact).abs() < 1e-14);
         }
@@ -533,7 +760,10 @@ mod tests {
         for t0 in [0.0, 1.0] {
             let d1 = (f(t0 + h) - f(t0 - h)) / (2.0 * h);
             let d2 = (f(t0 + h) - 2.0 * f(t0) + f(t0 - h)) / (h * h);
-            assert!(d1.abs() < 1e-6 && d2.abs() < 1e-2, "t0 {t0}: f' {d1}, f'' {d2}");
+            assert!(
+                d1.abs() < 1e-6 && d2.abs() < 1e-2,
+                "t0 {t0}: f' {d1}, f'' {d2}"
+            );
         }
     }
 
@@ -563,8 +793,18 @@ mod tests {
             );
             biggest_curvature = biggest_curvature.max(d2_left.abs());
         }
-        // Guard against a vacuous pass (e.g. constant noise).
-        assert!(biggest_curvature > 1.0, "{biggest_curvature}");
+        // On a face the quintic fade makes the along-axis curvature itself vanish
+        // (fade''(0) = 0), so the values above are small; with the cubic fade they
+        // would differ by ~6× the corner-value jump. Guard against a vacuous
+        // finite-difference setup by checking curvature is O(1) inside cells.
+        assert!(biggest_curvature < 0.05, "{biggest_curvature}");
+        let mut inside: f64 = 0.0;
+        for _ in 0..200 {
+            let p = rng.point(-30.0, 30.0);
+            let at = |dx: f64| n.noise3([p[0] + dx, p[1], p[2]]);
+            inside = inside.max(((at(h) - 2.0 * at(0.0) + at(-h)) / (h * h)).abs());
+        }
+        assert!(inside > 1.0, "interior curvature only {inside}");
     }
 
     #[test]
@@ -599,8 +839,75 @@ mod tests {
     fn fbm_not_zero_on_lattice() {
         // The per-octave offset keeps higher octaves alive at integer points.
         let n = Perlin::new(4);
-        let v: f64 = (0..10).map(|i| n.fbm([i as f64, 2.0, 3.0], 5, 2.0, 0.5).abs()).sum();
+        let v: f64 = (0..10)
+            .map(|i| n.fbm([i as f64, 2.0, 3.0], 5, 2.0, 0.5).abs())
+            .sum();
         assert!(v > 1e-3, "{v}");
+    }
+
+    #[test]
+    fn periodic_noise_and_fbm_wrap_exactly() {
+        let n = Perlin::new(9);
+        let mut rng = Rng(41);
+        for period in [1i64, 3, 7, 64, 256, 300, 4096] {
+            for _ in 0..500 {
+                let p = rng.point(-50.0, 50.0);
+                let a = n.noise3_periodic_x(p, period);
+                // Shift by whole periods (exact in f64 for these magnitudes).
+                let b = n.noise3_periodic_x([p[0] + period as f64, p[1], p[2]], period);
+                let c = n.noise3_periodic_x([p[0] - 2.0 * period as f64, p[1], p[2]], period);
+                assert!(
+                    (a - b).abs() < 1e-9 && (a - c).abs() < 1e-9,
+                    "period {period}"
+                );
+                assert!(a.abs() <= 1.1);
+            }
+            // Continuous across the wrap point x = period ≡ 0.
+            let lo = n.noise3_periodic_x([period as f64 - 1e-9, 0.4, 0.6], period);
+            let hi = n.noise3_periodic_x([1e-9, 0.4, 0.6], period);
+            assert!((lo - hi).abs() < 1e-7, "period {period}: {lo} vs {hi}");
+        }
+        // With a multiple of 256 it is the plain noise on [0, period − 1).
+        for _ in 0..500 {
+            let p = [
+                rng.range(0.0, 511.0),
+                rng.range(-9.0, 9.0),
+                rng.range(-9.0, 9.0),
+            ];
+            assert_eq!(n.noise3_periodic_x(p, 512), n.noise3(p));
+        }
+        // fBm: periodic for integer lacunarity, for every octave (including
+        // periods beyond 2³¹ at high octaves: 4096 · 4¹¹ ≈ 1.7e10).
+        for (period, lac, octaves) in [(16, 2.0, 6), (4096, 4.0, 12), (5, 3.0, 8)] {
+            for _ in 0..200 {
+                let p = rng.point(0.0, period as f64);
+                let a = n.fbm_periodic_x(p, period, octaves, lac, 0.5);
+                let b = n.fbm_periodic_x(
+                    [p[0] + period as f64, p[1], p[2]],
+                    period,
+                    octaves,
+                    lac,
+                    0.5,
+                );
+                assert!((a - b).abs() < 1e-6, "period {period}: {a} vs {b}");
+                assert!(a.abs() <= 1.1);
+                // The f32 reference agrees while coordinates stay small (4 octaves
+                // here: ≤ ~140); at 4096 · 4⁵ f32 has no fractional bits left.
+                if period <= 16 {
+                    let pf = [p[0] as f32, p[1] as f32, p[2] as f32];
+                    let af = n.fbm_periodic_x_f32(pf, period, 4, lac as f32, 0.5) as f64;
+                    let pd = [pf[0] as f64, pf[1] as f64, pf[2] as f64];
+                    let ad = n.fbm_periodic_x(pd, period, 4, lac, 0.5);
+                    assert!((af - ad).abs() < 1e-5, "f32 periodic fbm {af} vs {ad}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "period must be >= 1")]
+    fn periodic_noise_rejects_bad_period() {
+        let _ = Perlin::new(1).fbm_periodic_x([0.5; 3], 0, 4, 2.0, 0.5);
     }
 
     #[test]

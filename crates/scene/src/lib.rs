@@ -412,6 +412,37 @@ impl Scene {
         Ok(scene)
     }
 
+    /// The scene with every default written out (the spacetime parameters its kind uses),
+    /// so that its TOML shows everything and renders identically when read back.
+    pub fn resolved(&self) -> Scene {
+        let mut s = self.clone();
+        let st = &mut s.spacetime;
+        let (spin, charge) = match st.kind {
+            SpacetimeKind::Kerr => (0.9, 0.0),
+            SpacetimeKind::KerrNewman => (0.5, 0.5),
+            SpacetimeKind::ReissnerNordstrom => (0.0, 0.5),
+            _ => (0.0, 0.0),
+        };
+        if st.kind != SpacetimeKind::Custom {
+            let used = st.kind.parameters();
+            if used.contains(&"mass") {
+                st.mass.get_or_insert(1.0);
+            }
+            if used.contains(&"spin") {
+                st.spin.get_or_insert(spin);
+            }
+            if used.contains(&"charge") {
+                st.charge.get_or_insert(charge);
+            }
+            if used.contains(&"throat") {
+                st.throat.get_or_insert(1.0);
+            }
+        } else if let Some(c) = &mut st.custom {
+            c.scale.get_or_insert(1.0);
+        }
+        s
+    }
+
     /// The scene as TOML.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_default()

@@ -14,11 +14,15 @@ pub struct ImageSection {
     pub height: u32,
     /// Samples per pixel (stratified), 1..=4096; rounded up to a square number of strata.
     pub spp: u32,
+    /// Relative tolerance of the geodesic integrator for pictures, 1e-12..=1e-4 (looser
+    /// than `integrator.tolerance`, which serves single-ray diagnostics: an error of 1e-7
+    /// of the distance is far below a pixel).
+    pub tolerance: f64,
 }
 
 impl Default for ImageSection {
     fn default() -> Self {
-        ImageSection { width: 1280, height: 720, spp: 1 }
+        ImageSection { width: 1280, height: 720, spp: 1, tolerance: 1e-7 }
     }
 }
 
@@ -70,7 +74,7 @@ pub struct NoiseSection {
     /// Density = smooth profile × exp(contrast × noise); 0..=10.
     pub contrast: f64,
     pub seed: u32,
-    /// Frequency ratio between octaves, 1.5..=4.
+    /// Frequency ratio between octaves: 2, 3 or 4.
     pub lacunarity: f64,
     /// Amplitude ratio between octaves, 0..=1.
     pub gain: f64,
@@ -302,10 +306,22 @@ impl Default for BloomSection {
     }
 }
 
+/// What the 8-bit picture shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Channel {
+    /// The blackbody colours.
+    Color,
+    /// The observed bolometric intensity as grey (Luminet's figure; g⁴F/π for the thin disk).
+    Bolometric,
+}
+
 /// `[post]`: exposure, tone mapping, bloom.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PostSection {
+    /// color | bolometric
+    pub channel: Channel,
     /// Exposure in stops (×2^exposure), −30..=30.
     pub exposure: f64,
     /// aces | reinhard | none
@@ -315,7 +331,7 @@ pub struct PostSection {
 
 impl Default for PostSection {
     fn default() -> Self {
-        PostSection { exposure: 0.0, tone_map: ToneMapKind::Aces, bloom: BloomSection::default() }
+        PostSection { channel: Channel::Color, exposure: 0.0, tone_map: ToneMapKind::Aces, bloom: BloomSection::default() }
     }
 }
 
@@ -361,6 +377,7 @@ pub fn validate_image(im: &ImageSection) -> Result<(), SceneError> {
             ),
         ));
     }
+    range("image.tolerance", im.tolerance, 1e-12, 1e-4, "a relative integration tolerance")?;
     if im.spp == 0 || im.spp > 4096 {
         return Err(SceneError::new("image.spp", format!("must be between 1 and 4096 samples per pixel, got {}", im.spp)));
     }
@@ -401,7 +418,12 @@ pub fn validate_disk(d: &DiskSection) -> Result<(), SceneError> {
     }
     positive("disk.noise.scale_z", n.scale_z, 1e4)?;
     range("disk.noise.contrast", n.contrast, 0.0, 10.0, "a contrast")?;
-    range("disk.noise.lacunarity", n.lacunarity, 1.5, 4.0, "a frequency ratio")?;
+    if ![2.0, 3.0, 4.0].contains(&n.lacunarity) {
+        return Err(SceneError::new(
+            "disk.noise.lacunarity",
+            format!("must be 2, 3 or 4 (a whole frequency ratio keeps every octave periodic around the disk), got {}", n.lacunarity),
+        ));
+    }
     range("disk.noise.gain", n.gain, 0.0, 1.0, "an amplitude ratio")?;
     Ok(())
 }

@@ -229,9 +229,10 @@ pub mod kerr {
     pub fn omega(mass: f64, spin: f64, r: f64, direction: Direction) -> f64 {
         let sm = mass.sqrt();
         let sign = if spin >= 0.0 { 1.0 } else { -1.0 };
+        let r32 = r * r.sqrt();
         match direction {
-            Direction::Prograde => sign * sm / (r.powf(1.5) + spin.abs() * sm),
-            Direction::Retrograde => -sign * sm / (r.powf(1.5) - spin.abs() * sm),
+            Direction::Prograde => sign * sm / (r32 + spin.abs() * sm),
+            Direction::Retrograde => -sign * sm / (r32 - spin.abs() * sm),
         }
     }
 }

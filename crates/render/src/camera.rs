@@ -1,0 +1,116 @@
+//! The pinhole camera: pixel → initial state of a backward ray, built in the camera
+//! observer's local tetrad (static, or ZAMO inside an ergosphere; see
+//! `spacetime::observer`).
+//!
+//! Screen convention: the camera looks towards `camera.target` (default the centre),
+//! "up" is the direction of the +z (spin) axis projected on the screen, "right" is
+//! forward × up, then `camera.roll` turns the picture about the viewing direction. A
+//! pixel (px, py) (continuous, origin top-left, y down) maps to the direction
+//! forward + u·right + v·up with u = (px − W/2)·s, v = (H/2 − py)·s,
+//! s = 2 tan(fov/2)/H: square pixels, `fov` the full vertical angle.
+//! For a distant camera looking at the centre, u·D and v·D are Bardeen's α and β.
+
+use spacetime::launch::{ray_from_tetrad, CameraPlacement};
+use spacetime::linalg::{self, Vec4};
+use spacetime::observer::Tetrad;
+use spacetime::{RayState, Spacetime};
+
+/// A camera ready to launch rays.
+#[derive(Clone, Debug)]
+pub struct Camera {
+    pub pos: Vec4,
+    pub sheet: f64,
+    pub tetrad: Tetrad,
+    /// Viewing axes in tetrad components (e_r, e_θ, e_φ).
+    forward: [f64; 3],
+    right: [f64; 3],
+    up: [f64; 3],
+    scale: f64,
+    width: f64,
+    height: f64,
+}
+
+impl Camera {
+    /// Builds the camera of a scene; the error says why no observer can be placed there.
+    pub fn new(spacetime: &Spacetime, scene: &scene::Scene, width: u32, height: u32) -> Result<Camera, String> {
+        let placement: CameraPlacement = scene.camera_placement();
+        let (pos, sheet, tetrad) = placement.tetrad(spacetime).map_err(|e| e.0)?;
+        // Direction to the target in flat spherical components at the camera (the camera
+        // is far enough out that this is the direction one means by "look at").
+        let theta = placement.safe_inclination();
+        let phi = placement.azimuth;
+        let (st, ct) = theta.sin_cos();
+        let (sp, cp) = phi.sin_cos();
+        let e_r = [st * cp, st * sp, ct];
+        let e_t = [ct * cp, ct * sp, -st];
+        let e_p = [-sp, cp, 0.0];
+        let cam_xyz = [pos[1], pos[2], pos[3]];
+        let t = scene.camera.target;
+        let d = [t[0] - cam_xyz[0], t[1] - cam_xyz[1], t[2] - cam_xyz[2]];
+        let dn = linalg::norm3(&d);
+        let forward = if dn > 0.0 {
+            linalg::normalize3(&[linalg::dot3(&d, &e_r), linalg::dot3(&d, &e_t), linalg::dot3(&d, &e_p)])
+        } else {
+            [-1.0, 0.0, 0.0]
+        };
+        // "Up" is towards the +z axis: −e_θ, made orthogonal to the viewing direction.
+        let mut up_ref = [0.0, -1.0, 0.0];
+        if linalg::norm3(&linalg::cross3(&forward, &up_ref)) < 1e-9 {
+            up_ref = [0.0, 0.0, 1.0];
+        }
+        let right0 = linalg::normalize3(&linalg::cross3(&forward, &up_ref));
+        let up0 = linalg::cross3(&right0, &forward);
+        let (sr, cr) = scene.camera.roll.to_radians().sin_cos();
+        let right = [
+            cr * right0[0] + sr * up0[0],
+            cr * right0[1] + sr * up0[1],
+            cr * right0[2] + sr * up0[2],
+        ];
+        let up = [
+            cr * up0[0] - sr * right0[0],
+            cr * up0[1] - sr * right0[1],
+            cr * up0[2] - sr * right0[2],
+        ];
+        let half = (scene.camera.fov.to_radians() * 0.5).tan();
+        Ok(Camera {
+            pos,
+            sheet,
+            tetrad,
+            forward,
+            right,
+            up,
+            scale: 2.0 * half / height as f64,
+            width: width as f64,
+            height: height as f64,
+        })
+    }
+
+    /// The backward ray through continuous pixel coordinates (px, py).
+    pub fn ray(&self, spacetime: &Spacetime, px: f64, py: f64) -> Option<RayState> {
+        let u = (px - 0.5 * self.width) * self.scale;
+        let v = (0.5 * self.height - py) * self.scale;
+        let n = linalg::normalize3(&[
+            self.forward[0] + u * self.right[0] + v * self.up[0],
+            self.forward[1] + u * self.right[1] + v * self.up[1],
+            self.forward[2] + u * self.right[2] + v * self.up[2],
+        ]);
+        ray_from_tetrad(spacetime, self.pos, self.sheet, &self.tetrad, n).ok()
+    }
+
+    /// Pixel coordinates where a direction in tetrad components lands (inverse of `ray`
+    /// for directions in front of the camera).
+    pub fn project(&self, n: [f64; 3]) -> Option<(f64, f64)> {
+        let f = linalg::dot3(&n, &self.forward);
+        if f <= 0.0 {
+            return None;
+        }
+        let u = linalg::dot3(&n, &self.right) / f;
+        let v = linalg::dot3(&n, &self.up) / f;
+        Some((u / self.scale + 0.5 * self.width, 0.5 * self.height - v / self.scale))
+    }
+
+    /// Angular size of one pixel at the centre, radians.
+    pub fn pixel_angle(&self) -> f64 {
+        self.scale
+    }
+}

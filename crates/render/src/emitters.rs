@@ -1,0 +1,699 @@
+//! Emitters: the volumetric accretion disk, the thin Novikov–Thorne disk, and the
+//! hydrogen-orbital volume, and the radiative transfer along a ray through them.
+//!
+//! Radiative transfer (Rybicki & Lightman 1979, §1.4; in curved spacetime with the
+//! invariant I_ν/ν³, Misner, Thorne & Wheeler §22.6): along the backward ray,
+//!   I_obs = Σ_steps S_obs · (1 − e^{−Δτ}) · e^{−τ_before},
+//! with Δτ = α · Δl the optical depth of the step measured in the gas frame
+//! (Δl = E_gas Δλ, E_gas = −p·u_gas for the photon normalised to E = 1 at infinity) and
+//! S_obs the source function seen by the camera. For thermal gas at temperature T moving
+//! with 4-velocity u, g³ B_{ν/g}(T) = B_ν(gT) exactly, with g = (p·u)_cam/(p·u)_gas: a
+//! blackbody at T is seen as a blackbody at gT, and its bolometric brightness scales as
+//! g⁴. The renderer keeps the two parts separately switchable: colour from
+//! unit_rgb(T_c) with T_c = gT (`effects.color_shift`) or T, brightness (T_b/T_ref)⁴ with
+//! T_b = gT (`effects.beaming`) or T, where T_ref = 6500 K sets the brightness scale
+//! (a hotter disk is brighter; exposure compensates). The integration stops when the
+//! transmittance falls below 10⁻⁴.
+
+use crate::hydrogen::{Orbital, OrbitalKind};
+use crate::noise::Perlin;
+use crate::thin_disk::ThinDisk;
+use scene::{DiskModel, InnerEdge, Scene, TemperatureProfile};
+use spacetime::linalg::Vec4;
+use spacetime::{Direction, RayState, Spacetime, StepObserver};
+
+/// Reference temperature of the brightness scale.
+pub const T_REF: f64 = 6500.0;
+/// Rays stop once this little light gets through.
+pub const MIN_TRANSMITTANCE: f64 = 1e-4;
+
+/// Relativistic switches.
+#[derive(Clone, Copy, Debug)]
+pub struct Effects {
+    pub beaming: bool,
+    pub color_shift: bool,
+    pub gravitational_redshift: bool,
+}
+
+/// Rotation and the two cross-faded noise copies.
+#[derive(Clone, Copy, Debug)]
+struct Crossfade {
+    /// Weight and pattern time of each copy: copy 1 weighted sin²(π frac(kt)) at
+    /// t − floor(kt)/k, copy 2 weighted cos²(π frac(kt)) at t − floor(kt − ½)/k. Each
+    /// copy's phase jumps back when its weight is zero, so the pattern never winds up.
+    copies: [(f64, f64); 2],
+}
+
+impl Crossfade {
+    fn new(t: f64, k: f64, rotate: bool) -> Self {
+        if !rotate {
+            return Crossfade { copies: [(1.0, 0.0), (0.0, 0.0)] };
+        }
+        let kt = k * t;
+        let frac = kt - kt.floor();
+        let w1 = (std::f64::consts::PI * frac).sin().powi(2);
+        let t1 = t - kt.floor() / k;
+        let t2 = t - (kt - 0.5).floor() / k;
+        Crossfade { copies: [(w1, t1), (1.0 - w1, t2)] }
+    }
+}
+
+/// The volumetric disk.
+#[derive(Clone, Debug)]
+pub struct VolumeDisk {
+    pub r_in: f64,
+    pub r_out: f64,
+    inner_falloff: f64,
+    outer_falloff: f64,
+    thickness: f64,
+    flare: f64,
+    density_power: f64,
+    /// Absorption coefficient per unit density: the mid-plane optical depth at r_in is `opacity`.
+    kappa: f64,
+    brightness: f64,
+    temperature: f64,
+    profile: Profile,
+    noise: Option<NoiseField>,
+    crossfade: Crossfade,
+    direction: Direction,
+    /// `radial_exact` on RADIAL_CELLS + 1 radii.
+    table: Vec<[f64; 2]>,
+}
+
+/// Cells of the radial lookup table.
+const RADIAL_CELLS: usize = 4096;
+
+#[derive(Clone, Debug)]
+struct NoiseField {
+    perlin: Perlin,
+    octaves: u32,
+    scale_r: f64,
+    cells_phi: u32,
+    scale_z: f64,
+    contrast: f64,
+    lacunarity: f64,
+    gain: f64,
+}
+
+/// A radial temperature profile normalised to peak 1.
+#[derive(Clone, Debug)]
+enum Profile {
+    NovikovThorne { disk: ThinDisk, mass: f64 },
+    ShakuraSunyaev { r_in: f64, peak: f64 },
+    Uniform,
+}
+
+impl Profile {
+    fn new(kind: TemperatureProfile, spacetime: &Spacetime, r_in: f64, prograde: bool) -> Profile {
+        match (kind, spacetime) {
+            (TemperatureProfile::Uniform, _) => Profile::Uniform,
+            (TemperatureProfile::NovikovThorne, Spacetime::KerrNewman(kn))
+                if kn.charge == 0.0 && kn.mass > 0.0 && kn.spin.abs() <= kn.mass =>
+            {
+                // Page–Thorne for a Kerr hole, in units of M; a retrograde disk is a < 0.
+                let spin = if prograde { kn.spin } else { -kn.spin } / kn.mass;
+                match ThinDisk::new(spin, Some(r_in / kn.mass)) {
+                    Ok(disk) => Profile::NovikovThorne { disk, mass: kn.mass },
+                    Err(_) => Profile::shakura(r_in),
+                }
+            }
+            // Other spacetimes have no Page–Thorne closed form: use the Newtonian
+            // (Shakura–Sunyaev) shape with the same inner edge.
+            _ => Profile::shakura(r_in),
+        }
+    }
+
+    fn shakura(r_in: f64) -> Profile {
+        let peak_r = 49.0 / 36.0 * r_in;
+        let raw = |r: f64| (r.powi(-3) * (1.0 - (r_in / r).sqrt())).max(0.0).powf(0.25);
+        Profile::ShakuraSunyaev { r_in, peak: raw(peak_r) }
+    }
+
+    fn at(&self, r: f64) -> f64 {
+        match self {
+            Profile::Uniform => 1.0,
+            Profile::NovikovThorne { disk, mass } => disk.temperature_profile(r / mass),
+            Profile::ShakuraSunyaev { r_in, peak } => {
+                if r <= *r_in {
+                    0.0
+                } else {
+                    (r.powi(-3) * (1.0 - (r_in / r).sqrt())).max(0.0).sqrt().sqrt() / peak
+                }
+            }
+        }
+    }
+}
+
+/// The inner edge of a scene's disk (ISCO for "isco"; where none exists — negative
+/// mass, a wormhole — 6 × the spacetime's scale).
+pub fn inner_radius(scene: &Scene, spacetime: &Spacetime) -> f64 {
+    let direction = if scene.disk.prograde { Direction::Prograde } else { Direction::Retrograde };
+    match scene.disk.inner {
+        InnerEdge::Radius(r) => r,
+        InnerEdge::Named(_) => spacetime.isco(direction).unwrap_or(6.0 * spacetime.scale()),
+    }
+}
+
+/// One sample of the gas.
+struct GasSample {
+    density: f64,
+    temperature: f64,
+    /// Photon energy in the frame where path lengths are measured (the gas frame, or
+    /// the local observer's with beaming off), for the camera-normalised photon; and g.
+    e_gas: f64,
+    g: f64,
+}
+
+impl VolumeDisk {
+    pub fn new(scene: &Scene, spacetime: &Spacetime) -> VolumeDisk {
+        let d = &scene.disk;
+        let r_in = inner_radius(scene, spacetime);
+        let direction = if d.prograde { Direction::Prograde } else { Direction::Retrograde };
+        let h_in = d.thickness * r_in;
+        let n = &d.noise;
+        let mut disk = VolumeDisk {
+            r_in,
+            r_out: d.outer,
+            inner_falloff: d.inner_falloff,
+            outer_falloff: d.outer_falloff,
+            thickness: d.thickness,
+            flare: d.flare,
+            density_power: d.density_power,
+            kappa: d.opacity / ((2.0 * std::f64::consts::PI).sqrt() * h_in),
+            brightness: d.brightness,
+            temperature: d.temperature,
+            profile: Profile::new(d.temperature_profile, spacetime, r_in, d.prograde),
+            noise: n.enabled.then(|| NoiseField {
+                perlin: Perlin::new(n.seed),
+                octaves: n.octaves,
+                scale_r: n.scale_r,
+                cells_phi: n.cells_phi,
+                scale_z: n.scale_z,
+                contrast: n.contrast,
+                lacunarity: n.lacunarity,
+                gain: n.gain,
+            }),
+            crossfade: Crossfade::new(scene.time.t, d.crossfade_rate, d.rotate),
+            direction,
+            table: Vec::new(),
+        };
+        disk.build_table();
+        disk
+    }
+
+    /// Scale height H(r) = thickness · r · (r/r_in)^flare.
+    fn height(&self, r: f64) -> f64 {
+        if self.flare == 0.0 {
+            self.thickness * r
+        } else {
+            self.thickness * r * (r / self.r_in).powf(self.flare)
+        }
+    }
+
+    /// Radial extent including the soft outer edge.
+    fn r_max(&self) -> f64 {
+        self.r_out + 3.0 * self.outer_falloff
+    }
+
+    /// The radial part of the density (power law × soft edges) and the temperature
+    /// profile at radius r, computed directly (see `radial_table` for the fast path).
+    fn radial_exact(&self, r: f64) -> [f64; 2] {
+        if r < self.r_in || r > self.r_max() {
+            return [0.0, 0.0];
+        }
+        let inner = if self.inner_falloff > 0.0 {
+            let s = ((r - self.r_in) / self.inner_falloff).clamp(0.0, 1.0);
+            s * s * (3.0 - 2.0 * s)
+        } else {
+            1.0
+        };
+        let outer = if r > self.r_out && self.outer_falloff > 0.0 {
+            (-((r - self.r_out) / self.outer_falloff).powi(2)).exp()
+        } else if r > self.r_out {
+            0.0
+        } else {
+            1.0
+        };
+        [(r / self.r_in).powf(self.density_power) * inner * outer, self.profile.at(r)]
+    }
+
+    /// Tabulates `radial_exact` on a uniform grid from r_in to r_max (both factors are
+    /// smooth, so linear interpolation in 4096 cells is exact to ~10⁻⁶ and spares a
+    /// power and a fourth root per sample).
+    fn build_table(&mut self) {
+        let n = RADIAL_CELLS;
+        self.table = (0..=n)
+            .map(|i| self.radial_exact(self.r_in + (self.r_max() - self.r_in) * i as f64 / n as f64))
+            .collect();
+    }
+
+    /// Radial density factor and temperature profile at r, interpolated.
+    fn radial(&self, r: f64) -> [f64; 2] {
+        if r < self.r_in || r > self.r_max() || self.table.is_empty() {
+            return [0.0, 0.0];
+        }
+        let x = (r - self.r_in) / (self.r_max() - self.r_in) * RADIAL_CELLS as f64;
+        let i = (x.floor() as usize).min(RADIAL_CELLS - 1);
+        let f = x - i as f64;
+        let (a, b) = (self.table[i], self.table[i + 1]);
+        [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])]
+    }
+
+    /// Smooth density (no noise) at radius r, height z, and the temperature profile.
+    fn smooth_density(&self, r: f64, z: f64) -> (f64, f64) {
+        let [radial, temperature] = self.radial(r);
+        if radial == 0.0 {
+            return (0.0, temperature);
+        }
+        let h = self.height(r);
+        (radial * (-0.5 * (z / h).powi(2)).exp(), temperature)
+    }
+
+    /// Noise factor exp(contrast · fBm) of the turbulence at (r, φ, z), cross-faded
+    /// between the two copies, each rotated back by Ω(r)·t to where the gas was at t = 0.
+    fn turbulence(&self, r: f64, phi: f64, z: f64, omega: f64) -> f64 {
+        let Some(nf) = &self.noise else { return 1.0 };
+        let h = self.height(r);
+        let u_r = r.ln() * nf.scale_r;
+        let u_z = z / h * nf.scale_z;
+        let mut value = 0.0;
+        for (i, (w, t)) in self.crossfade.copies.iter().enumerate() {
+            if *w <= 1e-6 {
+                continue;
+            }
+            let phi0 = phi - omega * t;
+            let u_phi = (phi0 / std::f64::consts::TAU).rem_euclid(1.0) * nf.cells_phi as f64;
+            // The second copy is offset so the two patterns are independent.
+            let offset = 37.0 * i as f64;
+            let n = nf.perlin.fbm_periodic_x(
+                [u_phi, u_r + offset, u_z],
+                nf.cells_phi as i32,
+                nf.octaves,
+                nf.lacunarity,
+                nf.gain,
+            );
+            value += w * n;
+        }
+        (nf.contrast * value).exp()
+    }
+
+    /// The largest noise factor (for skipping empty space cheaply).
+    fn max_turbulence(&self) -> f64 {
+        self.noise.as_ref().map_or(1.0, |nf| (nf.contrast * 1.2).exp())
+    }
+}
+
+/// Gas 4-velocity for circular motion at angular velocity Ω about the z axis:
+/// u = u^t (ξ_t + Ω ξ_φ), ξ_φ = x ∂_y − y ∂_x. Returns (E_gas = k·u, E_local = k·u_zamo)
+/// for the backward momentum k; `None` where the orbit is not timelike.
+fn photon_energies(spacetime: &Spacetime, pos: &Vec4, k: &Vec4, sheet: f64, omega: f64) -> Option<(f64, f64)> {
+    let g = spacetime.g_cov(pos, sheet);
+    let (x, y) = (pos[1], pos[2]);
+    let g_tt = g[0][0];
+    let g_tp = -y * g[0][1] + x * g[0][2];
+    let g_pp = y * y * g[1][1] - 2.0 * x * y * g[1][2] + x * x * g[2][2];
+    let k_phi = x * k[2] - y * k[1];
+    let energy = |om: f64| {
+        let n2 = -(g_tt + 2.0 * om * g_tp + om * om * g_pp);
+        (n2 > 0.0).then(|| (k[0] + om * k_phi) / n2.sqrt())
+    };
+    // The zero-angular-momentum observer (static on the axis) as the local reference.
+    let omega_zamo = if g_pp > 1e-300 { -g_tp / g_pp } else { 0.0 };
+    let e_local = energy(omega_zamo)?;
+    let e_gas = energy(omega).unwrap_or(e_local);
+    Some((e_gas, e_local))
+}
+
+/// What a ray accumulates.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Accumulated {
+    pub rgb: [f64; 3],
+    pub transmittance: f64,
+    /// Bolometric intensity in units of the source's (T_ref) brightness (g⁴-weighted).
+    pub bolometric: f64,
+    /// Emission-weighted redshift factor and radius, and their weight.
+    pub g_sum: f64,
+    pub r_sum: f64,
+    pub weight: f64,
+    /// Thin-disk hit: (radius, g) of the first crossing, if any.
+    pub thin_hit: Option<(f64, f64)>,
+}
+
+/// All emitters of a scene.
+#[derive(Clone, Debug)]
+pub struct Emitters {
+    pub volume: Option<VolumeDisk>,
+    pub thin: Option<ThinEmitter>,
+    pub orbital: Option<OrbitalEmitter>,
+    pub effects: Effects,
+    pub direction: Direction,
+    table: &'static color::BlackbodyTable,
+}
+
+/// The geometrically thin, optically thick Novikov–Thorne disk in the plane z = 0.
+#[derive(Clone, Debug)]
+pub struct ThinEmitter {
+    pub r_in: f64,
+    pub r_out: f64,
+    disk: Option<ThinDisk>,
+    mass: f64,
+    temperature: f64,
+    brightness: f64,
+}
+
+impl ThinEmitter {
+    /// Flux F(r) in units of its maximum (Page–Thorne for Kerr; the Shakura–Sunyaev shape
+    /// F ∝ r⁻³(1 − √(r_in/r)) otherwise), and the emitted temperature.
+    fn flux_and_temperature(&self, r: f64) -> (f64, f64) {
+        let f = match &self.disk {
+            Some(d) => d.flux(r / self.mass) / d.max_flux(),
+            None => {
+                if r <= self.r_in {
+                    0.0
+                } else {
+                    let raw = |r: f64| r.powi(-3) * (1.0 - (self.r_in / r).sqrt());
+                    raw(r) / raw(49.0 / 36.0 * self.r_in)
+                }
+            }
+        };
+        (f, self.temperature * f.max(0.0).powf(0.25))
+    }
+
+    /// Bolometric flux F(r) in Page–Thorne units (Ṁ = M = 1), for the float channel.
+    pub fn physical_flux(&self, r: f64) -> f64 {
+        self.disk.as_ref().map_or(0.0, |d| d.flux(r / self.mass))
+    }
+}
+
+/// The hydrogen-orbital volume centred on the origin.
+#[derive(Clone, Debug)]
+pub struct OrbitalEmitter {
+    orbital: Orbital,
+    bohr: f64,
+    radius: f64,
+    inv_max: f64,
+    brightness: f64,
+    opacity: f64,
+    temperature: f64,
+}
+
+impl Emitters {
+    pub fn new(scene: &Scene, spacetime: &Spacetime) -> Result<Emitters, String> {
+        let d = &scene.disk;
+        let direction = if d.prograde { Direction::Prograde } else { Direction::Retrograde };
+        let (volume, thin) = if !d.enabled {
+            (None, None)
+        } else {
+            match d.model {
+                DiskModel::Volume => (Some(VolumeDisk::new(scene, spacetime)), None),
+                DiskModel::Thin => {
+                    let r_in = inner_radius(scene, spacetime);
+                    let disk = match spacetime {
+                        Spacetime::KerrNewman(kn) if kn.charge == 0.0 && kn.mass > 0.0 && kn.spin.abs() <= kn.mass => {
+                            let spin = if d.prograde { kn.spin } else { -kn.spin } / kn.mass;
+                            ThinDisk::new(spin, Some(r_in / kn.mass)).ok()
+                        }
+                        _ => None,
+                    };
+                    let mass = match spacetime {
+                        Spacetime::KerrNewman(kn) => kn.mass.abs(),
+                        _ => 1.0,
+                    };
+                    (
+                        None,
+                        Some(ThinEmitter { r_in, r_out: d.outer, disk, mass, temperature: d.temperature, brightness: d.brightness }),
+                    )
+                }
+            }
+        };
+        let orbital = if scene.orbital.enabled {
+            let o = &scene.orbital;
+            let kind = if o.kind == "complex" { OrbitalKind::Complex } else { OrbitalKind::Real };
+            let orbital = Orbital::new(o.n, o.l, o.m, kind).map_err(|e| format!("orbital: {e}"))?;
+            let max = orbital.max_density_estimate();
+            Some(OrbitalEmitter {
+                radius: orbital.extent() * o.bohr_radius,
+                orbital,
+                bohr: o.bohr_radius,
+                inv_max: if max > 0.0 { 1.0 / max } else { 0.0 },
+                brightness: o.brightness,
+                opacity: o.opacity,
+                temperature: o.temperature,
+            })
+        } else {
+            None
+        };
+        Ok(Emitters {
+            volume,
+            thin,
+            orbital,
+            effects: Effects {
+                beaming: scene.effects.beaming,
+                color_shift: scene.effects.color_shift,
+                gravitational_redshift: scene.effects.gravitational_redshift,
+            },
+            direction,
+            table: color::BlackbodyTable::shared(),
+        })
+    }
+
+    /// Whether anything between the horizon and the prograde photon orbit must be seen
+    /// (then rays may not end early inside the photon orbit).
+    pub fn reaches_inside(&self, r_photon: f64) -> bool {
+        self.volume.as_ref().is_some_and(|v| v.r_in < r_photon)
+            || self.thin.as_ref().is_some_and(|t| t.r_in < r_photon)
+            || self.orbital.is_some()
+    }
+
+    /// Colour (linear sRGB, unit luminance × brightness scale) of thermal emission at
+    /// temperature `t_emit` seen with redshift factor g, following the effect switches.
+    fn thermal(&self, t_emit: f64, g: f64) -> ([f64; 3], f64) {
+        let t_color = if self.effects.color_shift { g * t_emit } else { t_emit };
+        let t_bright = if self.effects.beaming { g * t_emit } else { t_emit };
+        let bright = (t_bright / T_REF).powi(4);
+        let c = self.table.lookup(t_color.max(1.0));
+        ([c[0] as f64 * bright, c[1] as f64 * bright, c[2] as f64 * bright], bright)
+    }
+}
+
+/// Follows one backward ray: accumulates emission, limits steps inside emitters.
+pub struct PixelObserver<'a> {
+    pub emitters: &'a Emitters,
+    pub spacetime: &'a Spacetime,
+    /// k·u of the camera observer for this ray (the photon's energy at the camera).
+    pub camera_energy: f64,
+    pub acc: Accumulated,
+}
+
+impl<'a> PixelObserver<'a> {
+    pub fn new(emitters: &'a Emitters, spacetime: &'a Spacetime, camera_energy: f64) -> Self {
+        PixelObserver {
+            emitters,
+            spacetime,
+            camera_energy,
+            acc: Accumulated { transmittance: 1.0, ..Default::default() },
+        }
+    }
+
+    /// Redshift factor g = (k·u)_cam / (k·u)_gas and E_gas at a point; with the
+    /// gravitational part dropped, g = (k·u)_local / (k·u)_gas (Doppler only).
+    fn redshift(&self, pos: &Vec4, k: &Vec4, sheet: f64, r: f64) -> Option<(f64, f64)> {
+        let omega = self.spacetime.keplerian_omega(r, self.emitters.direction).unwrap_or(0.0);
+        self.redshift_with_omega(pos, k, sheet, omega)
+    }
+
+    fn redshift_with_omega(&self, pos: &Vec4, k: &Vec4, sheet: f64, omega: f64) -> Option<(f64, f64)> {
+        let (e_gas, e_local) = photon_energies(self.spacetime, pos, k, sheet, omega)?;
+        if !(e_gas > 0.0) {
+            return None;
+        }
+        let g = if self.emitters.effects.gravitational_redshift {
+            self.camera_energy / e_gas
+        } else {
+            e_local / e_gas
+        };
+        // The photon energy that converts affine parameter to path length in the gas
+        // frame. The g⁴ of beaming includes this Doppler-boosted path length; with
+        // beaming off, the gas is treated as at rest with the local observer.
+        let e_path = if self.emitters.effects.beaming { e_gas } else { e_local };
+        g.is_finite().then_some((g, e_path))
+    }
+
+    fn add(&mut self, rgb: [f64; 3], bright: f64, dtau: f64, g: f64, r: f64) {
+        // (1 − e^{−Δτ}) of the step's source function, through what is in front.
+        let absorbed = if dtau > 1e-8 { 1.0 - (-dtau).exp() } else { dtau };
+        let w = self.acc.transmittance * absorbed;
+        for (a, c) in self.acc.rgb.iter_mut().zip(rgb) {
+            *a += w * c;
+        }
+        self.acc.bolometric += w * bright;
+        self.acc.g_sum += w * bright * g;
+        self.acc.r_sum += w * bright * r;
+        self.acc.weight += w * bright;
+        self.acc.transmittance -= w;
+    }
+
+    /// The gas at `pos` (radius r there), or `None` where there is (almost) none.
+    fn sample_volume(&self, disk: &VolumeDisk, pos: &Vec4, k: &Vec4, sheet: f64, r: f64) -> Option<GasSample> {
+        if r < disk.r_in || r > disk.r_max() {
+            return None;
+        }
+        let z = pos[3];
+        let (smooth, profile) = disk.smooth_density(r, z);
+        if smooth * disk.max_turbulence() < 1e-7 {
+            return None;
+        }
+        let omega = self.spacetime.keplerian_omega(r, disk.direction).unwrap_or(0.0);
+        let (g, e_gas) = self.redshift_with_omega(pos, k, sheet, omega)?;
+        // Azimuth: Kerr–Schild x + iy = (r + ia) sinθ e^{iφ}, so φ = arg(x + iy) − arg(r + ia).
+        let phi = match self.spacetime {
+            Spacetime::KerrNewman(kn) => pos[2].atan2(pos[1]) - kn.spin.atan2(r),
+            _ => pos[2].atan2(pos[1]),
+        };
+        let density = smooth * disk.turbulence(r, phi, z, omega);
+        Some(GasSample { density, temperature: disk.temperature * profile, e_gas, g })
+    }
+}
+
+impl StepObserver for PixelObserver<'_> {
+    fn max_step(&mut self, state: &RayState) -> f64 {
+        let mut cap = f64::INFINITY;
+        let speed = (state.p[1] * state.p[1] + state.p[2] * state.p[2] + state.p[3] * state.p[3]).sqrt().max(1e-12);
+        if let Some(disk) = &self.emitters.volume {
+            let r = self.spacetime.radius(&state.pos, state.sheet);
+            if r > 0.5 * disk.r_in && r < 1.2 * disk.r_max() + 1.0 {
+                let rr = r.clamp(disk.r_in, disk.r_max());
+                let h = disk.height(rr);
+                let slab = 4.0 * h;
+                let dz = state.pos[3].abs() - slab;
+                // Outside the slab a step may enter it by at most 2H, so it can never jump
+                // over it (8H thick); inside, steps of 2H are sampled along the chord every
+                // H/4 in `accept`, which resolves the vertical profile and the noise.
+                let step = if dz <= 0.0 { 2.0 * h } else { dz + 2.0 * h };
+                cap = cap.min(step / speed);
+            }
+        }
+        if let Some(thin) = &self.emitters.thin {
+            let r = self.spacetime.radius(&state.pos, state.sheet);
+            if r < 1.5 * thin.r_out + 2.0 {
+                // Short steps near the plane keep the linear crossing point accurate.
+                let step = state.pos[3].abs().max(0.05 * r.abs().max(thin.r_in));
+                cap = cap.min(step / speed);
+            }
+        }
+        if let Some(orb) = &self.emitters.orbital {
+            let x = &state.pos;
+            let r = (x[1] * x[1] + x[2] * x[2] + x[3] * x[3]).sqrt();
+            let step = if r < orb.radius { orb.radius / 80.0 } else { (r - orb.radius).max(orb.radius / 80.0) };
+            cap = cap.min(step / speed);
+        }
+        cap
+    }
+
+    fn accept(&mut self, from: &RayState, to: &RayState, dlambda: f64) -> bool {
+        let lerp4 = |a: &Vec4, b: &Vec4, s: f64| [
+            a[0] + s * (b[0] - a[0]),
+            a[1] + s * (b[1] - a[1]),
+            a[2] + s * (b[2] - a[2]),
+            a[3] + s * (b[3] - a[3]),
+        ];
+        if let Some(thin) = &self.emitters.thin {
+            let (z0, z1) = (from.pos[3], to.pos[3]);
+            if from.sheet > 0.0 && to.sheet > 0.0 && z0 * z1 <= 0.0 && z0 != z1 {
+                let s = z0 / (z0 - z1);
+                let pos = lerp4(&from.pos, &to.pos, s);
+                let k = lerp4(&from.p, &to.p, s);
+                let r = self.spacetime.radius(&pos, 1.0);
+                if r >= thin.r_in && r <= thin.r_out {
+                    let Some((g, _)) = self.redshift(&pos, &k, 1.0, r) else { return true };
+                    let (f, t) = thin.flux_and_temperature(r);
+                    // Opaque: the observed intensity is the blackbody at T_eff(r), with
+                    // brightness F(r)/F_max · g⁴ (bolometric I = g⁴F/π).
+                    let t_color = if self.emitters.effects.color_shift { g * t } else { t };
+                    let gb = if self.emitters.effects.beaming { g.powi(4) } else { 1.0 };
+                    let bright = thin.brightness * f * gb;
+                    let c = self.emitters.table.lookup(t_color.max(1.0));
+                    let tr = self.acc.transmittance;
+                    for (a, ci) in self.acc.rgb.iter_mut().zip(c) {
+                        *a += tr * ci as f64 * bright;
+                    }
+                    let bol = if thin.disk.is_some() { thin.physical_flux(r) / std::f64::consts::PI } else { f };
+                    self.acc.bolometric += tr * gb * bol;
+                    self.acc.g_sum += g;
+                    self.acc.r_sum += r;
+                    self.acc.weight += 1.0;
+                    self.acc.thin_hit = Some((r, g));
+                    self.acc.transmittance = 0.0;
+                    return false;
+                }
+            }
+        }
+        if let Some(disk) = &self.emitters.volume {
+            // Sample the chord at the midpoints of short sub-intervals.
+            let r_mid = self.spacetime.radius(&lerp4(&from.pos, &to.pos, 0.5), to.sheet);
+            if r_mid > 0.5 * disk.r_in && r_mid < disk.r_max() * 1.2 + 1.0 {
+                let dx = [to.pos[1] - from.pos[1], to.pos[2] - from.pos[2], to.pos[3] - from.pos[3]];
+                let len = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
+                // Sub-steps resolve H/4 in height (so along the chord H/(4 sin γ) for a
+                // path at angle γ to the plane) and 3 % of the radius across (the noise
+                // cells are several times larger).
+                let h = disk.height(r_mid.clamp(disk.r_in, disk.r_max()));
+                let sin_gamma = (dx[2].abs() / len.max(1e-300)).max(1e-3);
+                let spacing = (0.25 * h / sin_gamma).min(0.03 * r_mid.max(disk.r_in));
+                let n = ((len / spacing).ceil() as usize).clamp(1, 256);
+                let dl = dlambda / n as f64;
+                for i in 0..n {
+                    let s = (i as f64 + 0.5) / n as f64;
+                    let pos = lerp4(&from.pos, &to.pos, s);
+                    let k = lerp4(&from.p, &to.p, s);
+                    let sheet = if s < 0.5 { from.sheet } else { to.sheet };
+                    let r = self.spacetime.radius(&pos, sheet);
+                    if let Some(gas) = self.sample_volume(disk, &pos, &k, sheet, r) {
+                        let dtau = disk.kappa * gas.density * gas.e_gas * dl;
+                        let (rgb, bright) = self.emitters.thermal(gas.temperature, gas.g);
+                        let rgb = rgb.map(|c| c * disk.brightness);
+                        self.add(rgb, bright * disk.brightness, dtau, gas.g, r);
+                        if self.acc.transmittance < MIN_TRANSMITTANCE {
+                            return false;
+                        }
+                    }
+                }
+            }
+        }
+        if let Some(orb) = &self.emitters.orbital {
+            let dx = [to.pos[1] - from.pos[1], to.pos[2] - from.pos[2], to.pos[3] - from.pos[3]];
+            let len = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
+            let r_mid = {
+                let m = lerp4(&from.pos, &to.pos, 0.5);
+                (m[1] * m[1] + m[2] * m[2] + m[3] * m[3]).sqrt()
+            };
+            if r_mid < orb.radius + len {
+                let n = ((len / (orb.radius / 160.0)).ceil() as usize).clamp(1, 64);
+                let dl = len / n as f64;
+                let c = self.emitters.table.lookup(orb.temperature);
+                for i in 0..n {
+                    let s = (i as f64 + 0.5) / n as f64;
+                    let p = lerp4(&from.pos, &to.pos, s);
+                    let x = [p[1] / orb.bohr, p[2] / orb.bohr, p[3] / orb.bohr];
+                    let rho = orb.orbital.density(x) * orb.inv_max;
+                    if rho > 1e-9 {
+                        // Emission and absorption per Bohr radius of path, in flat space (g = 1).
+                        let dtau = orb.opacity * rho * dl / orb.bohr;
+                        let emit = orb.brightness * rho * dl / orb.bohr;
+                        let tr = self.acc.transmittance;
+                        let transmitted = if dtau > 1e-8 { (1.0 - (-dtau).exp()) / dtau } else { 1.0 };
+                        for (a, ci) in self.acc.rgb.iter_mut().zip(c) {
+                            *a += tr * emit * transmitted * ci as f64;
+                        }
+                        self.acc.bolometric += tr * emit * transmitted;
+                        self.acc.transmittance *= (-dtau).exp();
+                        if self.acc.transmittance < MIN_TRANSMITTANCE {
+                            return false;
+                        }
+                    }
+                }
+            }
+        }
+        true
+    }
+}

@@ -1,0 +1,23 @@
+//! # render — scene in, picture out (CPU back end)
+//!
+//! Invariants:
+//! - Work in linear light until the last step (tone mapping, then the sRGB curve).
+//! - A render never writes a NaN pixel (non-finite pixels are counted and set to 0).
+//! - Physics comes from `spacetime`, colour from `color`; the scene format from `scene`.
+//!
+//! Modules: [`camera`] (pinhole in the observer's tetrad), [`emitters`] (volumetric and
+//! thin disks, hydrogen orbitals, radiative transfer), [`sky`], [`noise`] (Perlin),
+//! [`thin_disk`] (Page–Thorne flux), [`hydrogen`] (|ψ_nlm|²), [`post`] (bloom,
+//! exposure), [`renderer`] (the parallel driver), [`output`] (PNG/EXR).
+
+pub mod camera;
+pub mod emitters;
+pub mod hydrogen;
+pub mod noise;
+pub mod output;
+pub mod post;
+pub mod renderer;
+pub mod sky;
+pub mod thin_disk;
+
+pub use renderer::{Frame, Renderer, Stats};

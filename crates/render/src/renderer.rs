@@ -1,0 +1,217 @@
+//! The CPU back end: every pixel's rays traced in f64, rows in parallel (rayon), the rays
+//! of a row several at a time (`spacetime::trace_many`).
+//!
+//! Sampling: `spp` is rounded up to n² and each pixel is divided into n × n strata with
+//! one jittered sample each (jitter from a hash of the pixel and sample index, so a
+//! render is deterministic); with spp = 1 the sample is the pixel centre.
+
+use crate::camera::Camera;
+use crate::emitters::{Emitters, PixelObserver};
+use crate::sky::Sky;
+use scene::Scene;
+use spacetime::{trace_many, Direction, Fate, Spacetime, TraceOptions};
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// The float film of a render: linear HDR colour and the physical channels.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    pub width: usize,
+    pub height: usize,
+    /// Linear sRGB radiance, before exposure, bloom and tone mapping.
+    pub rgb: Vec<[f32; 3]>,
+    /// Observed bolometric intensity (thin disk: g⁴F/π in Page–Thorne units).
+    pub bolometric: Vec<f32>,
+    /// Emission-weighted redshift factor g (0 where nothing emitted).
+    pub redshift: Vec<f32>,
+    /// Emission-weighted disk radius hit (0 where none).
+    pub radius: Vec<f32>,
+    pub stats: Stats,
+}
+
+/// Counts for `--stats`.
+#[derive(Clone, Debug, Default)]
+pub struct Stats {
+    pub rays: u64,
+    pub steps: u64,
+    pub fates: BTreeMap<String, u64>,
+    /// Pixels that came out non-finite and were set to 0 (always expected to be 0).
+    pub nan_pixels: u64,
+    pub spp: u32,
+}
+
+/// Everything needed to render a scene.
+pub struct Renderer {
+    pub spacetime: Spacetime,
+    pub camera: Camera,
+    pub emitters: Emitters,
+    skies: [Sky; 2],
+    options: TraceOptions,
+    width: usize,
+    height: usize,
+    strata: u32,
+}
+
+fn hash2(a: u32, b: u32) -> u32 {
+    let mut x = a.wrapping_mul(0x9e37_79b9) ^ b.wrapping_mul(0x85eb_ca6b);
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb_352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846c_a68b);
+    x ^ (x >> 16)
+}
+
+impl Renderer {
+    pub fn new(scene: &Scene) -> Result<Renderer, String> {
+        let spacetime = scene.build_spacetime().map_err(|e| e.to_string())?;
+        let (w, h) = (scene.image.width, scene.image.height);
+        let camera = Camera::new(&spacetime, scene, w, h)?;
+        let emitters = Emitters::new(scene, &spacetime)?;
+        let mut options = scene.trace_options();
+        options.tolerance = scene.image.tolerance;
+        if let Some(rp) = spacetime.photon_orbit(Direction::Prograde) {
+            options.capture_inside_photon_orbit = !emitters.reaches_inside(rp);
+        }
+        let skies = [Sky::new(&scene.sky.home)?, Sky::new(&scene.sky.second)?];
+        let strata = (scene.image.spp as f64).sqrt().ceil() as u32;
+        Ok(Renderer { spacetime, camera, emitters, skies, options, width: w as usize, height: h as usize, strata })
+    }
+
+    pub fn width(&self) -> usize {
+        self.width
+    }
+    pub fn height(&self) -> usize {
+        self.height
+    }
+    /// Samples per pixel actually taken (n²).
+    pub fn spp(&self) -> u32 {
+        self.strata * self.strata
+    }
+
+    /// Renders one row: (rgb, bolometric, g, r) per pixel, and the row's counts.
+    pub fn render_row(&self, y: usize) -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Stats) {
+        let n = self.strata;
+        let spp = (n * n) as usize;
+        let mut starts = Vec::with_capacity(self.width * spp);
+        let mut energies = Vec::with_capacity(self.width * spp);
+        let mut slots = Vec::with_capacity(self.width * spp);
+        let mut stats = Stats { spp: n * n, ..Default::default() };
+        for x in 0..self.width {
+            for s in 0..spp as u32 {
+                let (px, py) = if spp == 1 {
+                    (x as f64 + 0.5, y as f64 + 0.5)
+                } else {
+                    let h = hash2((y * self.width + x) as u32, s);
+                    let jx = (h & 0xffff) as f64 / 65536.0;
+                    let jy = (h >> 16) as f64 / 65536.0;
+                    let (sx, sy) = (s % n, s / n);
+                    (x as f64 + (sx as f64 + jx) / n as f64, y as f64 + (sy as f64 + jy) / n as f64)
+                };
+                if let Some(ray) = self.camera.ray(&self.spacetime, px, py) {
+                    let e = ray.p.iter().zip(self.camera.tetrad.u.iter()).map(|(k, u)| k * u).sum::<f64>();
+                    starts.push(ray);
+                    energies.push(e);
+                    slots.push(x);
+                } else {
+                    *stats.fates.entry("error".into()).or_insert(0) += 1;
+                }
+            }
+        }
+        let mut observers: Vec<PixelObserver> =
+            energies.iter().map(|&e| PixelObserver::new(&self.emitters, &self.spacetime, e)).collect();
+        let results = trace_many(&self.spacetime, &starts, &self.options, &mut observers);
+        let mut rgb = vec![[0.0f64; 3]; self.width];
+        let mut extra = vec![[0.0f64; 4]; self.width]; // bolometric, g·w, r·w, w
+        for ((res, obs), &x) in results.iter().zip(&observers).zip(&slots) {
+            stats.rays += 1;
+            stats.steps += res.steps as u64;
+            *stats.fates.entry(res.fate.name().into()).or_insert(0) += 1;
+            let acc = &obs.acc;
+            let mut c = acc.rgb;
+            if let Fate::Escaped { direction, universe } = &res.fate {
+                if acc.transmittance > 0.0 {
+                    let sky = &self.skies[usize::from(*universe < 0)];
+                    let s = sky.radiance(*direction);
+                    for k in 0..3 {
+                        c[k] += acc.transmittance * s[k];
+                    }
+                }
+            }
+            for k in 0..3 {
+                rgb[x][k] += c[k];
+            }
+            extra[x][0] += acc.bolometric;
+            extra[x][1] += acc.g_sum;
+            extra[x][2] += acc.r_sum;
+            extra[x][3] += acc.weight;
+        }
+        let inv = 1.0 / spp as f64;
+        let mut out = Vec::with_capacity(self.width);
+        let mut chans = Vec::with_capacity(self.width);
+        for x in 0..self.width {
+            let mut px = [(rgb[x][0] * inv) as f32, (rgb[x][1] * inv) as f32, (rgb[x][2] * inv) as f32];
+            if px.iter().any(|v| !v.is_finite()) {
+                stats.nan_pixels += 1;
+                px = [0.0; 3];
+            }
+            let w = extra[x][3];
+            let ch = [
+                (extra[x][0] * inv) as f32,
+                if w > 0.0 { (extra[x][1] / w) as f32 } else { 0.0 },
+                if w > 0.0 { (extra[x][2] / w) as f32 } else { 0.0 },
+            ];
+            out.push(px);
+            chans.push(ch.map(|v| if v.is_finite() { v } else { 0.0 }));
+        }
+        (out, chans, stats)
+    }
+
+    /// Renders rows `rows` in parallel, calling `progress(rows_done)` as rows finish.
+    pub fn render_rows(&self, rows: std::ops::Range<usize>, progress: &(dyn Fn(usize) + Sync)) -> Vec<(usize, Vec<[f32; 3]>, Vec<[f32; 3]>, Stats)> {
+        use rayon::prelude::*;
+        let done = AtomicUsize::new(0);
+        rows.into_par_iter()
+            .map(|y| {
+                let (rgb, ch, st) = self.render_row(y);
+                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                progress(d);
+                (y, rgb, ch, st)
+            })
+            .collect()
+    }
+
+    /// Renders the whole frame.
+    pub fn render(&self, progress: &(dyn Fn(usize) + Sync)) -> Frame {
+        let rows = self.render_rows(0..self.height, progress);
+        let mut frame = Frame {
+            width: self.width,
+            height: self.height,
+            rgb: vec![[0.0; 3]; self.width * self.height],
+            bolometric: vec![0.0; self.width * self.height],
+            redshift: vec![0.0; self.width * self.height],
+            radius: vec![0.0; self.width * self.height],
+            stats: Stats { spp: self.spp(), ..Default::default() },
+        };
+        for (y, rgb, ch, st) in rows {
+            let o = y * self.width;
+            frame.rgb[o..o + self.width].copy_from_slice(&rgb);
+            for (x, c) in ch.iter().enumerate() {
+                frame.bolometric[o + x] = c[0];
+                frame.redshift[o + x] = c[1];
+                frame.radius[o + x] = c[2];
+            }
+            merge(&mut frame.stats, &st);
+        }
+        frame
+    }
+}
+
+/// Adds one set of counts to another.
+pub fn merge(into: &mut Stats, from: &Stats) {
+    into.rays += from.rays;
+    into.steps += from.steps;
+    into.nan_pixels += from.nan_pixels;
+    for (k, v) in &from.fates {
+        *into.fates.entry(k.clone()).or_insert(0) += v;
+    }
+}

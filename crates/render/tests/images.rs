@@ -1,0 +1,183 @@
+//! Images tested by measurable properties against analytic results.
+
+use render::Renderer;
+use scene::Scene;
+
+fn scene(text: &str, overrides: &[&str]) -> Scene {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Scene::from_toml_with_overrides(text, "test", &o).expect("scene")
+}
+
+#[test]
+fn schwarzschild_shadow_diameter_in_pixels() {
+    // Uniform white sky, no disk: the shadow is the set of captured rays. Its angular
+    // radius seen by a static observer at distance D is arcsin(√27 M √(1 − 2M/D) / D)
+    // (Synge 1966); on a pinhole screen its diameter is 2 tan(ψ)/(pixel scale).
+    for d in [20.0_f64, 60.0] {
+        let fov: f64 = if d < 30.0 { 60.0 } else { 25.0 };
+        let s = scene(
+            "",
+            &[
+                "spacetime.kind=schwarzschild",
+                &format!("camera.distance={d}"),
+                &format!("camera.fov={fov}"),
+                "image.width=512",
+                "image.height=512",
+                "disk.enabled=false",
+                "sky.kind=uniform",
+                "post.bloom.enabled=false",
+            ],
+        );
+        let r = Renderer::new(&s).unwrap();
+        let row = r.render_row(256).0;
+        let dark = row.iter().filter(|p| p[1] < 0.5).count() as f64;
+        let psi = (27f64.sqrt() * (1.0 - 2.0 / d).sqrt() / d).asin();
+        let scale = 2.0 * (fov.to_radians() / 2.0).tan() / 512.0;
+        let expected = 2.0 * psi.tan() / scale;
+        assert!((dark - expected).abs() <= 1.0, "D = {d}: {dark} dark pixels, expected {expected:.2}");
+    }
+}
+
+/// Redshift of a Keplerian emitter at radius r for a photon of λ = L_z/E (M = 1):
+/// g = √(1 − 3/r + 2a r^{−3/2}) / (1 + (a − λ) r^{−3/2}) (physics-values.md).
+fn g_analytic(r: f64, a: f64, lambda: f64) -> f64 {
+    (1.0 - 3.0 / r + 2.0 * a * r.powf(-1.5)).sqrt() / (1.0 + (a - lambda) * r.powf(-1.5))
+}
+
+#[test]
+fn beaming_ratio_and_redshift_match_the_keplerian_formula() {
+    // A thin disk seen nearly edge-on from far away; at the probe radius r = 10 on the
+    // approaching (left) and receding (right) sides, the bolometric intensities differ
+    // by (g_L/g_R)⁴ with g from the analytic formula for that pixel's λ = −α sin i.
+    let d = 1000.0;
+    let fov = 2.0_f64;
+    let (w, h) = (400u32, 100u32);
+    let inc = 86.0_f64;
+    let s = scene(
+        "",
+        &[
+            "spacetime.kind=schwarzschild",
+            &format!("camera.distance={d}"),
+            &format!("camera.inclination={inc}"),
+            &format!("camera.fov={fov}"),
+            &format!("image.width={w}"),
+            &format!("image.height={h}"),
+            "disk.model=\"thin\"",
+            "disk.outer=20",
+            "sky.kind=black",
+        ],
+    );
+    let frame = Renderer::new(&s).unwrap().render(&|_| {});
+    let scale = 2.0 * (fov.to_radians() / 2.0).tan() / h as f64;
+    let probe = 10.0;
+    // Nearest pixel to the probe radius on each side of the primary image (near β = 0).
+    let mut best = [None::<(f64, usize)>; 2];
+    for y in 0..h as usize {
+        for x in 0..w as usize {
+            let i = y * w as usize + x;
+            let r = frame.radius[i] as f64;
+            if frame.bolometric[i] <= 0.0 || (r - probe).abs() > 0.3 {
+                continue;
+            }
+            let side = usize::from(x as f64 + 0.5 > w as f64 / 2.0);
+            let score = (r - probe).abs() + 0.01 * (y as f64 - h as f64 / 2.0).abs();
+            if best[side].is_none_or(|(s0, _)| score < s0) {
+                best[side] = Some((score, i));
+            }
+        }
+    }
+    let (Some((_, il)), Some((_, ir))) = (best[0], best[1]) else { panic!("probe radius not found on both sides") };
+    let lambda_of = |i: usize| {
+        let x = (i % w as usize) as f64 + 0.5;
+        let alpha = (x - w as f64 / 2.0) * scale * d;
+        -alpha * inc.to_radians().sin()
+    };
+    for i in [il, ir] {
+        let g = g_analytic(frame.radius[i] as f64, 0.0, lambda_of(i));
+        let got = frame.redshift[i] as f64;
+        assert!((got - g).abs() < 0.01 * g, "pixel {i}: traced g = {got}, analytic {g}");
+    }
+    // Same radius on both sides → same F(r); the ratio is the beaming alone. Correct the
+    // small difference in the radii actually hit with the Page–Thorne flux.
+    let disk = render::thin_disk::ThinDisk::new(0.0, None).unwrap();
+    let ratio = (frame.bolometric[il] as f64 / disk.flux(frame.radius[il] as f64))
+        / (frame.bolometric[ir] as f64 / disk.flux(frame.radius[ir] as f64));
+    let gl = g_analytic(frame.radius[il] as f64, 0.0, lambda_of(il));
+    let gr = g_analytic(frame.radius[ir] as f64, 0.0, lambda_of(ir));
+    let expected = (gl / gr).powi(4);
+    assert!(ratio > 1.5, "the approaching (left) side must be brighter: ratio {ratio}");
+    assert!((ratio / expected - 1.0).abs() < 0.05, "brightness ratio {ratio}, g⁴ ratio {expected}");
+}
+
+#[test]
+fn without_beaming_and_colour_shift_the_disk_is_left_right_symmetric() {
+    let s = scene(
+        "",
+        &[
+            "spacetime.kind=schwarzschild",
+            "camera.distance=50",
+            "camera.inclination=80",
+            "camera.fov=30",
+            "image.width=160",
+            "image.height=90",
+            "disk.noise.enabled=false",
+            "effects.beaming=false",
+            "effects.color_shift=false",
+            "sky.kind=black",
+        ],
+    );
+    let frame = Renderer::new(&s).unwrap().render(&|_| {});
+    let (w, h) = (frame.width, frame.height);
+    let (mut diff, mut total) = (0.0f64, 0.0f64);
+    for y in 0..h {
+        for x in 0..w {
+            let a = frame.rgb[y * w + x];
+            let b = frame.rgb[y * w + (w - 1 - x)];
+            for k in 0..3 {
+                diff += (a[k] - b[k]).abs() as f64;
+                total += a[k] as f64;
+            }
+        }
+    }
+    assert!(total > 0.0, "the disk is visible");
+    assert!(diff / total < 0.01, "left–right asymmetry {:.4}", diff / total);
+    // And with beaming on, it is not.
+    let s2 = scene(&s.to_toml(), &["effects.beaming=true"]);
+    let f2 = Renderer::new(&s2).unwrap().render(&|_| {});
+    let left: f64 = (0..h).flat_map(|y| (0..w / 2).map(move |x| (y, x))).map(|(y, x)| f2.rgb[y * w + x][1] as f64).sum();
+    let right: f64 = (0..h).flat_map(|y| (w / 2..w).map(move |x| (y, x))).map(|(y, x)| f2.rgb[y * w + x][1] as f64).sum();
+    assert!(left > 1.5 * right, "approaching side on the left: {left} vs {right}");
+}
+
+#[test]
+fn cross_faded_noise_weights_sum_to_one_and_hide_the_phase_jumps() {
+    // Rendering at t and t + ε straddling a phase jump of one copy gives nearly the same
+    // picture (the copy that jumps has weight 0 there).
+    let k = 0.004;
+    let t_jump = 1.0 / k; // copy 1 jumps at kt = 1
+    let base = [
+        "spacetime.kind=kerr",
+        "camera.distance=40",
+        "camera.inclination=70",
+        "image.width=96",
+        "image.height=54",
+        "sky.kind=black",
+    ];
+    let mk = |t: f64| {
+        let mut o: Vec<String> = base.iter().map(|s| s.to_string()).collect();
+        o.push(format!("time.t={t}"));
+        o.push(format!("disk.crossfade_rate={k}"));
+        let refs: Vec<&str> = o.iter().map(|s| s.as_str()).collect();
+        Renderer::new(&scene("", &refs)).unwrap().render(&|_| {})
+    };
+    let (a, b) = (mk(t_jump - 1e-6), mk(t_jump + 1e-6));
+    let (mut diff, mut total) = (0.0, 0.0);
+    for (p, q) in a.rgb.iter().zip(&b.rgb) {
+        for c in 0..3 {
+            diff += (p[c] - q[c]).abs() as f64;
+            total += p[c] as f64;
+        }
+    }
+    assert!(total > 0.0);
+    assert!(diff / total < 1e-3, "picture jumps by {:.2e} at the phase reset", diff / total);
+}
