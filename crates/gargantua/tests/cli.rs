@@ -67,3 +67,102 @@ fn help_explains_the_commands() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("trace") && text.contains("geodesics"), "{text}");
 }
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("gargantua-cli-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn every_preset_renders_small_without_nan() {
+    let o = gargantua(&["presets"]);
+    assert!(o.status.success());
+    let list = String::from_utf8_lossy(&o.stdout).to_string();
+    let names: Vec<&str> = list.lines().filter_map(|l| l.split_whitespace().next()).collect();
+    assert!(names.len() >= 19, "{list}");
+    assert!(names.contains(&"interstellar"));
+    let dir = temp_dir("presets");
+    for name in names {
+        let png = dir.join(format!("{name}.png"));
+        let stats = dir.join(format!("{name}.json"));
+        let o = gargantua(&[
+            "render", name, "--width", "64", "--height", "36", "-q",
+            "-o", png.to_str().unwrap(), "--stats", stats.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
+        assert_eq!(v["nan_pixels"], 0, "{name}");
+        assert_eq!(v["rays"], 64 * 36, "{name}");
+        assert!(v["fates"].get("max_steps").is_none() && v["fates"].get("error").is_none(), "{name}: {}", v["fates"]);
+        let img = std::fs::read(&png).unwrap();
+        assert_eq!(&img[1..4], b"PNG", "{name}");
+    }
+}
+
+#[test]
+fn bad_scene_files_exit_2_and_keep_the_old_output() {
+    let dir = temp_dir("bad");
+    let out = dir.join("keep.png");
+    std::fs::write(&out, b"previous image").unwrap();
+    for (text, needle) in [
+        ("[camera\ndistance = 3", "line 1"),
+        ("[camera]\ndistanse = 30\n", "did you mean `camera.distance`"),
+        ("[disk]\ntemperature = 5\n", "disk.temperature"),
+        ("[camera]\ndistance = nan\n", "camera.distance"),
+        ("[image]\nwidth = 0\n", "image.width"),
+        ("[image]\nwidth = 1000000000\n", "image.width"),
+        ("[image]\nwidth = 60000\nheight = 60000\n", "GiB"),
+        ("[sky]\nkind = \"image\"\nimage = \"/no/such/sky.png\"\n", "cannot read the sky image"),
+    ] {
+        let scene = dir.join("bad.toml");
+        std::fs::write(&scene, text).unwrap();
+        let o = gargantua(&["render", scene.to_str().unwrap(), "-q", "-o", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{text:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{text:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"));
+        assert_eq!(std::fs::read(&out).unwrap(), b"previous image", "output clobbered by {text:?}");
+    }
+    let o = gargantua(&["render", "interstelar", "-q", "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("did you mean `interstellar`") && stderr(&o).contains("presets:"), "{}", stderr(&o));
+    let o = gargantua(&["render", "--width", "8", "--height", "8", "-q", "-o", "/no/such/dir/x.png"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("does not exist"));
+    let o = gargantua(&["render", "--width", "8", "--height", "8", "-q", "-o", dir.join("x.jpg").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains(".png or .exr"));
+}
+
+#[test]
+fn resolved_scene_renders_identically_and_exr_has_the_channels() {
+    let dir = temp_dir("roundtrip");
+    let o = gargantua(&["scene", "kerr-6000k", "--set", "disk.noise.seed=5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let resolved = dir.join("resolved.toml");
+    std::fs::write(&resolved, &o.stdout).unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    for key in ["[spacetime]", "spin = 0.9", "[disk.noise]", "[post.bloom]", "[image]", "[sky.second]"] {
+        assert!(text.contains(key), "resolved scene lacks {key}:\n{text}");
+    }
+    let (a, b) = (dir.join("a.png"), dir.join("b.png"));
+    let small = ["--width", "48", "--height", "27", "-q"];
+    let mut args = vec!["render", "kerr-6000k", "--set", "disk.noise.seed=5", "-o", a.to_str().unwrap()];
+    args.extend(small);
+    assert!(gargantua(&args).status.success());
+    let mut args = vec!["render", resolved.to_str().unwrap(), "-o", b.to_str().unwrap()];
+    args.extend(small);
+    assert!(gargantua(&args).status.success());
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "resolved scene renders differently");
+
+    let exr = dir.join("c.exr");
+    let mut args = vec!["render", "luminet", "-o", exr.to_str().unwrap()];
+    args.extend(small);
+    let o = gargantua(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bytes = std::fs::read(&exr).unwrap();
+    assert_eq!(&bytes[..4], &[0x76, 0x2f, 0x31, 0x01], "EXR magic");
+    for ch in ["bolometric", "redshift", "radius"] {
+        assert!(bytes.windows(ch.len()).any(|w| w == ch.as_bytes()), "EXR lacks channel {ch}");
+    }
+}
