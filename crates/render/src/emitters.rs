@@ -457,6 +457,14 @@ impl Emitters {
         })
     }
 
+    /// Radius beyond which no emitter has anything.
+    pub fn extent(&self) -> f64 {
+        let v = self.volume.as_ref().map_or(0.0, |v| v.r_max());
+        let t = self.thin.as_ref().map_or(0.0, |t| t.r_out);
+        let o = self.orbital.as_ref().map_or(0.0, |o| o.radius);
+        v.max(t).max(o)
+    }
+
     /// Whether anything between the horizon and the prograde photon orbit must be seen
     /// (then rays may not end early inside the photon orbit).
     pub fn reaches_inside(&self, r_photon: f64) -> bool {
@@ -559,8 +567,11 @@ impl StepObserver for PixelObserver<'_> {
     fn max_step(&mut self, state: &RayState) -> f64 {
         let mut cap = f64::INFINITY;
         let speed = (state.p[1] * state.p[1] + state.p[2] * state.p[2] + state.p[3] * state.p[3]).sqrt().max(1e-12);
+        // The Euclidean |x| bounds the Kerr–Schild r from above (r ≤ |x| ≤ √(r² + a²)):
+        // good enough to decide whether an emitter is near, at one square root.
+        let r_euclid = (state.pos[1] * state.pos[1] + state.pos[2] * state.pos[2] + state.pos[3] * state.pos[3]).sqrt();
         if let Some(disk) = &self.emitters.volume {
-            let r = self.spacetime.radius(&state.pos, state.sheet);
+            let r = r_euclid;
             if r > 0.5 * disk.r_in && r < 1.2 * disk.r_max() + 1.0 {
                 let rr = r.clamp(disk.r_in, disk.r_max());
                 let h = disk.height(rr);
@@ -574,7 +585,7 @@ impl StepObserver for PixelObserver<'_> {
             }
         }
         if let Some(thin) = &self.emitters.thin {
-            let r = self.spacetime.radius(&state.pos, state.sheet);
+            let r = r_euclid;
             if r < 1.5 * thin.r_out + 2.0 {
                 // Short steps near the plane keep the linear crossing point accurate.
                 let step = state.pos[3].abs().max(0.05 * r.abs().max(thin.r_in));
@@ -630,7 +641,8 @@ impl StepObserver for PixelObserver<'_> {
         }
         if let Some(disk) = &self.emitters.volume {
             // Sample the chord at the midpoints of short sub-intervals.
-            let r_mid = self.spacetime.radius(&lerp4(&from.pos, &to.pos, 0.5), to.sheet);
+            let m = lerp4(&from.pos, &to.pos, 0.5);
+            let r_mid = (m[1] * m[1] + m[2] * m[2] + m[3] * m[3]).sqrt();
             if r_mid > 0.5 * disk.r_in && r_mid < disk.r_max() * 1.2 + 1.0 {
                 let dx = [to.pos[1] - from.pos[1], to.pos[2] - from.pos[2], to.pos[3] - from.pos[3]];
                 let len = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();

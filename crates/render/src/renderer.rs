@@ -69,6 +69,13 @@ impl Renderer {
         let emitters = Emitters::new(scene, &spacetime)?;
         let mut options = scene.trace_options();
         options.tolerance = scene.image.tolerance;
+        if options.escape_radius.is_none() {
+            // A picture needs sky directions to a fraction of a pixel, not 10⁻⁹ rad: with
+            // the asymptotic corrections (O(M²/r²) left) twice the camera distance, and
+            // beyond every emitter, is enough.
+            let extent = emitters.extent();
+            options.escape_radius = Some((2.0 * scene.camera.distance.abs()).max(50.0 * spacetime.scale()).max(2.0 * extent));
+        }
         if let Some(rp) = spacetime.photon_orbit(Direction::Prograde) {
             options.capture_inside_photon_orbit = !emitters.reaches_inside(rp);
         }

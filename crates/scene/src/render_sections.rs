@@ -15,14 +15,14 @@ pub struct ImageSection {
     /// Samples per pixel (stratified), 1..=4096; rounded up to a square number of strata.
     pub spp: u32,
     /// Relative tolerance of the geodesic integrator for pictures, 1e-12..=1e-4 (looser
-    /// than `integrator.tolerance`, which serves single-ray diagnostics: an error of 1e-7
-    /// of the distance is far below a pixel).
+    /// than `integrator.tolerance`, which serves single-ray diagnostics: an error of 1e-6
+    /// of the distance is far below a pixel). Default 1e-6.
     pub tolerance: f64,
 }
 
 impl Default for ImageSection {
     fn default() -> Self {
-        ImageSection { width: 1280, height: 720, spp: 1, tolerance: 1e-7 }
+        ImageSection { width: 1280, height: 720, spp: 1, tolerance: 1e-6 }
     }
 }
 

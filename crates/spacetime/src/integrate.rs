@@ -307,7 +307,8 @@ impl Context<'_> {
             result.fate = Fate::Error("the initial state or the metric at the camera is not finite".into());
             return Err(result);
         }
-        if let Some(t) = self.spacetime.termination(&start.pos, &[k1[0], k1[1], k1[2], k1[3]], sheet, &self.bounds) {
+        let r0 = self.spacetime.radius(&start.pos, sheet);
+        if let Some(t) = self.spacetime.termination(&start.pos, &[k1[0], k1[1], k1[2], k1[3]], r0, &self.bounds) {
             result.fate = self.terminated(t);
             return Err(result);
         }
@@ -411,11 +412,11 @@ impl Context<'_> {
         let habs = h_new.abs();
         lane.result.hamiltonian = habs;
         lane.result.max_hamiltonian = lane.result.max_hamiltonian.max(habs);
-        let r_now = self.spacetime.radius(&lane.state.pos, new_sheet).abs();
-        lane.result.min_radius = lane.result.min_radius.min(r_now);
+        let r_now = self.spacetime.radius(&lane.state.pos, new_sheet);
+        lane.result.min_radius = lane.result.min_radius.min(r_now.abs());
 
         let vel = [lane.k1[0], lane.k1[1], lane.k1[2], lane.k1[3]];
-        if let Some(t) = self.spacetime.termination(&lane.state.pos, &vel, new_sheet, &self.bounds) {
+        if let Some(t) = self.spacetime.termination(&lane.state.pos, &vel, r_now, &self.bounds) {
             return Some(self.terminated(t));
         }
         if let Some(universe) = self.spacetime.escaping(&lane.state.pos, &vel, new_sheet, lane.escape_radius) {

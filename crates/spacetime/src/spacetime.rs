@@ -392,11 +392,11 @@ impl Spacetime {
     /// (no photon from infinity turns there), which spares the integrator the ray's
     /// spiral onto the horizon; `bounds.photon_capture` controls this shortcut.
     #[inline]
-    pub fn termination(&self, pos: &Vec4, vel: &Vec4, sheet: f64, bounds: &Boundaries) -> Option<Termination> {
+    /// `r` is [`Spacetime::radius`] at `pos` (the caller has it already).
+    pub fn termination(&self, pos: &Vec4, vel: &Vec4, r: f64, bounds: &Boundaries) -> Option<Termination> {
         match self {
             Spacetime::Flat | Spacetime::Ellis(_) => None,
             Spacetime::KerrNewman(kn) => {
-                let r = kn.radius(pos[1], pos[2], pos[3], sheet);
                 if let Some(rh) = bounds.horizon {
                     // Horizons lie on the sheet where r has the sign of M.
                     if r * rh > 0.0 && r.abs() < bounds.capture_radius {
@@ -418,7 +418,6 @@ impl Spacetime {
                 (sigma < bounds.singular_sigma).then_some(Termination::Singularity)
             }
             Spacetime::Custom(c) => {
-                let r = linalg::norm3(&linalg::spatial(pos));
                 let inward = pos[1] * vel[1] + pos[2] * vel[2] + pos[3] * vel[3] < 0.0;
                 let inside_orbit = bounds.photon_capture.is_some_and(|rc| r < rc);
                 if bounds.horizon.is_some() && (r < bounds.capture_radius || (inside_orbit && inward)) {
