@@ -6,7 +6,51 @@ use serde_json::{json, Value};
 use spacetime::integrate::PathRecorder;
 use spacetime::launch::image_plane_ray;
 use spacetime::linalg::{angle_between, spatial};
-use spacetime::{trace, Direction, Fate, Spacetime};
+use spacetime::{trace, Direction, Fate, RayState, Spacetime, StepObserver};
+
+/// Records the path and the crossings of the disk's mid-plane (z = 0) inside the disk.
+struct TraceObserver<'a> {
+    spacetime: &'a Spacetime,
+    path: PathRecorder,
+    disk: Option<(f64, f64, Direction)>,
+    camera_energy: f64,
+    crossings: Vec<Value>,
+}
+
+impl StepObserver for TraceObserver<'_> {
+    /// Near the disk, steps shrink towards the mid-plane so that the crossing point found
+    /// by interpolating within a step is accurate (chord error ∝ step²).
+    fn max_step(&mut self, state: &RayState) -> f64 {
+        let Some((_, r_out, _)) = self.disk else { return f64::INFINITY };
+        let x = &state.pos;
+        let r = (x[1] * x[1] + x[2] * x[2] + x[3] * x[3]).sqrt();
+        if r > 1.5 * r_out + 2.0 {
+            return f64::INFINITY;
+        }
+        let speed = (state.p[1] * state.p[1] + state.p[2] * state.p[2] + state.p[3] * state.p[3]).sqrt().max(1e-12);
+        x[3].abs().max(1e-3 * r) / speed
+    }
+
+    fn accept(&mut self, from: &RayState, to: &RayState, dlambda: f64) -> bool {
+        self.path.accept(from, to, dlambda);
+        let (z0, z1) = (from.pos[3], to.pos[3]);
+        if let Some((r_in, r_out, direction)) = self.disk {
+            if from.sheet > 0.0 && to.sheet > 0.0 && z0 * z1 <= 0.0 && z0 != z1 {
+                let s = z0 / (z0 - z1);
+                let lerp = |a: &[f64; 4], b: &[f64; 4]| {
+                    [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), a[2] + s * (b[2] - a[2]), a[3] + s * (b[3] - a[3])]
+                };
+                let (pos, k) = (lerp(&from.pos, &to.pos), lerp(&from.p, &to.p));
+                let r = self.spacetime.radius(&pos, 1.0);
+                if r >= r_in && r <= r_out {
+                    let g = render::emitters::keplerian_redshift(self.spacetime, &pos, &k, 1.0, r, direction, self.camera_energy);
+                    self.crossings.push(json!({"radius": r, "redshift": g, "x": pos[1], "y": pos[2]}));
+                }
+            }
+        }
+        true
+    }
+}
 
 /// Relative drift |end − start| / max(|start|, floor): the floor keeps quantities that
 /// vanish for the ray (L_z of a ray in a meridian plane, Q of an equatorial one) from
@@ -43,8 +87,15 @@ pub fn run(scene: &Scene, alpha: f64, beta: f64, with_path: bool) -> Result<(), 
     let camera = scene.camera_placement();
     let start = image_plane_ray(&spacetime, &camera, alpha, beta).map_err(|e| Failure::input(e.0))?;
     let options = scene.trace_options();
-    let mut recorder = PathRecorder::default();
-    let result = trace(&spacetime, start, &options, &mut recorder);
+    // The photon's energy measured by the camera observer (k·u), for redshift factors.
+    let camera_energy = camera
+        .tetrad(&spacetime)
+        .map(|(_, _, t)| start.p.iter().zip(t.u.iter()).map(|(k, u)| k * u).sum::<f64>())
+        .unwrap_or(1.0);
+    let direction = if scene.disk.prograde { Direction::Prograde } else { Direction::Retrograde };
+    let disk = scene.disk.enabled.then(|| (render::emitters::inner_radius(scene, &spacetime), scene.disk.outer, direction));
+    let mut observer = TraceObserver { spacetime: &spacetime, path: PathRecorder::default(), disk, camera_energy, crossings: Vec::new() };
+    let result = trace(&spacetime, start, &options, &mut observer);
 
     // The photon's own momentum is p = −k (the integrated state is the backward ray).
     let physical = |k: &[f64; 4]| [-k[0], -k[1], -k[2], -k[3]];
@@ -76,6 +127,7 @@ pub fn run(scene: &Scene, alpha: f64, beta: f64, with_path: bool) -> Result<(), 
         "max_hamiltonian": result.max_hamiltonian,
         "affine_parameter": result.affine,
         "conserved": conserved,
+        "disk_crossings": observer.crossings,
     });
     match &result.fate {
         Fate::Escaped { direction, universe } => {
@@ -97,7 +149,7 @@ pub fn run(scene: &Scene, alpha: f64, beta: f64, with_path: bool) -> Result<(), 
         _ => {}
     }
     if with_path {
-        report["path"] = json!(recorder.points);
+        report["path"] = json!(observer.path.points);
     }
     println!("{}", serde_json::to_string_pretty(&report).map_err(|e| Failure::runtime(e.to_string()))?);
     Ok(())

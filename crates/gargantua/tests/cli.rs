@@ -166,3 +166,23 @@ fn resolved_scene_renders_identically_and_exr_has_the_channels() {
         assert!(bytes.windows(ch.len()).any(|w| w == ch.as_bytes()), "EXR lacks channel {ch}");
     }
 }
+
+#[test]
+fn trace_reports_disk_crossings_with_the_keplerian_redshift() {
+    // Schwarzschild, camera far away at inclination 80°: the ray at α = 8, β = −2 crosses
+    // the disk's mid-plane once inside the disk; g there is √(1 − 3/r)/(1 − λ r^{−3/2})
+    // with λ = −α sin i (physics-values.md), for gas on prograde Keplerian orbits.
+    let o = gargantua(&[
+        "trace", "--set", "spacetime.kind=schwarzschild", "--set", "camera.inclination=80",
+        "--set", "camera.distance=1e6", "--alpha", "8", "--beta", "-2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let crossings = v["disk_crossings"].as_array().unwrap();
+    assert_eq!(crossings.len(), 1, "{crossings:?}");
+    let r = crossings[0]["radius"].as_f64().unwrap();
+    let g = crossings[0]["redshift"].as_f64().unwrap();
+    let lambda = -8.0 * 80f64.to_radians().sin();
+    let expected = (1.0 - 3.0 / r).sqrt() / (1.0 - lambda * r.powf(-1.5));
+    assert!((g - expected).abs() < 1e-5, "g = {g}, analytic {expected} at r = {r}");
+}

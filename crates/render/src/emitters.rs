@@ -324,6 +324,24 @@ fn photon_energies(spacetime: &Spacetime, pos: &Vec4, k: &Vec4, sheet: f64, omeg
     Some((e_gas, e_local))
 }
 
+/// Redshift factor g = (k·u)_camera / (k·u)_gas of gas on the circular (Keplerian) orbit
+/// at radius r through `pos`, for the backward momentum `k` of a ray whose photon energy
+/// at the camera is `camera_energy` (k·u of the camera observer).
+pub fn keplerian_redshift(
+    spacetime: &Spacetime,
+    pos: &Vec4,
+    k: &Vec4,
+    sheet: f64,
+    r: f64,
+    direction: Direction,
+    camera_energy: f64,
+) -> Option<f64> {
+    let omega = spacetime.keplerian_omega(r, direction).unwrap_or(0.0);
+    let (e_gas, _) = photon_energies(spacetime, pos, k, sheet, omega)?;
+    let g = camera_energy / e_gas;
+    (e_gas > 0.0 && g.is_finite()).then_some(g)
+}
+
 /// What a ray accumulates.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Accumulated {
