@@ -21,6 +21,8 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("kerr-10000k-no-doppler", include_str!("../../../scenes/kerr-10000k-no-doppler.toml")),
     ("kerr-14000k", include_str!("../../../scenes/kerr-14000k.toml")),
     ("kerr-14000k-no-doppler", include_str!("../../../scenes/kerr-14000k-no-doppler.toml")),
+    ("kerr-noise-fine", include_str!("../../../scenes/kerr-noise-fine.toml")),
+    ("kerr-noise-coarse", include_str!("../../../scenes/kerr-noise-coarse.toml")),
     ("luminet", include_str!("../../../scenes/luminet.toml")),
     ("negative-mass", include_str!("../../../scenes/negative-mass.toml")),
     ("naked-singularity", include_str!("../../../scenes/naked-singularity.toml")),

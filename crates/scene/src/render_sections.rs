@@ -151,7 +151,7 @@ impl Default for DiskSection {
             brightness: 1.0,
             prograde: true,
             rotate: true,
-            crossfade_rate: 0.004,
+            crossfade_rate: 0.05,
             noise: NoiseSection::default(),
         }
     }
