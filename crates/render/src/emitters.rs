@@ -661,7 +661,12 @@ impl StepObserver for PixelObserver<'_> {
             // Sample the chord at the midpoints of short sub-intervals.
             let m = lerp4(&from.pos, &to.pos, 0.5);
             let r_mid = (m[1] * m[1] + m[2] * m[2] + m[3] * m[3]).sqrt();
-            if r_mid > 0.5 * disk.r_in && r_mid < disk.r_max() * 1.2 + 1.0 {
+            // A chord wholly on one side of the slab (|z| > 5H at both ends, H taken at the
+            // larger radius) carries no gas: steps are capped so that none jumps the slab.
+            let r_far = r_mid + 0.5 * (dlambda * (to.p[1].hypot(to.p[2]).hypot(to.p[3])));
+            let h_far = disk.height(r_far.clamp(disk.r_in, disk.r_max()));
+            let outside = from.pos[3] * to.pos[3] > 0.0 && from.pos[3].abs().min(to.pos[3].abs()) > 5.0 * h_far;
+            if !outside && r_mid > 0.5 * disk.r_in && r_mid < disk.r_max() * 1.2 + 1.0 {
                 let dx = [to.pos[1] - from.pos[1], to.pos[2] - from.pos[2], to.pos[3] - from.pos[3]];
                 let len = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
                 // Sub-steps resolve H/4 in height (so along the chord H/(4 sin γ) for a
