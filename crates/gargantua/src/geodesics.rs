@@ -139,10 +139,16 @@ pub fn draw(
 
 fn validate(o: &GeodesicsOptions) -> Result<(), String> {
     if !(1..=2000).contains(&o.rays) {
-        return Err(format!("`rays` must be between 1 and 2000 (got {})", o.rays));
+        return Err(format!(
+            "`rays` must be between 1 and 2000 (got {})",
+            o.rays
+        ));
     }
     if !(o.extent.is_finite() && o.extent > 0.0) {
-        return Err(format!("`extent` must be a positive finite number of M (got {})", o.extent));
+        return Err(format!(
+            "`extent` must be a positive finite number of M (got {})",
+            o.extent
+        ));
     }
     if !(o.max_impact.is_finite() && o.max_impact >= 0.0) {
         return Err(format!(
@@ -152,7 +158,9 @@ fn validate(o: &GeodesicsOptions) -> Result<(), String> {
     }
     for (name, v) in [("width", o.width), ("height", o.height)] {
         if !(100..=8000).contains(&v) {
-            return Err(format!("`{name}` must be between 100 and 8000 pixels (got {v})"));
+            return Err(format!(
+                "`{name}` must be between 100 and 8000 pixels (got {v})"
+            ));
         }
     }
     Ok(())
@@ -165,7 +173,10 @@ enum Format {
 }
 
 fn output_format(output: &Path) -> Result<Format, String> {
-    let ext = output.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+    let ext = output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase());
     match ext.as_deref() {
         Some("png") => Ok(Format::Png),
         Some("svg") => Ok(Format::Svg),
@@ -192,7 +203,11 @@ fn temporary_path(output: &Path, format: Format) -> Result<PathBuf, String> {
         _ => PathBuf::from("."),
     };
     if !dir.is_dir() {
-        return Err(format!("cannot write {}: directory {} does not exist", output.display(), dir.display()));
+        return Err(format!(
+            "cannot write {}: directory {} does not exist",
+            output.display(),
+            dir.display()
+        ));
     }
     let ext = match format {
         Format::Png => "png",
@@ -294,7 +309,9 @@ impl Features {
             let p = valid(g(Direction::Prograde));
             let r = valid(g(Direction::Retrograde));
             match (p, r) {
-                (Some(p), Some(r)) if (p - r).abs() <= 1e-9 * p.abs().max(1.0) => vec![(None, plotted(p), p)],
+                (Some(p), Some(r)) if (p - r).abs() <= 1e-9 * p.abs().max(1.0) => {
+                    vec![(None, plotted(p), p)]
+                }
                 _ => p
                     .map(|p| (Some(Direction::Prograde), plotted(p), p))
                     .into_iter()
@@ -328,7 +345,8 @@ impl Features {
         for v in self.photon.iter().chain(self.isco.iter()).map(|p| p.1) {
             r = r.max(v);
         }
-        r.max(self.throat.unwrap_or(0.0)).max(self.singularity.unwrap_or(0.0))
+        r.max(self.throat.unwrap_or(0.0))
+            .max(self.singularity.unwrap_or(0.0))
     }
 }
 
@@ -444,7 +462,10 @@ fn critical_impacts(st: &Spacetime) -> Vec<f64> {
             continue;
         }
         let Some(om_geo) = eq.omega(d) else { continue };
-        let roots = [(-eq.g_tphi + disc.sqrt()) / eq.g_phiphi, (-eq.g_tphi - disc.sqrt()) / eq.g_phiphi];
+        let roots = [
+            (-eq.g_tphi + disc.sqrt()) / eq.g_phiphi,
+            (-eq.g_tphi - disc.sqrt()) / eq.g_phiphi,
+        ];
         let om = if (roots[0] - om_geo).abs() < (roots[1] - om_geo).abs() {
             roots[0]
         } else {
@@ -455,7 +476,10 @@ fn critical_impacts(st: &Spacetime) -> Vec<f64> {
         let b = lz / energy;
         if b.is_finite() && energy > 0.0 {
             let y = -b;
-            if !out.iter().any(|o: &f64| (o - y).abs() < 1e-9 * y.abs().max(1.0)) {
+            if !out
+                .iter()
+                .any(|o: &f64| (o - y).abs() < 1e-9 * y.abs().max(1.0))
+            {
                 out.push(y);
             }
         }
@@ -477,7 +501,11 @@ fn impact_parameters(st: &Spacetime, n: usize, max_impact: f64) -> Vec<f64> {
         .into_iter()
         .filter(|y| y.abs() <= max_impact && y.abs() > 0.0)
         .collect();
-    let extras = if n >= 12 && !crit.is_empty() { (n * 3) / 10 } else { 0 };
+    let extras = if n >= 12 && !crit.is_empty() {
+        (n * 3) / 10
+    } else {
+        0
+    };
     let uniform = n - extras;
     let mut out: Vec<f64> = (0..uniform)
         .map(|i| {
@@ -581,7 +609,12 @@ impl StepObserver for PathObserver<'_> {
 
 /// The initial state of the fan ray with y-offset `b`: at plotted (start_x, b), E = 1,
 /// L_z = −b, null and future-directed, moving towards +x.
-fn initial_state(st: &Spacetime, map: &PlotMap, geometry: &FanGeometry, b: f64) -> Result<RayState, String> {
+fn initial_state(
+    st: &Spacetime,
+    map: &PlotMap,
+    geometry: &FanGeometry,
+    b: f64,
+) -> Result<RayState, String> {
     let (x0, y0) = map.chart_from_plot(geometry.start_x, b);
     let pos = [0.0, x0, y0, 0.0];
     let sheet = 1.0;
@@ -638,7 +671,12 @@ fn initial_state(st: &Spacetime, map: &PlotMap, geometry: &FanGeometry, b: f64) 
     Ok(RayState { pos, p: k, sheet })
 }
 
-fn trace_ray(st: &Spacetime, map: &PlotMap, geometry: &FanGeometry, b: f64) -> Result<TracedRay, String> {
+fn trace_ray(
+    st: &Spacetime,
+    map: &PlotMap,
+    geometry: &FanGeometry,
+    b: f64,
+) -> Result<TracedRay, String> {
     let start = initial_state(st, map, geometry, b)?;
     let mut obs = PathObserver {
         spacetime: st,
@@ -813,7 +851,10 @@ fn text_width(text: &str, size: f64) -> f64 {
         .unwrap_or(0.55 * size * text.chars().count() as f64)
 }
 
-fn draw_texts<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, texts: &[TextCmd]) -> Result<(), String> {
+fn draw_texts<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    texts: &[TextCmd],
+) -> Result<(), String> {
     for t in texts {
         let mut font = ("sans-serif", t.size.max(6.0)).into_font();
         if t.rotate {
@@ -821,8 +862,12 @@ fn draw_texts<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, texts: &[TextCm
         }
         let color = RGBColor(t.color.0, t.color.1, t.color.2);
         let style = TextStyle::from(font).color(&color).pos(Pos::new(t.h, t.v));
-        area.draw(&Text::new(t.text.clone(), (t.x.round() as i32, t.y.round() as i32), style))
-            .map_err(|e| format!("cannot draw text: {e}"))?;
+        area.draw(&Text::new(
+            t.text.clone(),
+            (t.x.round() as i32, t.y.round() as i32),
+            style,
+        ))
+        .map_err(|e| format!("cannot draw text: {e}"))?;
     }
     Ok(())
 }
@@ -880,7 +925,11 @@ impl PngCanvas {
     }
 
     fn lin_color(c: Rgb) -> [f32; 3] {
-        [srgb_to_linear(c.0), srgb_to_linear(c.1), srgb_to_linear(c.2)]
+        [
+            srgb_to_linear(c.0),
+            srgb_to_linear(c.1),
+            srgb_to_linear(c.2),
+        ]
     }
 
     /// Coverage (max over segments) of one segment of half-width `hw`.
@@ -920,22 +969,37 @@ impl PngCanvas {
     }
 
     fn finish(self, path: &Path) -> Result<(), String> {
-        let PngCanvas { w, h, lin, cov, texts, .. } = self;
+        let PngCanvas {
+            w,
+            h,
+            lin,
+            cov,
+            texts,
+            ..
+        } = self;
         drop(cov);
-        let lut: Vec<u8> = (0..=4096).map(|i| linear_to_srgb(i as f32 / 4096.0)).collect();
-        let mut rgb: Vec<u8> = lin.iter().map(|&c| lut[(c as usize * 4096 + 32767) / 65535]).collect();
+        let lut: Vec<u8> = (0..=4096)
+            .map(|i| linear_to_srgb(i as f32 / 4096.0))
+            .collect();
+        let mut rgb: Vec<u8> = lin
+            .iter()
+            .map(|&c| lut[(c as usize * 4096 + 32767) / 65535])
+            .collect();
         drop(lin);
         let size = (w as u32, h as u32);
         {
             let area = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
             draw_texts(&area, &texts)?;
-            area.present().map_err(|e| format!("cannot draw text: {e}"))?;
+            area.present()
+                .map_err(|e| format!("cannot draw text: {e}"))?;
         }
         let area = BitMapBackend::new(path, size).into_drawing_area();
         let image = BitMapElement::with_owned_buffer((0, 0), size, rgb)
             .ok_or_else(|| "internal error: image buffer has the wrong size".to_string())?;
-        area.draw(&image).map_err(|e| format!("cannot draw the image: {e}"))?;
-        area.present().map_err(|e| format!("cannot write {}: {e}", path.display()))
+        area.draw(&image)
+            .map_err(|e| format!("cannot draw the image: {e}"))?;
+        area.present()
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))
     }
 }
 
@@ -974,7 +1038,11 @@ impl Canvas for PngCanvas {
 
     fn polyline(&mut self, pts: &[(f64, f64)], width: f64, color: Rgb, alpha: f64) {
         // Lines thinner than a pixel: a one-pixel line, proportionally fainter.
-        let (width, alpha) = if width < 1.0 { (1.0, alpha * width) } else { (width, alpha) };
+        let (width, alpha) = if width < 1.0 {
+            (1.0, alpha * width)
+        } else {
+            (width, alpha)
+        };
         let hw = 0.5 * width - 0.5;
         if pts.len() == 1 {
             self.cover_segment(pts[0], pts[0], hw.max(0.5));
@@ -1036,7 +1104,8 @@ impl<'a> SvgCanvas<'a> {
 
     fn check<E: std::fmt::Display>(&mut self, r: Result<(), E>) {
         if let Err(e) = r {
-            self.error.get_or_insert_with(|| format!("cannot draw the SVG: {e}"));
+            self.error
+                .get_or_insert_with(|| format!("cannot draw the SVG: {e}"));
         }
     }
 
@@ -1045,7 +1114,9 @@ impl<'a> SvgCanvas<'a> {
             return Err(e);
         }
         draw_texts(&self.area, &self.texts)?;
-        self.area.present().map_err(|e| format!("cannot write the SVG: {e}"))
+        self.area
+            .present()
+            .map_err(|e| format!("cannot write the SVG: {e}"))
     }
 }
 
@@ -1055,9 +1126,10 @@ fn ipt(p: (f64, f64)) -> (i32, i32) {
 
 impl Canvas for SvgCanvas<'_> {
     fn fill_rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, color: Rgb, alpha: f64) {
-        let r = self
-            .area
-            .draw(&Rectangle::new([ipt((x0, y0)), ipt((x1, y1))], Self::style(color, alpha, 1.0, true)));
+        let r = self.area.draw(&Rectangle::new(
+            [ipt((x0, y0)), ipt((x1, y1))],
+            Self::style(color, alpha, 1.0, true),
+        ));
         self.check(r);
     }
 
@@ -1075,14 +1147,23 @@ impl Canvas for SvgCanvas<'_> {
         ip.dedup();
         if ip.len() == 1 {
             let w = width.max(1.0);
-            let res = self
-                .area
-                .draw(&Circle::new(ip[0], (0.5 * w).round().max(1.0) as i32, Self::style(color, alpha, 1.0, true)));
+            let res = self.area.draw(&Circle::new(
+                ip[0],
+                (0.5 * w).round().max(1.0) as i32,
+                Self::style(color, alpha, 1.0, true),
+            ));
             self.check(res);
             return;
         }
-        let (width, alpha) = if width < 1.0 { (1.0, alpha * width) } else { (width, alpha) };
-        let res = self.area.draw(&PathElement::new(ip, Self::style(color, alpha, width, false)));
+        let (width, alpha) = if width < 1.0 {
+            (1.0, alpha * width)
+        } else {
+            (width, alpha)
+        };
+        let res = self.area.draw(&PathElement::new(
+            ip,
+            Self::style(color, alpha, width, false),
+        ));
         self.check(res);
     }
 
@@ -1103,7 +1184,12 @@ fn clip_polyline(pts: &[(f64, f64)], rect: (f64, f64, f64, f64)) -> Vec<Vec<(f64
         let mut t0: f64 = 0.0;
         let mut t1: f64 = 1.0;
         let mut visible = true;
-        for (pk, qk) in [(-dx, p.0 - xmin), (dx, xmax - p.0), (-dy, p.1 - ymin), (dy, ymax - p.1)] {
+        for (pk, qk) in [
+            (-dx, p.0 - xmin),
+            (dx, xmax - p.0),
+            (-dy, p.1 - ymin),
+            (dy, ymax - p.1),
+        ] {
             if pk == 0.0 {
                 if qk < 0.0 {
                     visible = false;
@@ -1161,7 +1247,10 @@ fn dash_polyline(pts: &[(f64, f64)], on: f64, off: f64) -> Vec<Vec<(f64, f64)>> 
             let step = (boundary - phase).min(len - t);
             t += step;
             phase += step;
-            let at = (p.0 + (q.0 - p.0) * t / len.max(1e-300), p.1 + (q.1 - p.1) * t / len.max(1e-300));
+            let at = (
+                p.0 + (q.0 - p.0) * t / len.max(1e-300),
+                p.1 + (q.1 - p.1) * t / len.max(1e-300),
+            );
             if drawing {
                 cur.push(at);
             }
@@ -1204,10 +1293,20 @@ enum Stroke {
 
 #[derive(Clone, Debug)]
 enum Glyph {
-    Line { color: Rgb, alpha: f64, width: f64, stroke: Stroke },
-    Disk { fill: Rgb, rim: Rgb },
+    Line {
+        color: Rgb,
+        alpha: f64,
+        width: f64,
+        stroke: Stroke,
+    },
+    Disk {
+        fill: Rgb,
+        rim: Rgb,
+    },
     /// A small filled dot.
-    Dot { color: Rgb },
+    Dot {
+        color: Rgb,
+    },
     /// No glyph: a small grey note.
     Note,
 }
@@ -1240,7 +1339,15 @@ fn tick_step(half_range: f64) -> f64 {
 }
 
 impl Scene<'_> {
-    fn stroke_px<C: Canvas>(&self, c: &mut C, pts: &[(f64, f64)], width: f64, color: Rgb, alpha: f64, stroke: Stroke) {
+    fn stroke_px<C: Canvas>(
+        &self,
+        c: &mut C,
+        pts: &[(f64, f64)],
+        width: f64,
+        color: Rgb,
+        alpha: f64,
+        stroke: Stroke,
+    ) {
         let s = self.layout.s;
         let pieces = clip_polyline(pts, self.layout.clip_rect());
         for piece in pieces {
@@ -1279,7 +1386,12 @@ impl Scene<'_> {
         while (k as f64) * step <= l.xr + 1e-9 * step {
             let v = k as f64 * step;
             let px = snap(l.px(v, 0.0).0);
-            c.polyline(&[(px, y0), (px, y1)], 1.0 * s, GRID, if k == 0 { 0.09 } else { 0.04 });
+            c.polyline(
+                &[(px, y0), (px, y1)],
+                1.0 * s,
+                GRID,
+                if k == 0 { 0.09 } else { 0.04 },
+            );
             c.polyline(&[(px, y1), (px, y1 + 6.0 * s)], 1.2 * s, FRAME, 1.0);
             c.text(TextCmd {
                 text: fmt_tick(v),
@@ -1297,7 +1409,12 @@ impl Scene<'_> {
         while (k as f64) * step <= l.yr + 1e-9 * step {
             let v = k as f64 * step;
             let py = snap(l.px(0.0, v).1);
-            c.polyline(&[(x0, py), (x1, py)], 1.0 * s, GRID, if k == 0 { 0.09 } else { 0.04 });
+            c.polyline(
+                &[(x0, py), (x1, py)],
+                1.0 * s,
+                GRID,
+                if k == 0 { 0.09 } else { 0.04 },
+            );
             c.polyline(&[(x0 - 6.0 * s, py), (x0, py)], 1.2 * s, FRAME, 1.0);
             c.text(TextCmd {
                 text: fmt_tick(v),
@@ -1312,7 +1429,10 @@ impl Scene<'_> {
             k += 1;
         }
         let (xl, yl) = match self.spacetime {
-            Spacetime::Ellis(_) => ("x / M   (circumferential radius along each direction)", "y / M"),
+            Spacetime::Ellis(_) => (
+                "x / M   (circumferential radius along each direction)",
+                "y / M",
+            ),
             Spacetime::KerrNewman(kn) if kn.spin != 0.0 => ("x / M   (Kerr–Schild)", "y / M"),
             _ => ("x / M", "y / M"),
         };
@@ -1366,7 +1486,11 @@ impl Scene<'_> {
                     j += 1;
                 }
                 // Join to the next run when the map is continuous across (Kerr sheets).
-                let end = if j < pts.len() && matches!(self.spacetime, Spacetime::KerrNewman(_)) { j + 1 } else { j };
+                let end = if j < pts.len() && matches!(self.spacetime, Spacetime::KerrNewman(_)) {
+                    j + 1
+                } else {
+                    j
+                };
                 let px: Vec<(f64, f64)> = pts[i..end].iter().map(|p| l.px(p.x, p.y)).collect();
                 if far {
                     self.stroke_px(c, &px, ray_w * 1.1, FAR_SIDE, 0.85, Stroke::Dashed);
@@ -1382,7 +1506,12 @@ impl Scene<'_> {
                         let at = (xa, p.1 + t * (q.1 - p.1));
                         let (_, _, _, ymax) = l.clip_rect();
                         if at.1 > l.top && at.1 < ymax {
-                            c.polyline(&chevron(at, (q.0 - p.0, q.1 - p.1), 7.0 * s), ray_w, color, alpha);
+                            c.polyline(
+                                &chevron(at, (q.0 - p.0, q.1 - p.1), 7.0 * s),
+                                ray_w,
+                                color,
+                                alpha,
+                            );
                         }
                     }
                 }
@@ -1392,27 +1521,60 @@ impl Scene<'_> {
 
         // Circles on top of the rays.
         if let Some((rh, _)) = f.horizon {
-            self.stroke_px(c, &circle_px(l, rh), 1.3 * s, HORIZON_RIM, 0.9, Stroke::Solid);
+            self.stroke_px(
+                c,
+                &circle_px(l, rh),
+                1.3 * s,
+                HORIZON_RIM,
+                0.9,
+                Stroke::Solid,
+            );
         }
         if let Some(b0) = f.throat {
             self.stroke_px(c, &circle_px(l, b0), 1.8 * s, THROAT, 0.95, Stroke::Solid);
         }
         if let Some(ring) = f.singularity {
             if ring > 0.0 {
-                self.stroke_px(c, &circle_px(l, ring), 1.8 * s, SINGULARITY, 0.95, Stroke::Solid);
+                self.stroke_px(
+                    c,
+                    &circle_px(l, ring),
+                    1.8 * s,
+                    SINGULARITY,
+                    0.95,
+                    Stroke::Solid,
+                );
             } else {
                 c.fill_disk(origin, 3.5 * s, SINGULARITY, 1.0);
             }
         }
         for &(d, r, _) in &f.photon {
-            self.stroke_px(c, &circle_px(l, r), 1.6 * s, photon_color(d), 0.95, Stroke::Dashed);
+            self.stroke_px(
+                c,
+                &circle_px(l, r),
+                1.6 * s,
+                photon_color(d),
+                0.95,
+                Stroke::Dashed,
+            );
         }
         for &(d, r, _) in &f.isco {
-            self.stroke_px(c, &circle_px(l, r), ISCO_WIDTH * s, isco_color(d), 0.95, Stroke::Dotted);
+            self.stroke_px(
+                c,
+                &circle_px(l, r),
+                ISCO_WIDTH * s,
+                isco_color(d),
+                0.95,
+                Stroke::Dotted,
+            );
         }
 
         // Frame.
-        c.polyline(&[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)], (1.2 * s).max(1.0), FRAME, 1.0);
+        c.polyline(
+            &[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
+            (1.2 * s).max(1.0),
+            FRAME,
+            1.0,
+        );
 
         // Title and subtitle.
         c.text(TextCmd {
@@ -1480,13 +1642,21 @@ impl Scene<'_> {
         let f = self.features;
         let mut rays: Vec<(Glyph, String)> = Vec::new();
         let mut circles: Vec<(Glyph, String)> = Vec::new();
-        let line = |color, alpha, width, stroke| Glyph::Line { color, alpha, width, stroke };
+        let line = |color, alpha, width, stroke| Glyph::Line {
+            color,
+            alpha,
+            width,
+            stroke,
+        };
         let has = |pred: &dyn Fn(&Fate) -> bool| self.rays.iter().any(|r| pred(&r.fate));
         if has(&|f| matches!(f, Fate::Escaped { .. })) {
             rays.push((line(ESCAPED, 0.9, 2.0 * s, Stroke::Solid), "escaped".into()));
         }
         if has(&|f| matches!(f, Fate::Horizon)) {
-            rays.push((line(CAPTURED, 0.95, 2.0 * s, Stroke::Solid), "captured by the horizon".into()));
+            rays.push((
+                line(CAPTURED, 0.95, 2.0 * s, Stroke::Solid),
+                "captured by the horizon".into(),
+            ));
         }
         if has(&|f| !matches!(f, Fate::Horizon | Fate::Escaped { .. })) {
             let mut names: Vec<&str> = self
@@ -1545,7 +1715,10 @@ impl Scene<'_> {
                 Some(Direction::Prograde) => "prograde photon orbit",
                 Some(Direction::Retrograde) => "retrograde photon orbit",
             };
-            circles.push((line(photon_color(d), 0.95, 1.8 * s, Stroke::Dashed), format!("{name}  r = {} M", fmt_num(r))));
+            circles.push((
+                line(photon_color(d), 0.95, 1.8 * s, Stroke::Dashed),
+                format!("{name}  r = {} M", fmt_num(r)),
+            ));
         }
         for &(d, _, r) in &f.isco {
             let name = match d {
@@ -1553,10 +1726,18 @@ impl Scene<'_> {
                 Some(Direction::Prograde) => "prograde ISCO",
                 Some(Direction::Retrograde) => "retrograde ISCO",
             };
-            circles.push((line(isco_color(d), 0.95, ISCO_WIDTH * s, Stroke::Dotted), format!("{name}  r = {} M", fmt_num(r))));
+            circles.push((
+                line(isco_color(d), 0.95, ISCO_WIDTH * s, Stroke::Dotted),
+                format!("{name}  r = {} M", fmt_num(r)),
+            ));
         }
-        if matches!(self.spacetime, Spacetime::KerrNewman(kn) if kn.spin != 0.0) && !circles.is_empty() {
-            circles.push((Glyph::Note, "circles: Boyer–Lindquist r, drawn at √(r² + a²)".into()));
+        if matches!(self.spacetime, Spacetime::KerrNewman(kn) if kn.spin != 0.0)
+            && !circles.is_empty()
+        {
+            circles.push((
+                Glyph::Note,
+                "circles: Boyer–Lindquist r, drawn at √(r² + a²)".into(),
+            ));
         }
         self.legend_box(c, &rays, true);
         self.legend_box(c, &circles, false);
@@ -1575,15 +1756,41 @@ impl Scene<'_> {
         let pad = 12.0 * s;
         let text_w = entries
             .iter()
-            .map(|(g, t)| text_width(t, if matches!(g, Glyph::Note) { 0.85 * size } else { size }))
+            .map(|(g, t)| {
+                text_width(
+                    t,
+                    if matches!(g, Glyph::Note) {
+                        0.85 * size
+                    } else {
+                        size
+                    },
+                )
+            })
             .fold(0.0, f64::max);
         let w = pad * 2.0 + glyph_w + 10.0 * s + text_w;
         let h = pad * 2.0 + row * entries.len() as f64 - (row - size);
         let bx = (l.left + 14.0 * s).floor() + 0.5;
-        let by = (if top { l.top + 14.0 * s } else { l.top + l.ph - 14.0 * s - h }).floor() + 0.5;
+        let by = (if top {
+            l.top + 14.0 * s
+        } else {
+            l.top + l.ph - 14.0 * s - h
+        })
+        .floor()
+            + 0.5;
         let (w, h) = (w.round(), h.round());
         c.fill_rect(bx, by, bx + w, by + h, (11, 15, 33), 0.8);
-        c.polyline(&[(bx, by), (bx + w, by), (bx + w, by + h), (bx, by + h), (bx, by)], s.max(1.0), FRAME, 0.7);
+        c.polyline(
+            &[
+                (bx, by),
+                (bx + w, by),
+                (bx + w, by + h),
+                (bx, by + h),
+                (bx, by),
+            ],
+            s.max(1.0),
+            FRAME,
+            0.7,
+        );
         for (i, (glyph, text)) in entries.iter().enumerate() {
             let cy = by + pad + row * i as f64 + 0.5 * size;
             let gx = bx + pad;
@@ -1591,7 +1798,12 @@ impl Scene<'_> {
             let mut color = TITLE_TEXT;
             let mut tsize = size;
             match *glyph {
-                Glyph::Line { color, alpha, width, stroke } => {
+                Glyph::Line {
+                    color,
+                    alpha,
+                    width,
+                    stroke,
+                } => {
                     let pts = [(gx, cy), (gx + glyph_w, cy)];
                     match stroke {
                         Stroke::Solid => c.polyline(&pts, width, color, alpha),
@@ -1693,11 +1905,15 @@ mod tests {
     fn fan(st: &Spacetime, impacts: &[f64]) -> Vec<TracedRay> {
         let map = PlotMap::of(st);
         let geometry = FanGeometry::square(st, 20.0);
-        impacts.iter().map(|&b| trace_ray(st, &map, &geometry, b).unwrap()).collect()
+        impacts
+            .iter()
+            .map(|&b| trace_ray(st, &map, &geometry, b).unwrap())
+            .collect()
     }
 
     fn temp_dir(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("gargantua-geodesics-{name}-{}", std::process::id()));
+        let d =
+            std::env::temp_dir().join(format!("gargantua-geodesics-{name}-{}", std::process::id()));
         std::fs::create_dir_all(&d).unwrap();
         d
     }
@@ -1712,17 +1928,27 @@ mod tests {
             assert_eq!(r.fate, Fate::Horizon, "b = {b} should be captured");
         }
         for (b, r) in outside.iter().zip(fan(&st, &outside)) {
-            assert!(matches!(r.fate, Fate::Escaped { .. }), "b = {b} should escape, got {:?}", r.fate);
+            assert!(
+                matches!(r.fate, Fate::Escaped { .. }),
+                "b = {b} should escape, got {:?}",
+                r.fate
+            );
         }
         // The critical impact parameters come out as ±3√3.
         let crit = critical_impacts(&st);
         assert_eq!(crit.len(), 2);
-        assert!((crit[0] + bc).abs() < 1e-9 && (crit[1] - bc).abs() < 1e-9, "{crit:?}");
+        assert!(
+            (crit[0] + bc).abs() < 1e-9 && (crit[1] - bc).abs() < 1e-9,
+            "{crit:?}"
+        );
     }
 
     #[test]
     fn initial_momentum_is_null_with_exact_energy_and_angular_momentum() {
-        for st in [Spacetime::kerr(1.0, 0.9), Spacetime::Ellis(EllisWormhole { throat: 1.0 })] {
+        for st in [
+            Spacetime::kerr(1.0, 0.9),
+            Spacetime::Ellis(EllisWormhole { throat: 1.0 }),
+        ] {
             let map = PlotMap::of(&st);
             let g = FanGeometry::square(&st, 20.0);
             let s = initial_state(&st, &map, &g, 3.0).unwrap();
@@ -1749,7 +1975,9 @@ mod tests {
             .collect(),
             parameters: vec![("M".into(), 1.0)],
         };
-        Spacetime::Custom(Box::new(spacetime::CustomSpacetime::new(&spec, None, 1.0).unwrap()))
+        Spacetime::Custom(Box::new(
+            spacetime::CustomSpacetime::new(&spec, None, 1.0).unwrap(),
+        ))
     }
 
     #[test]
@@ -1775,7 +2003,15 @@ mod tests {
         // Prograde (L > 0, passing below for a > 0) is captured less easily.
         assert!(crit[0] < 0.0 && crit[1] > 0.0);
         assert!(crit[0].abs() < crit[1].abs() - 2.0, "{crit:?}");
-        let rays = fan(&st, &[crit[0] * 1.02, crit[0] * 0.98, crit[1] * 1.02, crit[1] * 0.98]);
+        let rays = fan(
+            &st,
+            &[
+                crit[0] * 1.02,
+                crit[0] * 0.98,
+                crit[1] * 1.02,
+                crit[1] * 0.98,
+            ],
+        );
         assert!(matches!(rays[0].fate, Fate::Escaped { .. }));
         assert_eq!(rays[1].fate, Fate::Horizon);
         assert!(matches!(rays[2].fate, Fate::Escaped { .. }));
@@ -1794,7 +2030,11 @@ mod tests {
         assert!(rays.iter().all(|r| r.fate != Fate::Horizon));
         for (b, r) in impacts.iter().zip(&rays) {
             if b.abs() > 0.5 {
-                assert!(matches!(r.fate, Fate::Escaped { .. }), "b = {b}: {:?}", r.fate);
+                assert!(
+                    matches!(r.fate, Fate::Escaped { .. }),
+                    "b = {b}: {:?}",
+                    r.fate
+                );
                 // Repelled: the ray ends farther from the axis than it started.
                 let last = r.points.last().unwrap();
                 assert!(last.y.abs() > b.abs(), "b = {b} ends at y = {}", last.y);
@@ -1811,7 +2051,12 @@ mod tests {
             let first = r.points.first().unwrap();
             let last = r.points.last().unwrap();
             assert!((first.y - b).abs() < 1e-12);
-            assert!((last.y - first.y).abs() < 1e-9, "b = {b}: y goes {} → {}", first.y, last.y);
+            assert!(
+                (last.y - first.y).abs() < 1e-9,
+                "b = {b}: y goes {} → {}",
+                first.y,
+                last.y
+            );
             assert!(r.points.iter().all(|p| (p.y - b).abs() < 1e-9));
             assert!(last.x > 20.0);
         }
@@ -1822,11 +2067,19 @@ mod tests {
         let st = Spacetime::Ellis(EllisWormhole { throat: 1.0 });
         let rays = fan(&st, &[0.0, 0.5, -0.9, 1.1, -2.0, 5.0]);
         for r in &rays[..3] {
-            assert!(matches!(r.fate, Fate::Escaped { universe: -1, .. }), "{:?}", r.fate);
+            assert!(
+                matches!(r.fate, Fate::Escaped { universe: -1, .. }),
+                "{:?}",
+                r.fate
+            );
             assert!(r.points.iter().any(|p| p.far));
         }
         for r in &rays[3..] {
-            assert!(matches!(r.fate, Fate::Escaped { universe: 1, .. }), "{:?}", r.fate);
+            assert!(
+                matches!(r.fate, Fate::Escaped { universe: 1, .. }),
+                "{:?}",
+                r.fate
+            );
             assert!(r.points.iter().all(|p| !p.far));
         }
     }
@@ -1867,7 +2120,10 @@ mod tests {
             }
         }
         // No temporary files left behind.
-        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(left.len(), 2, "{left:?}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
@@ -1899,7 +2155,8 @@ mod tests {
         .enumerate()
         {
             let out = dir.join(format!("f{i}.png"));
-            let summary = draw(st, "", &options, &out).unwrap_or_else(|e| panic!("{}: {e}", st.name()));
+            let summary =
+                draw(st, "", &options, &out).unwrap_or_else(|e| panic!("{}: {e}", st.name()));
             assert_eq!(summary.rays, 13);
             assert!(std::fs::metadata(&out).unwrap().len() > 0);
         }
@@ -1912,19 +2169,64 @@ mod tests {
         let st = Spacetime::schwarzschild(1.0);
         let o = GeodesicsOptions::default();
         let e = draw(&st, "x", &o, &dir.join("fan.jpg")).unwrap_err();
-        assert!(e.contains(".jpg") && e.contains(".png") && e.contains(".svg"), "{e}");
+        assert!(
+            e.contains(".jpg") && e.contains(".png") && e.contains(".svg"),
+            "{e}"
+        );
         let e = draw(&st, "x", &o, &dir.join("fan")).unwrap_err();
         assert!(e.contains(".png"), "{e}");
         let e = draw(&st, "x", &o, &dir.join("missing/fan.png")).unwrap_err();
         assert!(e.contains("does not exist"), "{e}");
         for (opts, word) in [
-            (GeodesicsOptions { rays: 0, ..o.clone() }, "rays"),
-            (GeodesicsOptions { rays: 2001, ..o.clone() }, "rays"),
-            (GeodesicsOptions { extent: 0.0, ..o.clone() }, "extent"),
-            (GeodesicsOptions { extent: f64::NAN, ..o.clone() }, "extent"),
-            (GeodesicsOptions { max_impact: f64::INFINITY, ..o.clone() }, "max_impact"),
-            (GeodesicsOptions { width: 99, ..o.clone() }, "width"),
-            (GeodesicsOptions { height: 8001, ..o.clone() }, "height"),
+            (
+                GeodesicsOptions {
+                    rays: 0,
+                    ..o.clone()
+                },
+                "rays",
+            ),
+            (
+                GeodesicsOptions {
+                    rays: 2001,
+                    ..o.clone()
+                },
+                "rays",
+            ),
+            (
+                GeodesicsOptions {
+                    extent: 0.0,
+                    ..o.clone()
+                },
+                "extent",
+            ),
+            (
+                GeodesicsOptions {
+                    extent: f64::NAN,
+                    ..o.clone()
+                },
+                "extent",
+            ),
+            (
+                GeodesicsOptions {
+                    max_impact: f64::INFINITY,
+                    ..o.clone()
+                },
+                "max_impact",
+            ),
+            (
+                GeodesicsOptions {
+                    width: 99,
+                    ..o.clone()
+                },
+                "width",
+            ),
+            (
+                GeodesicsOptions {
+                    height: 8001,
+                    ..o.clone()
+                },
+                "height",
+            ),
         ] {
             let e = draw(&st, "x", &opts, &dir.join("fan.png")).unwrap_err();
             assert!(e.contains(word), "{e}");
@@ -1939,7 +2241,16 @@ mod tests {
         assert_eq!(d.len(), 4);
         assert_eq!(d[0], vec![(0.0, 0.0), (3.0, 0.0)]);
         assert_eq!(d[2], vec![(10.0, 0.0), (10.0, 3.0)]);
-        let c = clip_polyline(&[(-5.0, 5.0), (5.0, 5.0), (15.0, 5.0), (15.0, 6.0), (5.0, 6.0)], (0.0, 0.0, 10.0, 10.0));
+        let c = clip_polyline(
+            &[
+                (-5.0, 5.0),
+                (5.0, 5.0),
+                (15.0, 5.0),
+                (15.0, 6.0),
+                (5.0, 6.0),
+            ],
+            (0.0, 0.0, 10.0, 10.0),
+        );
         assert_eq!(c.len(), 2);
         assert_eq!(c[0], vec![(0.0, 5.0), (5.0, 5.0), (10.0, 5.0)]);
         assert_eq!(c[1], vec![(10.0, 6.0), (5.0, 6.0)]);

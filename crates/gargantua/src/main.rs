@@ -96,7 +96,10 @@ impl SceneArgs {
         let (text, origin) = match &self.scene {
             Some(path) => (
                 std::fs::read_to_string(path).map_err(|e| {
-                    SceneError::new("", format!("cannot read scene file {}: {e}", path.display()))
+                    SceneError::new(
+                        "",
+                        format!("cannot read scene file {}: {e}", path.display()),
+                    )
                 })?,
                 path.display().to_string(),
             ),
@@ -184,7 +187,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Render(args) => {
             let mut overrides = args.overrides.clone();
-            for (key, v) in [("image.width", args.width), ("image.height", args.height), ("image.spp", args.spp)] {
+            for (key, v) in [
+                ("image.width", args.width),
+                ("image.height", args.height),
+                ("image.spp", args.spp),
+            ] {
                 if let Some(v) = v {
                     overrides.push(format!("{key}={v}"));
                 }
@@ -192,7 +199,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let scene = render_cmd::load(args.scene.as_deref(), &overrides)?;
             render_cmd::render(
                 &scene,
-                &render_cmd::RenderRequest { output: &args.output, stats: args.stats.as_deref(), quiet: args.quiet },
+                &render_cmd::RenderRequest {
+                    output: &args.output,
+                    stats: args.stats.as_deref(),
+                    quiet: args.quiet,
+                },
             )
         }
         Command::Scene(args) => {
@@ -214,7 +225,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 width: args.width,
                 height: args.height,
             };
-            let summary = geodesics::draw(&spacetime, &scene.caption(), &options, &args.output).map_err(Failure::input)?;
+            let summary = geodesics::draw(&spacetime, &scene.caption(), &options, &args.output)
+                .map_err(Failure::input)?;
             eprintln!(
                 "wrote {}: {} rays, {} captured, {} escaped, {} other",
                 args.output.display(),

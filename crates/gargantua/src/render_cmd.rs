@@ -10,27 +10,87 @@ use std::time::Instant;
 
 /// Built-in scenes, compiled into the binary from `scenes/*.toml`.
 pub const PRESETS: &[(&str, &str)] = &[
-    ("interstellar", include_str!("../../../scenes/interstellar.toml")),
-    ("schwarzschild-brown", include_str!("../../../scenes/schwarzschild-brown.toml")),
-    ("schwarzschild-orange-bloom", include_str!("../../../scenes/schwarzschild-orange-bloom.toml")),
-    ("kerr-2500k", include_str!("../../../scenes/kerr-2500k.toml")),
-    ("kerr-2500k-no-doppler", include_str!("../../../scenes/kerr-2500k-no-doppler.toml")),
-    ("kerr-6000k", include_str!("../../../scenes/kerr-6000k.toml")),
-    ("kerr-6000k-no-doppler", include_str!("../../../scenes/kerr-6000k-no-doppler.toml")),
-    ("kerr-10000k", include_str!("../../../scenes/kerr-10000k.toml")),
-    ("kerr-10000k-no-doppler", include_str!("../../../scenes/kerr-10000k-no-doppler.toml")),
-    ("kerr-14000k", include_str!("../../../scenes/kerr-14000k.toml")),
-    ("kerr-14000k-no-doppler", include_str!("../../../scenes/kerr-14000k-no-doppler.toml")),
-    ("kerr-noise-fine", include_str!("../../../scenes/kerr-noise-fine.toml")),
-    ("kerr-noise-coarse", include_str!("../../../scenes/kerr-noise-coarse.toml")),
+    (
+        "interstellar",
+        include_str!("../../../scenes/interstellar.toml"),
+    ),
+    (
+        "schwarzschild-brown",
+        include_str!("../../../scenes/schwarzschild-brown.toml"),
+    ),
+    (
+        "schwarzschild-orange-bloom",
+        include_str!("../../../scenes/schwarzschild-orange-bloom.toml"),
+    ),
+    (
+        "kerr-2500k",
+        include_str!("../../../scenes/kerr-2500k.toml"),
+    ),
+    (
+        "kerr-2500k-no-doppler",
+        include_str!("../../../scenes/kerr-2500k-no-doppler.toml"),
+    ),
+    (
+        "kerr-6000k",
+        include_str!("../../../scenes/kerr-6000k.toml"),
+    ),
+    (
+        "kerr-6000k-no-doppler",
+        include_str!("../../../scenes/kerr-6000k-no-doppler.toml"),
+    ),
+    (
+        "kerr-10000k",
+        include_str!("../../../scenes/kerr-10000k.toml"),
+    ),
+    (
+        "kerr-10000k-no-doppler",
+        include_str!("../../../scenes/kerr-10000k-no-doppler.toml"),
+    ),
+    (
+        "kerr-14000k",
+        include_str!("../../../scenes/kerr-14000k.toml"),
+    ),
+    (
+        "kerr-14000k-no-doppler",
+        include_str!("../../../scenes/kerr-14000k-no-doppler.toml"),
+    ),
+    (
+        "kerr-noise-fine",
+        include_str!("../../../scenes/kerr-noise-fine.toml"),
+    ),
+    (
+        "kerr-noise-coarse",
+        include_str!("../../../scenes/kerr-noise-coarse.toml"),
+    ),
     ("luminet", include_str!("../../../scenes/luminet.toml")),
-    ("negative-mass", include_str!("../../../scenes/negative-mass.toml")),
-    ("naked-singularity", include_str!("../../../scenes/naked-singularity.toml")),
-    ("reissner-nordstrom", include_str!("../../../scenes/reissner-nordstrom.toml")),
-    ("kerr-newman", include_str!("../../../scenes/kerr-newman.toml")),
-    ("ellis-wormhole", include_str!("../../../scenes/ellis-wormhole.toml")),
-    ("hydrogen-3-2-2", include_str!("../../../scenes/hydrogen-3-2-2.toml")),
-    ("hydrogen-3-2-1", include_str!("../../../scenes/hydrogen-3-2-1.toml")),
+    (
+        "negative-mass",
+        include_str!("../../../scenes/negative-mass.toml"),
+    ),
+    (
+        "naked-singularity",
+        include_str!("../../../scenes/naked-singularity.toml"),
+    ),
+    (
+        "reissner-nordstrom",
+        include_str!("../../../scenes/reissner-nordstrom.toml"),
+    ),
+    (
+        "kerr-newman",
+        include_str!("../../../scenes/kerr-newman.toml"),
+    ),
+    (
+        "ellis-wormhole",
+        include_str!("../../../scenes/ellis-wormhole.toml"),
+    ),
+    (
+        "hydrogen-3-2-2",
+        include_str!("../../../scenes/hydrogen-3-2-2.toml"),
+    ),
+    (
+        "hydrogen-3-2-1",
+        include_str!("../../../scenes/hydrogen-3-2-1.toml"),
+    ),
 ];
 
 /// The scene `render` draws without arguments.
@@ -50,8 +110,9 @@ pub fn scene_source(arg: Option<&str>) -> Result<(String, String), Failure> {
     let name = arg.unwrap_or(DEFAULT_PRESET);
     let path = Path::new(name);
     if path.is_file() {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Failure::input(format!("cannot read scene file {}: {e}", path.display())))?;
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            Failure::input(format!("cannot read scene file {}: {e}", path.display()))
+        })?;
         return Ok((text, path.display().to_string()));
     }
     if let Some((_, text)) = PRESETS.iter().find(|(n, _)| *n == name) {
@@ -93,7 +154,11 @@ pub struct RenderRequest<'a> {
 
 pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
     Format::from_path(req.output).map_err(Failure::input)?;
-    let dir = req.output.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = req
+        .output
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     if !dir.is_dir() {
         return Err(Failure::input(format!(
             "cannot write {}: the directory {} does not exist",
@@ -107,9 +172,11 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
     let bar = if show {
         let b = indicatif::ProgressBar::new(height as u64);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} rendering [{bar:40}] {pos}/{len} rows, {elapsed} elapsed, ETA {eta}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                .progress_chars("=> "),
+            indicatif::ProgressStyle::with_template(
+                "{spinner} rendering [{bar:40}] {pos}/{len} rows, {elapsed} elapsed, ETA {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
         );
         Some(b)
     } else {
@@ -135,9 +202,12 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
             "seconds": seconds, "rays_per_second": st.rays as f64 / seconds.max(1e-9),
             "nan_pixels": st.nan_pixels, "fates": st.fates,
         });
-        let text = serde_json::to_string_pretty(&json).map_err(|e| Failure::runtime(e.to_string()))?;
-        render::output::write_atomically(path, |tmp| std::fs::write(tmp, &text).map_err(|e| e.to_string()))
-            .map_err(Failure::runtime)?;
+        let text =
+            serde_json::to_string_pretty(&json).map_err(|e| Failure::runtime(e.to_string()))?;
+        render::output::write_atomically(path, |tmp| {
+            std::fs::write(tmp, &text).map_err(|e| e.to_string())
+        })
+        .map_err(Failure::runtime)?;
     }
     if !req.quiet {
         eprintln!(

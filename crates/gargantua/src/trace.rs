@@ -21,13 +21,17 @@ impl StepObserver for TraceObserver<'_> {
     /// Near the disk, steps shrink towards the mid-plane so that the crossing point found
     /// by interpolating within a step is accurate (chord error ∝ step²).
     fn max_step(&mut self, state: &RayState) -> f64 {
-        let Some((_, r_out, _)) = self.disk else { return f64::INFINITY };
+        let Some((_, r_out, _)) = self.disk else {
+            return f64::INFINITY;
+        };
         let x = &state.pos;
         let r = (x[1] * x[1] + x[2] * x[2] + x[3] * x[3]).sqrt();
         if r > 1.5 * r_out + 2.0 {
             return f64::INFINITY;
         }
-        let speed = (state.p[1] * state.p[1] + state.p[2] * state.p[2] + state.p[3] * state.p[3]).sqrt().max(1e-12);
+        let speed = (state.p[1] * state.p[1] + state.p[2] * state.p[2] + state.p[3] * state.p[3])
+            .sqrt()
+            .max(1e-12);
         x[3].abs().max(1e-3 * r) / speed
     }
 
@@ -38,13 +42,27 @@ impl StepObserver for TraceObserver<'_> {
             if from.sheet > 0.0 && to.sheet > 0.0 && z0 * z1 <= 0.0 && z0 != z1 {
                 let s = z0 / (z0 - z1);
                 let lerp = |a: &[f64; 4], b: &[f64; 4]| {
-                    [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), a[2] + s * (b[2] - a[2]), a[3] + s * (b[3] - a[3])]
+                    [
+                        a[0] + s * (b[0] - a[0]),
+                        a[1] + s * (b[1] - a[1]),
+                        a[2] + s * (b[2] - a[2]),
+                        a[3] + s * (b[3] - a[3]),
+                    ]
                 };
                 let (pos, k) = (lerp(&from.pos, &to.pos), lerp(&from.p, &to.p));
                 let r = self.spacetime.radius(&pos, 1.0);
                 if r >= r_in && r <= r_out {
-                    let g = render::emitters::keplerian_redshift(self.spacetime, &pos, &k, 1.0, r, direction, self.camera_energy);
-                    self.crossings.push(json!({"radius": r, "redshift": g, "x": pos[1], "y": pos[2]}));
+                    let g = render::emitters::keplerian_redshift(
+                        self.spacetime,
+                        &pos,
+                        &k,
+                        1.0,
+                        r,
+                        direction,
+                        self.camera_energy,
+                    );
+                    self.crossings
+                        .push(json!({"radius": r, "redshift": g, "x": pos[1], "y": pos[2]}));
                 }
             }
         }
@@ -69,9 +87,7 @@ fn position_json(spacetime: &Spacetime, pos: &[f64; 4], sheet: f64) -> Value {
 
 /// Facts about the spacetime for the report.
 pub fn facts_json(spacetime: &Spacetime) -> Value {
-    let orbit = |f: &dyn Fn(Direction) -> Option<f64>| {
-        json!({"prograde": f(Direction::Prograde), "retrograde": f(Direction::Retrograde)})
-    };
+    let orbit = |f: &dyn Fn(Direction) -> Option<f64>| json!({"prograde": f(Direction::Prograde), "retrograde": f(Direction::Retrograde)});
     json!({
         "horizons": spacetime.horizons(),
         "photon_orbit": orbit(&|d| spacetime.photon_orbit(d)),
@@ -81,20 +97,46 @@ pub fn facts_json(spacetime: &Spacetime) -> Value {
 
 pub fn run(scene: &Scene, alpha: f64, beta: f64, with_path: bool) -> Result<(), Failure> {
     if !alpha.is_finite() || !beta.is_finite() {
-        return Err(Failure::input(format!("--alpha and --beta must be finite numbers, got {alpha}, {beta}")));
+        return Err(Failure::input(format!(
+            "--alpha and --beta must be finite numbers, got {alpha}, {beta}"
+        )));
     }
     let spacetime = scene.build_spacetime()?;
     let camera = scene.camera_placement();
-    let start = image_plane_ray(&spacetime, &camera, alpha, beta).map_err(|e| Failure::input(e.0))?;
+    let start =
+        image_plane_ray(&spacetime, &camera, alpha, beta).map_err(|e| Failure::input(e.0))?;
     let options = scene.trace_options();
     // The photon's energy measured by the camera observer (k·u), for redshift factors.
     let camera_energy = camera
         .tetrad(&spacetime)
-        .map(|(_, _, t)| start.p.iter().zip(t.u.iter()).map(|(k, u)| k * u).sum::<f64>())
+        .map(|(_, _, t)| {
+            start
+                .p
+                .iter()
+                .zip(t.u.iter())
+                .map(|(k, u)| k * u)
+                .sum::<f64>()
+        })
         .unwrap_or(1.0);
-    let direction = if scene.disk.prograde { Direction::Prograde } else { Direction::Retrograde };
-    let disk = scene.disk.enabled.then(|| (render::emitters::inner_radius(scene, &spacetime), scene.disk.outer, direction));
-    let mut observer = TraceObserver { spacetime: &spacetime, path: PathRecorder::default(), disk, camera_energy, crossings: Vec::new() };
+    let direction = if scene.disk.prograde {
+        Direction::Prograde
+    } else {
+        Direction::Retrograde
+    };
+    let disk = scene.disk.enabled.then(|| {
+        (
+            render::emitters::inner_radius(scene, &spacetime),
+            scene.disk.outer,
+            direction,
+        )
+    });
+    let mut observer = TraceObserver {
+        spacetime: &spacetime,
+        path: PathRecorder::default(),
+        disk,
+        camera_energy,
+        crossings: Vec::new(),
+    };
     let result = trace(&spacetime, start, &options, &mut observer);
 
     // The photon's own momentum is p = −k (the integrated state is the backward ray).
@@ -130,7 +172,10 @@ pub fn run(scene: &Scene, alpha: f64, beta: f64, with_path: bool) -> Result<(), 
         "disk_crossings": observer.crossings,
     });
     match &result.fate {
-        Fate::Escaped { direction, universe } => {
+        Fate::Escaped {
+            direction,
+            universe,
+        } => {
             let d = direction;
             let theta = d[0].hypot(d[1]).atan2(d[2]);
             let phi = d[1].atan2(d[0]);
@@ -142,7 +187,8 @@ pub fn run(scene: &Scene, alpha: f64, beta: f64, with_path: bool) -> Result<(), 
             // from (−d) and where it goes after the camera (both asymptotic).
             let (dx0, _, _) = spacetime.hamilton(&start.pos, &start.p, start.sheet);
             let v0 = spatial(&dx0);
-            let future = spacetime.sky_direction(&start.pos, &[0.0, -v0[0], -v0[1], -v0[2]], start.sheet, 1);
+            let future =
+                spacetime.sky_direction(&start.pos, &[0.0, -v0[0], -v0[1], -v0[2]], start.sheet, 1);
             report["deflection"] = json!(angle_between(&future, &[-d[0], -d[1], -d[2]]));
         }
         Fate::Error(reason) => report["error"] = json!(reason),
@@ -151,6 +197,9 @@ pub fn run(scene: &Scene, alpha: f64, beta: f64, with_path: bool) -> Result<(), 
     if with_path {
         report["path"] = json!(observer.path.points);
     }
-    println!("{}", serde_json::to_string_pretty(&report).map_err(|e| Failure::runtime(e.to_string()))?);
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&report).map_err(|e| Failure::runtime(e.to_string()))?
+    );
     Ok(())
 }

@@ -16,22 +16,53 @@ fn stderr(o: &Output) -> String {
 
 #[test]
 fn trace_prints_the_report_as_json() {
-    let o = gargantua(&["trace", "--set", "spacetime.kind=kerr", "--set", "spacetime.spin=0.9", "--alpha", "3", "--beta", "0"]);
+    let o = gargantua(&[
+        "trace",
+        "--set",
+        "spacetime.kind=kerr",
+        "--set",
+        "spacetime.spin=0.9",
+        "--alpha",
+        "3",
+        "--beta",
+        "0",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
     assert_eq!(v["fate"], "horizon");
-    for key in ["steps", "final_position", "min_radius", "hamiltonian", "conserved"] {
+    for key in [
+        "steps",
+        "final_position",
+        "min_radius",
+        "hamiltonian",
+        "conserved",
+    ] {
         assert!(!v[key].is_null(), "missing {key}");
     }
     for key in ["x", "y", "z", "r", "theta", "phi"] {
         assert!(v["final_position"][key].is_number(), "final_position.{key}");
     }
     for q in ["energy", "angular_momentum", "carter"] {
-        assert!(v["conserved"][q]["relative_drift"].as_f64().unwrap() < 1e-6, "{q}");
+        assert!(
+            v["conserved"][q]["relative_drift"].as_f64().unwrap() < 1e-6,
+            "{q}"
+        );
     }
-    assert_eq!(v["conserved"]["angular_momentum"]["start"], -3.0, "λ = −α sin i");
+    assert_eq!(
+        v["conserved"]["angular_momentum"]["start"], -3.0,
+        "λ = −α sin i"
+    );
 
-    let o = gargantua(&["trace", "--set", "spacetime.kind=schwarzschild", "--alpha", "-10", "--beta", "0", "--path"]);
+    let o = gargantua(&[
+        "trace",
+        "--set",
+        "spacetime.kind=schwarzschild",
+        "--alpha",
+        "-10",
+        "--beta",
+        "0",
+        "--path",
+    ]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
     assert_eq!(v["fate"], "escaped");
     let defl = v["deflection"].as_f64().unwrap();
@@ -45,12 +76,24 @@ fn trace_prints_the_report_as_json() {
 fn bad_keys_and_values_exit_with_code_2_and_name_the_problem() {
     for (args, needle) in [
         (vec!["trace", "--set", "spacetime.spn=0.9"], "spacetime.spn"),
-        (vec!["trace", "--set", "spacetime.kind=kerrr"], "did you mean `kerr`"),
-        (vec!["trace", "--set", "camera.inclination=-5"], "camera.inclination"),
-        (vec!["trace", "--set", "camera.distance=1"], "inside the outer horizon"),
+        (
+            vec!["trace", "--set", "spacetime.kind=kerrr"],
+            "did you mean `kerr`",
+        ),
+        (
+            vec!["trace", "--set", "camera.inclination=-5"],
+            "camera.inclination",
+        ),
+        (
+            vec!["trace", "--set", "camera.distance=1"],
+            "inside the outer horizon",
+        ),
         (vec!["trace", "--set", "spacetime.spin"], "KEY=VALUE"),
         (vec!["trace", "--alpha", "nan"], "finite"),
-        (vec!["trace", "no-such-scene.toml"], "cannot read scene file"),
+        (
+            vec!["trace", "no-such-scene.toml"],
+            "cannot read scene file",
+        ),
     ] {
         let o = gargantua(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -65,7 +108,10 @@ fn help_explains_the_commands() {
     let o = gargantua(&["--help"]);
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("trace") && text.contains("geodesics"), "{text}");
+    assert!(
+        text.contains("trace") && text.contains("geodesics"),
+        "{text}"
+    );
 }
 
 fn temp_dir(name: &str) -> std::path::PathBuf {
@@ -79,7 +125,10 @@ fn every_preset_renders_small_without_nan() {
     let o = gargantua(&["presets"]);
     assert!(o.status.success());
     let list = String::from_utf8_lossy(&o.stdout).to_string();
-    let names: Vec<&str> = list.lines().filter_map(|l| l.split_whitespace().next()).collect();
+    let names: Vec<&str> = list
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
     assert!(names.len() >= 19, "{list}");
     assert!(names.contains(&"interstellar"));
     let dir = temp_dir("presets");
@@ -87,14 +136,27 @@ fn every_preset_renders_small_without_nan() {
         let png = dir.join(format!("{name}.png"));
         let stats = dir.join(format!("{name}.json"));
         let o = gargantua(&[
-            "render", name, "--width", "64", "--height", "36", "-q",
-            "-o", png.to_str().unwrap(), "--stats", stats.to_str().unwrap(),
+            "render",
+            name,
+            "--width",
+            "64",
+            "--height",
+            "36",
+            "-q",
+            "-o",
+            png.to_str().unwrap(),
+            "--stats",
+            stats.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{name}: {}", stderr(&o));
         let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
         assert_eq!(v["nan_pixels"], 0, "{name}");
         assert_eq!(v["rays"], 64 * 36, "{name}");
-        assert!(v["fates"].get("max_steps").is_none() && v["fates"].get("error").is_none(), "{name}: {}", v["fates"]);
+        assert!(
+            v["fates"].get("max_steps").is_none() && v["fates"].get("error").is_none(),
+            "{name}: {}",
+            v["fates"]
+        );
         let img = std::fs::read(&png).unwrap();
         assert_eq!(&img[1..4], b"PNG", "{name}");
     }
@@ -107,29 +169,67 @@ fn bad_scene_files_exit_2_and_keep_the_old_output() {
     std::fs::write(&out, b"previous image").unwrap();
     for (text, needle) in [
         ("[camera\ndistance = 3", "line 1"),
-        ("[camera]\ndistanse = 30\n", "did you mean `camera.distance`"),
+        (
+            "[camera]\ndistanse = 30\n",
+            "did you mean `camera.distance`",
+        ),
         ("[disk]\ntemperature = 5\n", "disk.temperature"),
         ("[camera]\ndistance = nan\n", "camera.distance"),
         ("[image]\nwidth = 0\n", "image.width"),
         ("[image]\nwidth = 1000000000\n", "image.width"),
         ("[image]\nwidth = 60000\nheight = 60000\n", "GiB"),
-        ("[sky]\nkind = \"image\"\nimage = \"/no/such/sky.png\"\n", "cannot read the sky image"),
+        (
+            "[sky]\nkind = \"image\"\nimage = \"/no/such/sky.png\"\n",
+            "cannot read the sky image",
+        ),
     ] {
         let scene = dir.join("bad.toml");
         std::fs::write(&scene, text).unwrap();
-        let o = gargantua(&["render", scene.to_str().unwrap(), "-q", "-o", out.to_str().unwrap()]);
+        let o = gargantua(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-q",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
         assert_eq!(o.status.code(), Some(2), "{text:?}: {}", stderr(&o));
         assert!(stderr(&o).contains(needle), "{text:?}: {}", stderr(&o));
         assert!(!stderr(&o).contains("panicked"));
-        assert_eq!(std::fs::read(&out).unwrap(), b"previous image", "output clobbered by {text:?}");
+        assert_eq!(
+            std::fs::read(&out).unwrap(),
+            b"previous image",
+            "output clobbered by {text:?}"
+        );
     }
     let o = gargantua(&["render", "interstelar", "-q", "-o", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("did you mean `interstellar`") && stderr(&o).contains("presets:"), "{}", stderr(&o));
-    let o = gargantua(&["render", "--width", "8", "--height", "8", "-q", "-o", "/no/such/dir/x.png"]);
+    assert!(
+        stderr(&o).contains("did you mean `interstellar`") && stderr(&o).contains("presets:"),
+        "{}",
+        stderr(&o)
+    );
+    let o = gargantua(&[
+        "render",
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "-q",
+        "-o",
+        "/no/such/dir/x.png",
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("does not exist"));
-    let o = gargantua(&["render", "--width", "8", "--height", "8", "-q", "-o", dir.join("x.jpg").to_str().unwrap()]);
+    let o = gargantua(&[
+        "render",
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "-q",
+        "-o",
+        dir.join("x.jpg").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains(".png or .exr"));
 }
@@ -142,18 +242,41 @@ fn resolved_scene_renders_identically_and_exr_has_the_channels() {
     let resolved = dir.join("resolved.toml");
     std::fs::write(&resolved, &o.stdout).unwrap();
     let text = String::from_utf8_lossy(&o.stdout);
-    for key in ["[spacetime]", "spin = 0.9", "[disk.noise]", "[post.bloom]", "[image]", "[sky.second]"] {
+    for key in [
+        "[spacetime]",
+        "spin = 0.9",
+        "[disk.noise]",
+        "[post.bloom]",
+        "[image]",
+        "[sky.second]",
+    ] {
         assert!(text.contains(key), "resolved scene lacks {key}:\n{text}");
     }
     let (a, b) = (dir.join("a.png"), dir.join("b.png"));
     let small = ["--width", "48", "--height", "27", "-q"];
-    let mut args = vec!["render", "kerr-6000k", "--set", "disk.noise.seed=5", "-o", a.to_str().unwrap()];
+    let mut args = vec![
+        "render",
+        "kerr-6000k",
+        "--set",
+        "disk.noise.seed=5",
+        "-o",
+        a.to_str().unwrap(),
+    ];
     args.extend(small);
     assert!(gargantua(&args).status.success());
-    let mut args = vec!["render", resolved.to_str().unwrap(), "-o", b.to_str().unwrap()];
+    let mut args = vec![
+        "render",
+        resolved.to_str().unwrap(),
+        "-o",
+        b.to_str().unwrap(),
+    ];
     args.extend(small);
     assert!(gargantua(&args).status.success());
-    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "resolved scene renders differently");
+    assert_eq!(
+        std::fs::read(&a).unwrap(),
+        std::fs::read(&b).unwrap(),
+        "resolved scene renders differently"
+    );
 
     let exr = dir.join("c.exr");
     let mut args = vec!["render", "luminet", "-o", exr.to_str().unwrap()];
@@ -163,7 +286,10 @@ fn resolved_scene_renders_identically_and_exr_has_the_channels() {
     let bytes = std::fs::read(&exr).unwrap();
     assert_eq!(&bytes[..4], &[0x76, 0x2f, 0x31, 0x01], "EXR magic");
     for ch in ["bolometric", "redshift", "radius"] {
-        assert!(bytes.windows(ch.len()).any(|w| w == ch.as_bytes()), "EXR lacks channel {ch}");
+        assert!(
+            bytes.windows(ch.len()).any(|w| w == ch.as_bytes()),
+            "EXR lacks channel {ch}"
+        );
     }
 }
 
@@ -173,8 +299,17 @@ fn trace_reports_disk_crossings_with_the_keplerian_redshift() {
     // the disk's mid-plane once inside the disk; g there is √(1 − 3/r)/(1 − λ r^{−3/2})
     // with λ = −α sin i (physics-values.md), for gas on prograde Keplerian orbits.
     let o = gargantua(&[
-        "trace", "--set", "spacetime.kind=schwarzschild", "--set", "camera.inclination=80",
-        "--set", "camera.distance=1e6", "--alpha", "8", "--beta", "-2",
+        "trace",
+        "--set",
+        "spacetime.kind=schwarzschild",
+        "--set",
+        "camera.inclination=80",
+        "--set",
+        "camera.distance=1e6",
+        "--alpha",
+        "8",
+        "--beta",
+        "-2",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -184,5 +319,8 @@ fn trace_reports_disk_crossings_with_the_keplerian_redshift() {
     let g = crossings[0]["redshift"].as_f64().unwrap();
     let lambda = -8.0 * 80f64.to_radians().sin();
     let expected = (1.0 - 3.0 / r).sqrt() / (1.0 - lambda * r.powf(-1.5));
-    assert!((g - expected).abs() < 1e-5, "g = {g}, analytic {expected} at r = {r}");
+    assert!(
+        (g - expected).abs() < 1e-5,
+        "g = {g}, analytic {expected} at r = {r}"
+    );
 }

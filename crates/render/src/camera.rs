@@ -32,7 +32,12 @@ pub struct Camera {
 
 impl Camera {
     /// Builds the camera of a scene; the error says why no observer can be placed there.
-    pub fn new(spacetime: &Spacetime, scene: &scene::Scene, width: u32, height: u32) -> Result<Camera, String> {
+    pub fn new(
+        spacetime: &Spacetime,
+        scene: &scene::Scene,
+        width: u32,
+        height: u32,
+    ) -> Result<Camera, String> {
         let placement: CameraPlacement = scene.camera_placement();
         let (pos, sheet, tetrad) = placement.tetrad(spacetime).map_err(|e| e.0)?;
         // Direction to the target in flat spherical components at the camera (the camera
@@ -49,7 +54,11 @@ impl Camera {
         let d = [t[0] - cam_xyz[0], t[1] - cam_xyz[1], t[2] - cam_xyz[2]];
         let dn = linalg::norm3(&d);
         let forward = if dn > 0.0 {
-            linalg::normalize3(&[linalg::dot3(&d, &e_r), linalg::dot3(&d, &e_t), linalg::dot3(&d, &e_p)])
+            linalg::normalize3(&[
+                linalg::dot3(&d, &e_r),
+                linalg::dot3(&d, &e_t),
+                linalg::dot3(&d, &e_p),
+            ])
         } else {
             [-1.0, 0.0, 0.0]
         };
@@ -106,7 +115,10 @@ impl Camera {
         }
         let u = linalg::dot3(&n, &self.right) / f;
         let v = linalg::dot3(&n, &self.up) / f;
-        Some((u / self.scale + 0.5 * self.width, 0.5 * self.height - v / self.scale))
+        Some((
+            u / self.scale + 0.5 * self.width,
+            0.5 * self.height - v / self.scale,
+        ))
     }
 
     /// Angular size of one pixel at the centre, radians.

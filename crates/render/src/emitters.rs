@@ -47,14 +47,18 @@ struct Crossfade {
 impl Crossfade {
     fn new(t: f64, k: f64, rotate: bool) -> Self {
         if !rotate {
-            return Crossfade { copies: [(1.0, 0.0), (0.0, 0.0)] };
+            return Crossfade {
+                copies: [(1.0, 0.0), (0.0, 0.0)],
+            };
         }
         let kt = k * t;
         let frac = kt - kt.floor();
         let w1 = (std::f64::consts::PI * frac).sin().powi(2);
         let t1 = t - kt.floor() / k;
         let t2 = t - (kt - 0.5).floor() / k;
-        Crossfade { copies: [(w1, t1), (1.0 - w1, t2)] }
+        Crossfade {
+            copies: [(w1, t1), (1.0 - w1, t2)],
+        }
     }
 }
 
@@ -113,7 +117,10 @@ impl Profile {
                 // Page–Thorne for a Kerr hole, in units of M; a retrograde disk is a < 0.
                 let spin = if prograde { kn.spin } else { -kn.spin } / kn.mass;
                 match ThinDisk::new(spin, Some(r_in / kn.mass)) {
-                    Ok(disk) => Profile::NovikovThorne { disk, mass: kn.mass },
+                    Ok(disk) => Profile::NovikovThorne {
+                        disk,
+                        mass: kn.mass,
+                    },
                     Err(_) => Profile::shakura(r_in),
                 }
             }
@@ -126,7 +133,10 @@ impl Profile {
     fn shakura(r_in: f64) -> Profile {
         let peak_r = 49.0 / 36.0 * r_in;
         let raw = |r: f64| (r.powi(-3) * (1.0 - (r_in / r).sqrt())).max(0.0).powf(0.25);
-        Profile::ShakuraSunyaev { r_in, peak: raw(peak_r) }
+        Profile::ShakuraSunyaev {
+            r_in,
+            peak: raw(peak_r),
+        }
     }
 
     fn at(&self, r: f64) -> f64 {
@@ -137,7 +147,11 @@ impl Profile {
                 if r <= *r_in {
                     0.0
                 } else {
-                    (r.powi(-3) * (1.0 - (r_in / r).sqrt())).max(0.0).sqrt().sqrt() / peak
+                    (r.powi(-3) * (1.0 - (r_in / r).sqrt()))
+                        .max(0.0)
+                        .sqrt()
+                        .sqrt()
+                        / peak
                 }
             }
         }
@@ -147,7 +161,11 @@ impl Profile {
 /// The inner edge of a scene's disk (ISCO for "isco"; where none exists — negative
 /// mass, a wormhole — 6 × the spacetime's scale).
 pub fn inner_radius(scene: &Scene, spacetime: &Spacetime) -> f64 {
-    let direction = if scene.disk.prograde { Direction::Prograde } else { Direction::Retrograde };
+    let direction = if scene.disk.prograde {
+        Direction::Prograde
+    } else {
+        Direction::Retrograde
+    };
     match scene.disk.inner {
         InnerEdge::Radius(r) => r,
         InnerEdge::Named(_) => spacetime.isco(direction).unwrap_or(6.0 * spacetime.scale()),
@@ -168,7 +186,11 @@ impl VolumeDisk {
     pub fn new(scene: &Scene, spacetime: &Spacetime) -> VolumeDisk {
         let d = &scene.disk;
         let r_in = inner_radius(scene, spacetime);
-        let direction = if d.prograde { Direction::Prograde } else { Direction::Retrograde };
+        let direction = if d.prograde {
+            Direction::Prograde
+        } else {
+            Direction::Retrograde
+        };
         let h_in = d.thickness * r_in;
         let n = &d.noise;
         let mut disk = VolumeDisk {
@@ -234,7 +256,10 @@ impl VolumeDisk {
         } else {
             1.0
         };
-        [(r / self.r_in).powf(self.density_power) * inner * outer, self.profile.at(r)]
+        [
+            (r / self.r_in).powf(self.density_power) * inner * outer,
+            self.profile.at(r),
+        ]
     }
 
     /// Tabulates `radial_exact` on a uniform grid from r_in to r_max (both factors are
@@ -243,7 +268,9 @@ impl VolumeDisk {
     fn build_table(&mut self) {
         let n = RADIAL_CELLS;
         self.table = (0..=n)
-            .map(|i| self.radial_exact(self.r_in + (self.r_max() - self.r_in) * i as f64 / n as f64))
+            .map(|i| {
+                self.radial_exact(self.r_in + (self.r_max() - self.r_in) * i as f64 / n as f64)
+            })
             .collect();
     }
 
@@ -299,14 +326,22 @@ impl VolumeDisk {
 
     /// The largest noise factor (for skipping empty space cheaply).
     fn max_turbulence(&self) -> f64 {
-        self.noise.as_ref().map_or(1.0, |nf| (nf.contrast * 1.2).exp())
+        self.noise
+            .as_ref()
+            .map_or(1.0, |nf| (nf.contrast * 1.2).exp())
     }
 }
 
 /// Gas 4-velocity for circular motion at angular velocity Ω about the z axis:
 /// u = u^t (ξ_t + Ω ξ_φ), ξ_φ = x ∂_y − y ∂_x. Returns (E_gas = k·u, E_local = k·u_zamo)
 /// for the backward momentum k; `None` where the orbit is not timelike.
-fn photon_energies(spacetime: &Spacetime, pos: &Vec4, k: &Vec4, sheet: f64, omega: f64) -> Option<(f64, f64)> {
+fn photon_energies(
+    spacetime: &Spacetime,
+    pos: &Vec4,
+    k: &Vec4,
+    sheet: f64,
+    omega: f64,
+) -> Option<(f64, f64)> {
     let g = spacetime.g_cov(pos, sheet);
     let (x, y) = (pos[1], pos[2]);
     let g_tt = g[0][0];
@@ -418,7 +453,11 @@ pub struct OrbitalEmitter {
 impl Emitters {
     pub fn new(scene: &Scene, spacetime: &Spacetime) -> Result<Emitters, String> {
         let d = &scene.disk;
-        let direction = if d.prograde { Direction::Prograde } else { Direction::Retrograde };
+        let direction = if d.prograde {
+            Direction::Prograde
+        } else {
+            Direction::Retrograde
+        };
         let (volume, thin) = if !d.enabled {
             (None, None)
         } else {
@@ -427,7 +466,9 @@ impl Emitters {
                 DiskModel::Thin => {
                     let r_in = inner_radius(scene, spacetime);
                     let disk = match spacetime {
-                        Spacetime::KerrNewman(kn) if kn.charge == 0.0 && kn.mass > 0.0 && kn.spin.abs() <= kn.mass => {
+                        Spacetime::KerrNewman(kn)
+                            if kn.charge == 0.0 && kn.mass > 0.0 && kn.spin.abs() <= kn.mass =>
+                        {
                             let spin = if d.prograde { kn.spin } else { -kn.spin } / kn.mass;
                             ThinDisk::new(spin, Some(r_in / kn.mass)).ok()
                         }
@@ -439,14 +480,25 @@ impl Emitters {
                     };
                     (
                         None,
-                        Some(ThinEmitter { r_in, r_out: d.outer, disk, mass, temperature: d.temperature, brightness: d.brightness }),
+                        Some(ThinEmitter {
+                            r_in,
+                            r_out: d.outer,
+                            disk,
+                            mass,
+                            temperature: d.temperature,
+                            brightness: d.brightness,
+                        }),
                     )
                 }
             }
         };
         let orbital = if scene.orbital.enabled {
             let o = &scene.orbital;
-            let kind = if o.kind == "complex" { OrbitalKind::Complex } else { OrbitalKind::Real };
+            let kind = if o.kind == "complex" {
+                OrbitalKind::Complex
+            } else {
+                OrbitalKind::Real
+            };
             let orbital = Orbital::new(o.n, o.l, o.m, kind).map_err(|e| format!("orbital: {e}"))?;
             let max = orbital.max_density_estimate();
             Some(OrbitalEmitter {
@@ -494,11 +546,26 @@ impl Emitters {
     /// Colour (linear sRGB, unit luminance × brightness scale) of thermal emission at
     /// temperature `t_emit` seen with redshift factor g, following the effect switches.
     fn thermal(&self, t_emit: f64, g: f64) -> ([f64; 3], f64) {
-        let t_color = if self.effects.color_shift { g * t_emit } else { t_emit };
-        let t_bright = if self.effects.beaming { g * t_emit } else { t_emit };
+        let t_color = if self.effects.color_shift {
+            g * t_emit
+        } else {
+            t_emit
+        };
+        let t_bright = if self.effects.beaming {
+            g * t_emit
+        } else {
+            t_emit
+        };
         let bright = (t_bright / T_REF).powi(4);
         let c = self.table.lookup(t_color.max(1.0));
-        ([c[0] as f64 * bright, c[1] as f64 * bright, c[2] as f64 * bright], bright)
+        (
+            [
+                c[0] as f64 * bright,
+                c[1] as f64 * bright,
+                c[2] as f64 * bright,
+            ],
+            bright,
+        )
     }
 }
 
@@ -517,18 +584,30 @@ impl<'a> PixelObserver<'a> {
             emitters,
             spacetime,
             camera_energy,
-            acc: Accumulated { transmittance: 1.0, ..Default::default() },
+            acc: Accumulated {
+                transmittance: 1.0,
+                ..Default::default()
+            },
         }
     }
 
     /// Redshift factor g = (k·u)_cam / (k·u)_gas and E_gas at a point; with the
     /// gravitational part dropped, g = (k·u)_local / (k·u)_gas (Doppler only).
     fn redshift(&self, pos: &Vec4, k: &Vec4, sheet: f64, r: f64) -> Option<(f64, f64)> {
-        let omega = self.spacetime.keplerian_omega(r, self.emitters.direction).unwrap_or(0.0);
+        let omega = self
+            .spacetime
+            .keplerian_omega(r, self.emitters.direction)
+            .unwrap_or(0.0);
         self.redshift_with_omega(pos, k, sheet, omega)
     }
 
-    fn redshift_with_omega(&self, pos: &Vec4, k: &Vec4, sheet: f64, omega: f64) -> Option<(f64, f64)> {
+    fn redshift_with_omega(
+        &self,
+        pos: &Vec4,
+        k: &Vec4,
+        sheet: f64,
+        omega: f64,
+    ) -> Option<(f64, f64)> {
         let (e_gas, e_local) = photon_energies(self.spacetime, pos, k, sheet, omega)?;
         if !(e_gas > 0.0) {
             return None;
@@ -541,13 +620,21 @@ impl<'a> PixelObserver<'a> {
         // The photon energy that converts affine parameter to path length in the gas
         // frame. The g⁴ of beaming includes this Doppler-boosted path length; with
         // beaming off, the gas is treated as at rest with the local observer.
-        let e_path = if self.emitters.effects.beaming { e_gas } else { e_local };
+        let e_path = if self.emitters.effects.beaming {
+            e_gas
+        } else {
+            e_local
+        };
         g.is_finite().then_some((g, e_path))
     }
 
     fn add(&mut self, rgb: [f64; 3], bright: f64, dtau: f64, g: f64, r: f64) {
         // (1 − e^{−Δτ}) of the step's source function, through what is in front.
-        let absorbed = if dtau > 1e-8 { 1.0 - (-dtau).exp() } else { dtau };
+        let absorbed = if dtau > 1e-8 {
+            1.0 - (-dtau).exp()
+        } else {
+            dtau
+        };
         let w = self.acc.transmittance * absorbed;
         for (a, c) in self.acc.rgb.iter_mut().zip(rgb) {
             *a += w * c;
@@ -560,7 +647,14 @@ impl<'a> PixelObserver<'a> {
     }
 
     /// The gas at `pos` (radius r there), or `None` where there is (almost) none.
-    fn sample_volume(&self, disk: &VolumeDisk, pos: &Vec4, k: &Vec4, sheet: f64, r: f64) -> Option<GasSample> {
+    fn sample_volume(
+        &self,
+        disk: &VolumeDisk,
+        pos: &Vec4,
+        k: &Vec4,
+        sheet: f64,
+        r: f64,
+    ) -> Option<GasSample> {
         if r < disk.r_in || r > disk.r_max() {
             return None;
         }
@@ -569,7 +663,10 @@ impl<'a> PixelObserver<'a> {
         if smooth * disk.max_turbulence() < 1e-7 {
             return None;
         }
-        let omega = self.spacetime.keplerian_omega(r, disk.direction).unwrap_or(0.0);
+        let omega = self
+            .spacetime
+            .keplerian_omega(r, disk.direction)
+            .unwrap_or(0.0);
         let (g, e_gas) = self.redshift_with_omega(pos, k, sheet, omega)?;
         // Azimuth: Kerr–Schild x + iy = (r + ia) sinθ e^{iφ}, so φ = arg(x + iy) − arg(r + ia).
         let phi = match self.spacetime {
@@ -577,17 +674,27 @@ impl<'a> PixelObserver<'a> {
             _ => pos[2].atan2(pos[1]),
         };
         let density = smooth * disk.turbulence(r, phi, z, omega);
-        Some(GasSample { density, temperature: disk.temperature * profile, e_gas, g })
+        Some(GasSample {
+            density,
+            temperature: disk.temperature * profile,
+            e_gas,
+            g,
+        })
     }
 }
 
 impl StepObserver for PixelObserver<'_> {
     fn max_step(&mut self, state: &RayState) -> f64 {
         let mut cap = f64::INFINITY;
-        let speed = (state.p[1] * state.p[1] + state.p[2] * state.p[2] + state.p[3] * state.p[3]).sqrt().max(1e-12);
+        let speed = (state.p[1] * state.p[1] + state.p[2] * state.p[2] + state.p[3] * state.p[3])
+            .sqrt()
+            .max(1e-12);
         // The Euclidean |x| bounds the Kerr–Schild r from above (r ≤ |x| ≤ √(r² + a²)):
         // good enough to decide whether an emitter is near, at one square root.
-        let r_euclid = (state.pos[1] * state.pos[1] + state.pos[2] * state.pos[2] + state.pos[3] * state.pos[3]).sqrt();
+        let r_euclid = (state.pos[1] * state.pos[1]
+            + state.pos[2] * state.pos[2]
+            + state.pos[3] * state.pos[3])
+            .sqrt();
         if let Some(disk) = &self.emitters.volume {
             let r = r_euclid;
             if r > 0.5 * disk.r_in && r < 1.2 * disk.r_max() + 1.0 {
@@ -613,19 +720,25 @@ impl StepObserver for PixelObserver<'_> {
         if let Some(orb) = &self.emitters.orbital {
             let x = &state.pos;
             let r = (x[1] * x[1] + x[2] * x[2] + x[3] * x[3]).sqrt();
-            let step = if r < orb.radius { orb.radius / 80.0 } else { (r - orb.radius).max(orb.radius / 80.0) };
+            let step = if r < orb.radius {
+                orb.radius / 80.0
+            } else {
+                (r - orb.radius).max(orb.radius / 80.0)
+            };
             cap = cap.min(step / speed);
         }
         cap
     }
 
     fn accept(&mut self, from: &RayState, to: &RayState, dlambda: f64) -> bool {
-        let lerp4 = |a: &Vec4, b: &Vec4, s: f64| [
-            a[0] + s * (b[0] - a[0]),
-            a[1] + s * (b[1] - a[1]),
-            a[2] + s * (b[2] - a[2]),
-            a[3] + s * (b[3] - a[3]),
-        ];
+        let lerp4 = |a: &Vec4, b: &Vec4, s: f64| {
+            [
+                a[0] + s * (b[0] - a[0]),
+                a[1] + s * (b[1] - a[1]),
+                a[2] + s * (b[2] - a[2]),
+                a[3] + s * (b[3] - a[3]),
+            ]
+        };
         if let Some(thin) = &self.emitters.thin {
             let (z0, z1) = (from.pos[3], to.pos[3]);
             if from.sheet > 0.0 && to.sheet > 0.0 && z0 * z1 <= 0.0 && z0 != z1 {
@@ -634,19 +747,33 @@ impl StepObserver for PixelObserver<'_> {
                 let k = lerp4(&from.p, &to.p, s);
                 let r = self.spacetime.radius(&pos, 1.0);
                 if r >= thin.r_in && r <= thin.r_out {
-                    let Some((g, _)) = self.redshift(&pos, &k, 1.0, r) else { return true };
+                    let Some((g, _)) = self.redshift(&pos, &k, 1.0, r) else {
+                        return true;
+                    };
                     let (f, t) = thin.flux_and_temperature(r);
                     // Opaque: the observed intensity is the blackbody at T_eff(r), with
                     // brightness F(r)/F_max · g⁴ (bolometric I = g⁴F/π).
-                    let t_color = if self.emitters.effects.color_shift { g * t } else { t };
-                    let gb = if self.emitters.effects.beaming { g.powi(4) } else { 1.0 };
+                    let t_color = if self.emitters.effects.color_shift {
+                        g * t
+                    } else {
+                        t
+                    };
+                    let gb = if self.emitters.effects.beaming {
+                        g.powi(4)
+                    } else {
+                        1.0
+                    };
                     let bright = thin.brightness * f * gb;
                     let c = self.emitters.table.lookup(t_color.max(1.0));
                     let tr = self.acc.transmittance;
                     for (a, ci) in self.acc.rgb.iter_mut().zip(c) {
                         *a += tr * ci as f64 * bright;
                     }
-                    let bol = if thin.disk.is_some() { thin.physical_flux(r) / std::f64::consts::PI } else { f };
+                    let bol = if thin.disk.is_some() {
+                        thin.physical_flux(r) / std::f64::consts::PI
+                    } else {
+                        f
+                    };
                     self.acc.bolometric += tr * gb * bol;
                     self.acc.g_sum += g;
                     self.acc.r_sum += r;
@@ -665,9 +792,14 @@ impl StepObserver for PixelObserver<'_> {
             // larger radius) carries no gas: steps are capped so that none jumps the slab.
             let r_far = r_mid + 0.5 * (dlambda * (to.p[1].hypot(to.p[2]).hypot(to.p[3])));
             let h_far = disk.height(r_far.clamp(disk.r_in, disk.r_max()));
-            let outside = from.pos[3] * to.pos[3] > 0.0 && from.pos[3].abs().min(to.pos[3].abs()) > 5.0 * h_far;
+            let outside = from.pos[3] * to.pos[3] > 0.0
+                && from.pos[3].abs().min(to.pos[3].abs()) > 5.0 * h_far;
             if !outside && r_mid > 0.5 * disk.r_in && r_mid < disk.r_max() * 1.2 + 1.0 {
-                let dx = [to.pos[1] - from.pos[1], to.pos[2] - from.pos[2], to.pos[3] - from.pos[3]];
+                let dx = [
+                    to.pos[1] - from.pos[1],
+                    to.pos[2] - from.pos[2],
+                    to.pos[3] - from.pos[3],
+                ];
                 let len = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
                 // Sub-steps resolve H/4 in height (so along the chord H/(4 sin γ) for a
                 // path at angle γ to the plane) and 3 % of the radius across (the noise
@@ -696,7 +828,11 @@ impl StepObserver for PixelObserver<'_> {
             }
         }
         if let Some(orb) = &self.emitters.orbital {
-            let dx = [to.pos[1] - from.pos[1], to.pos[2] - from.pos[2], to.pos[3] - from.pos[3]];
+            let dx = [
+                to.pos[1] - from.pos[1],
+                to.pos[2] - from.pos[2],
+                to.pos[3] - from.pos[3],
+            ];
             let len = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
             let r_mid = {
                 let m = lerp4(&from.pos, &to.pos, 0.5);
@@ -716,7 +852,11 @@ impl StepObserver for PixelObserver<'_> {
                         let dtau = orb.opacity * rho * dl / orb.bohr;
                         let emit = orb.brightness * rho * dl / orb.bohr;
                         let tr = self.acc.transmittance;
-                        let transmitted = if dtau > 1e-8 { (1.0 - (-dtau).exp()) / dtau } else { 1.0 };
+                        let transmitted = if dtau > 1e-8 {
+                            (1.0 - (-dtau).exp()) / dtau
+                        } else {
+                            1.0
+                        };
                         for (a, ci) in self.acc.rgb.iter_mut().zip(c) {
                             *a += tr * emit * transmitted * ci as f64;
                         }

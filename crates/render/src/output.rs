@@ -20,10 +20,18 @@ pub enum Format {
 
 impl Format {
     pub fn from_path(path: &Path) -> Result<Format, String> {
-        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
             Some("png") => Ok(Format::Png),
             Some("exr") => Ok(Format::Exr),
-            _ => Err(format!("cannot tell the image format of {}: use a .png or .exr file name", path.display())),
+            _ => Err(format!(
+                "cannot tell the image format of {}: use a .png or .exr file name",
+                path.display()
+            )),
         }
     }
 }
@@ -35,9 +43,18 @@ pub fn post_process(frame: &Frame, post: &PostSection) -> Vec<[f32; 3]> {
         // Grey from the bolometric channel, normalised so its 99.5th percentile is 1
         // before exposure (the channel's absolute units depend on the emitter).
         Channel::Bolometric => {
-            let mut v: Vec<f32> = frame.bolometric.iter().copied().filter(|b| *b > 0.0).collect();
+            let mut v: Vec<f32> = frame
+                .bolometric
+                .iter()
+                .copied()
+                .filter(|b| *b > 0.0)
+                .collect();
             v.sort_by(f32::total_cmp);
-            let scale = v.get((v.len() as f64 * 0.995) as usize).copied().filter(|s| *s > 0.0).unwrap_or(1.0);
+            let scale = v
+                .get((v.len() as f64 * 0.995) as usize)
+                .copied()
+                .filter(|s| *s > 0.0)
+                .unwrap_or(1.0);
             frame.bolometric.iter().map(|b| [b / scale; 3]).collect()
         }
     };
@@ -70,7 +87,10 @@ pub fn to_srgb8(img: &[[f32; 3]], tone: ToneMapKind) -> Vec<u8> {
         let mapped = curve.apply([px[0] as f64, px[1] as f64, px[2] as f64], 1.0);
         for (c, v) in mapped.iter().enumerate() {
             let e = color::srgb::encode(v.clamp(0.0, 1.0)) * 255.0;
-            let h = (i as u32).wrapping_mul(3).wrapping_add(c as u32).wrapping_mul(0x9e37_79b9);
+            let h = (i as u32)
+                .wrapping_mul(3)
+                .wrapping_add(c as u32)
+                .wrapping_mul(0x9e37_79b9);
             let h = h ^ (h >> 15);
             let (a, b) = ((h & 0xffff) as f64 / 65536.0, (h >> 16) as f64 / 65536.0);
             let dither = a - b; // triangular on (−1, 1): removes banding in dark gradients
@@ -82,15 +102,28 @@ pub fn to_srgb8(img: &[[f32; 3]], tone: ToneMapKind) -> Vec<u8> {
 
 fn temp_path(path: &Path) -> PathBuf {
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     dir.join(format!(".{name}.partial-{}", std::process::id()))
 }
 
 /// Writes `write` to a temporary file next to `path` and renames it into place.
-pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<(), String> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     if !dir.is_dir() {
-        return Err(format!("cannot write {}: the directory {} does not exist", path.display(), dir.display()));
+        return Err(format!(
+            "cannot write {}: the directory {} does not exist",
+            path.display(),
+            dir.display()
+        ));
     }
     let tmp = temp_path(path);
     match write(&tmp) {
@@ -112,8 +145,15 @@ pub fn write_frame(frame: &Frame, post: &PostSection, path: &Path) -> Result<(),
         Format::Png => {
             let img = post_process(frame, post);
             let bytes = to_srgb8(&img, post.tone_map);
-            image::save_buffer_with_format(tmp, &bytes, frame.width as u32, frame.height as u32, image::ExtendedColorType::Rgb8, image::ImageFormat::Png)
-                .map_err(|e| format!("cannot write {}: {e}", path.display()))
+            image::save_buffer_with_format(
+                tmp,
+                &bytes,
+                frame.width as u32,
+                frame.height as u32,
+                image::ExtendedColorType::Rgb8,
+                image::ImageFormat::Png,
+            )
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))
         }
         Format::Exr => {
             use exr::prelude::*;
@@ -129,7 +169,14 @@ pub fn write_frame(frame: &Frame, post: &PostSection, path: &Path) -> Result<(),
                 .with_pixel_fn(|p: Vec2<usize>| {
                     let i = p.1 * w + p.0;
                     let c = img[i];
-                    (c[0], c[1], c[2], frame.bolometric[i], frame.redshift[i], frame.radius[i])
+                    (
+                        c[0],
+                        c[1],
+                        c[2],
+                        frame.bolometric[i],
+                        frame.redshift[i],
+                        frame.radius[i],
+                    )
                 });
             Image::from_channels((frame.width, frame.height), pixels)
                 .write()

@@ -74,14 +74,27 @@ impl Renderer {
             // the asymptotic corrections (O(M²/r²) left) twice the camera distance, and
             // beyond every emitter, is enough.
             let extent = emitters.extent();
-            options.escape_radius = Some((2.0 * scene.camera.distance.abs()).max(50.0 * spacetime.scale()).max(2.0 * extent));
+            options.escape_radius = Some(
+                (2.0 * scene.camera.distance.abs())
+                    .max(50.0 * spacetime.scale())
+                    .max(2.0 * extent),
+            );
         }
         if let Some(rp) = spacetime.photon_orbit(Direction::Prograde) {
             options.capture_inside_photon_orbit = !emitters.reaches_inside(rp);
         }
         let skies = [Sky::new(&scene.sky.home)?, Sky::new(&scene.sky.second)?];
         let strata = (scene.image.spp as f64).sqrt().ceil() as u32;
-        Ok(Renderer { spacetime, camera, emitters, skies, options, width: w as usize, height: h as usize, strata })
+        Ok(Renderer {
+            spacetime,
+            camera,
+            emitters,
+            skies,
+            options,
+            width: w as usize,
+            height: h as usize,
+            strata,
+        })
     }
 
     pub fn width(&self) -> usize {
@@ -102,7 +115,10 @@ impl Renderer {
         let mut starts = Vec::with_capacity(self.width * spp);
         let mut energies = Vec::with_capacity(self.width * spp);
         let mut slots = Vec::with_capacity(self.width * spp);
-        let mut stats = Stats { spp: n * n, ..Default::default() };
+        let mut stats = Stats {
+            spp: n * n,
+            ..Default::default()
+        };
         for x in 0..self.width {
             for s in 0..spp as u32 {
                 let (px, py) = if spp == 1 {
@@ -112,10 +128,18 @@ impl Renderer {
                     let jx = (h & 0xffff) as f64 / 65536.0;
                     let jy = (h >> 16) as f64 / 65536.0;
                     let (sx, sy) = (s % n, s / n);
-                    (x as f64 + (sx as f64 + jx) / n as f64, y as f64 + (sy as f64 + jy) / n as f64)
+                    (
+                        x as f64 + (sx as f64 + jx) / n as f64,
+                        y as f64 + (sy as f64 + jy) / n as f64,
+                    )
                 };
                 if let Some(ray) = self.camera.ray(&self.spacetime, px, py) {
-                    let e = ray.p.iter().zip(self.camera.tetrad.u.iter()).map(|(k, u)| k * u).sum::<f64>();
+                    let e = ray
+                        .p
+                        .iter()
+                        .zip(self.camera.tetrad.u.iter())
+                        .map(|(k, u)| k * u)
+                        .sum::<f64>();
                     starts.push(ray);
                     energies.push(e);
                     slots.push(x);
@@ -124,8 +148,10 @@ impl Renderer {
                 }
             }
         }
-        let mut observers: Vec<PixelObserver> =
-            energies.iter().map(|&e| PixelObserver::new(&self.emitters, &self.spacetime, e)).collect();
+        let mut observers: Vec<PixelObserver> = energies
+            .iter()
+            .map(|&e| PixelObserver::new(&self.emitters, &self.spacetime, e))
+            .collect();
         let results = trace_many(&self.spacetime, &starts, &self.options, &mut observers);
         let mut rgb = vec![[0.0f64; 3]; self.width];
         let mut extra = vec![[0.0f64; 4]; self.width]; // bolometric, g·w, r·w, w
@@ -135,7 +161,11 @@ impl Renderer {
             *stats.fates.entry(res.fate.name().into()).or_insert(0) += 1;
             let acc = &obs.acc;
             let mut c = acc.rgb;
-            if let Fate::Escaped { direction, universe } = &res.fate {
+            if let Fate::Escaped {
+                direction,
+                universe,
+            } = &res.fate
+            {
                 if acc.transmittance > 0.0 {
                     let sky = &self.skies[usize::from(*universe < 0)];
                     let s = sky.radiance(*direction);
@@ -156,7 +186,11 @@ impl Renderer {
         let mut out = Vec::with_capacity(self.width);
         let mut chans = Vec::with_capacity(self.width);
         for x in 0..self.width {
-            let mut px = [(rgb[x][0] * inv) as f32, (rgb[x][1] * inv) as f32, (rgb[x][2] * inv) as f32];
+            let mut px = [
+                (rgb[x][0] * inv) as f32,
+                (rgb[x][1] * inv) as f32,
+                (rgb[x][2] * inv) as f32,
+            ];
             if px.iter().any(|v| !v.is_finite()) {
                 stats.nan_pixels += 1;
                 px = [0.0; 3];
@@ -164,8 +198,16 @@ impl Renderer {
             let w = extra[x][3];
             let ch = [
                 (extra[x][0] * inv) as f32,
-                if w > 0.0 { (extra[x][1] / w) as f32 } else { 0.0 },
-                if w > 0.0 { (extra[x][2] / w) as f32 } else { 0.0 },
+                if w > 0.0 {
+                    (extra[x][1] / w) as f32
+                } else {
+                    0.0
+                },
+                if w > 0.0 {
+                    (extra[x][2] / w) as f32
+                } else {
+                    0.0
+                },
             ];
             out.push(px);
             chans.push(ch.map(|v| if v.is_finite() { v } else { 0.0 }));
@@ -174,7 +216,11 @@ impl Renderer {
     }
 
     /// Renders rows `rows` in parallel, calling `progress(rows_done)` as rows finish.
-    pub fn render_rows(&self, rows: std::ops::Range<usize>, progress: &(dyn Fn(usize) + Sync)) -> Vec<(usize, Vec<[f32; 3]>, Vec<[f32; 3]>, Stats)> {
+    pub fn render_rows(
+        &self,
+        rows: std::ops::Range<usize>,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Vec<(usize, Vec<[f32; 3]>, Vec<[f32; 3]>, Stats)> {
         use rayon::prelude::*;
         let done = AtomicUsize::new(0);
         rows.into_par_iter()
@@ -197,7 +243,10 @@ impl Renderer {
             bolometric: vec![0.0; self.width * self.height],
             redshift: vec![0.0; self.width * self.height],
             radius: vec![0.0; self.width * self.height],
-            stats: Stats { spp: self.spp(), ..Default::default() },
+            stats: Stats {
+                spp: self.spp(),
+                ..Default::default()
+            },
         };
         for (y, rgb, ch, st) in rows {
             let o = y * self.width;

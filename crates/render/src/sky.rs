@@ -147,22 +147,40 @@ impl StarField {
 
 impl SkyImage {
     pub fn load(path: &str, brightness: f64) -> Result<SkyImage, String> {
-        let img = image::open(path).map_err(|e| format!("cannot read the sky image \"{path}\": {e}"))?;
+        let img =
+            image::open(path).map_err(|e| format!("cannot read the sky image \"{path}\": {e}"))?;
         let rgb = img.to_rgb32f();
         let (w, h) = rgb.dimensions();
         if w < 2 || h < 2 {
             return Err(format!("the sky image \"{path}\" is too small ({w} × {h})"));
         }
         // 8-bit images are sRGB-encoded; float images (EXR) are already linear.
-        let linear = !matches!(img, image::DynamicImage::ImageRgb8(_) | image::DynamicImage::ImageRgba8(_) | image::DynamicImage::ImageLuma8(_) | image::DynamicImage::ImageLumaA8(_));
+        let linear = !matches!(
+            img,
+            image::DynamicImage::ImageRgb8(_)
+                | image::DynamicImage::ImageRgba8(_)
+                | image::DynamicImage::ImageLuma8(_)
+                | image::DynamicImage::ImageLumaA8(_)
+        );
         let pixels = rgb
             .pixels()
             .map(|p| {
-                let f = |c: f32| if linear { c } else { color::srgb::decode(c as f64) as f32 };
+                let f = |c: f32| {
+                    if linear {
+                        c
+                    } else {
+                        color::srgb::decode(c as f64) as f32
+                    }
+                };
                 [f(p[0]), f(p[1]), f(p[2])]
             })
             .collect();
-        Ok(SkyImage { width: w as usize, height: h as usize, pixels, brightness })
+        Ok(SkyImage {
+            width: w as usize,
+            height: h as usize,
+            pixels,
+            brightness,
+        })
     }
 
     fn sample(&self, d: [f64; 3]) -> [f64; 3] {
@@ -177,7 +195,12 @@ impl SkyImage {
             let yi = (yi as i64).clamp(0, self.height as i64 - 1) as usize;
             self.pixels[yi * self.width + xi]
         };
-        let (a, b, c, e) = (px(x0, y0), px(x0 + 1.0, y0), px(x0, y0 + 1.0), px(x0 + 1.0, y0 + 1.0));
+        let (a, b, c, e) = (
+            px(x0, y0),
+            px(x0 + 1.0, y0),
+            px(x0, y0 + 1.0),
+            px(x0 + 1.0, y0 + 1.0),
+        );
         let mut out = [0.0; 3];
         for k in 0..3 {
             let top = a[k] as f64 * (1.0 - fx) + b[k] as f64 * fx;
@@ -195,7 +218,10 @@ impl Sky {
             SkyKind::Uniform => Sky::Uniform(layer.brightness),
             SkyKind::Stars => Sky::Stars(StarField::new(layer)),
             SkyKind::Image => {
-                let path = layer.image.as_deref().ok_or("sky kind \"image\" needs sky.image = \"path\"")?;
+                let path = layer
+                    .image
+                    .as_deref()
+                    .ok_or("sky kind \"image\" needs sky.image = \"path\"")?;
                 Sky::Image(SkyImage::load(path, layer.brightness)?)
             }
         })

@@ -34,7 +34,10 @@ fn schwarzschild_shadow_diameter_in_pixels() {
         let psi = (27f64.sqrt() * (1.0 - 2.0 / d).sqrt() / d).asin();
         let scale = 2.0 * (fov.to_radians() / 2.0).tan() / 512.0;
         let expected = 2.0 * psi.tan() / scale;
-        assert!((dark - expected).abs() <= 1.0, "D = {d}: {dark} dark pixels, expected {expected:.2}");
+        assert!(
+            (dark - expected).abs() <= 1.0,
+            "D = {d}: {dark} dark pixels, expected {expected:.2}"
+        );
     }
 }
 
@@ -86,7 +89,9 @@ fn beaming_ratio_and_redshift_match_the_keplerian_formula() {
             }
         }
     }
-    let (Some((_, il)), Some((_, ir))) = (best[0], best[1]) else { panic!("probe radius not found on both sides") };
+    let (Some((_, il)), Some((_, ir))) = (best[0], best[1]) else {
+        panic!("probe radius not found on both sides")
+    };
     let lambda_of = |i: usize| {
         let x = (i % w as usize) as f64 + 0.5;
         let alpha = (x - w as f64 / 2.0) * scale * d;
@@ -95,7 +100,10 @@ fn beaming_ratio_and_redshift_match_the_keplerian_formula() {
     for i in [il, ir] {
         let g = g_analytic(frame.radius[i] as f64, 0.0, lambda_of(i));
         let got = frame.redshift[i] as f64;
-        assert!((got - g).abs() < 0.01 * g, "pixel {i}: traced g = {got}, analytic {g}");
+        assert!(
+            (got - g).abs() < 0.01 * g,
+            "pixel {i}: traced g = {got}, analytic {g}"
+        );
     }
     // Same radius on both sides → same F(r); the ratio is the beaming alone. Correct the
     // small difference in the radii actually hit with the Page–Thorne flux.
@@ -105,8 +113,14 @@ fn beaming_ratio_and_redshift_match_the_keplerian_formula() {
     let gl = g_analytic(frame.radius[il] as f64, 0.0, lambda_of(il));
     let gr = g_analytic(frame.radius[ir] as f64, 0.0, lambda_of(ir));
     let expected = (gl / gr).powi(4);
-    assert!(ratio > 1.5, "the approaching (left) side must be brighter: ratio {ratio}");
-    assert!((ratio / expected - 1.0).abs() < 0.05, "brightness ratio {ratio}, g⁴ ratio {expected}");
+    assert!(
+        ratio > 1.5,
+        "the approaching (left) side must be brighter: ratio {ratio}"
+    );
+    assert!(
+        (ratio / expected - 1.0).abs() < 0.05,
+        "brightness ratio {ratio}, g⁴ ratio {expected}"
+    );
 }
 
 #[test]
@@ -140,13 +154,26 @@ fn without_beaming_and_colour_shift_the_disk_is_left_right_symmetric() {
         }
     }
     assert!(total > 0.0, "the disk is visible");
-    assert!(diff / total < 0.01, "left–right asymmetry {:.4}", diff / total);
+    assert!(
+        diff / total < 0.01,
+        "left–right asymmetry {:.4}",
+        diff / total
+    );
     // And with beaming on, it is not.
     let s2 = scene(&s.to_toml(), &["effects.beaming=true"]);
     let f2 = Renderer::new(&s2).unwrap().render(&|_| {});
-    let left: f64 = (0..h).flat_map(|y| (0..w / 2).map(move |x| (y, x))).map(|(y, x)| f2.rgb[y * w + x][1] as f64).sum();
-    let right: f64 = (0..h).flat_map(|y| (w / 2..w).map(move |x| (y, x))).map(|(y, x)| f2.rgb[y * w + x][1] as f64).sum();
-    assert!(left > 1.5 * right, "approaching side on the left: {left} vs {right}");
+    let left: f64 = (0..h)
+        .flat_map(|y| (0..w / 2).map(move |x| (y, x)))
+        .map(|(y, x)| f2.rgb[y * w + x][1] as f64)
+        .sum();
+    let right: f64 = (0..h)
+        .flat_map(|y| (w / 2..w).map(move |x| (y, x)))
+        .map(|(y, x)| f2.rgb[y * w + x][1] as f64)
+        .sum();
+    assert!(
+        left > 1.5 * right,
+        "approaching side on the left: {left} vs {right}"
+    );
 }
 
 #[test]
@@ -179,5 +206,42 @@ fn cross_faded_noise_weights_sum_to_one_and_hide_the_phase_jumps() {
         }
     }
     assert!(total > 0.0);
-    assert!(diff / total < 1e-3, "picture jumps by {:.2e} at the phase reset", diff / total);
+    assert!(
+        diff / total < 1e-3,
+        "picture jumps by {:.2e} at the phase reset",
+        diff / total
+    );
+}
+
+#[test]
+fn equirectangular_sky_image_is_looked_up_by_direction() {
+    // Flat space, camera on the +x axis looking at the centre: the pixel at the image
+    // centre sees the sky in direction −x, i.e. longitude φ = π (the middle of the
+    // second half of the map). A map red in φ ∈ [π/2, 3π/2) and blue elsewhere shows red.
+    let dir = std::env::temp_dir().join(format!("gargantua-sky-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("sky.png");
+    let (w, h) = (64u32, 32u32);
+    let img = image::RgbImage::from_fn(w, h, |x, _| {
+        let phi = (x as f64 + 0.5) / w as f64 * std::f64::consts::TAU;
+        if (std::f64::consts::FRAC_PI_2..3.0 * std::f64::consts::FRAC_PI_2).contains(&phi) {
+            image::Rgb([255, 0, 0])
+        } else {
+            image::Rgb([0, 0, 255])
+        }
+    });
+    img.save(&path).unwrap();
+    let s = scene(
+        &format!("[sky]\nkind = \"image\"\nimage = \"{}\"\n", path.display()),
+        &[
+            "spacetime.kind=flat",
+            "camera.distance=10",
+            "disk.enabled=false",
+            "image.width=9",
+            "image.height=9",
+        ],
+    );
+    let row = Renderer::new(&s).unwrap().render_row(4).0;
+    let c = row[4];
+    assert!(c[0] > 0.9 && c[2] < 0.05, "centre pixel {c:?}");
 }

@@ -290,7 +290,10 @@ pub fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), S
     let key = key.trim();
     let value_text = value.trim();
     if key.is_empty() {
-        return Err(SceneError::new("", format!("--set `{assignment}`: the key is empty")));
+        return Err(SceneError::new(
+            "",
+            format!("--set `{assignment}`: the key is empty"),
+        ));
     }
     let parts: Vec<&str> = key.split('.').map(str::trim).collect();
     if parts.iter().any(|p| p.is_empty()) {
@@ -298,7 +301,9 @@ pub fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), S
     }
     // A TOML value if it parses as one, otherwise the bare text as a string.
     let value = match format!("v = {value_text}").parse::<toml::Table>() {
-        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(value_text.into())),
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or(toml::Value::String(value_text.into())),
         Err(_) => toml::Value::String(value_text.to_string()),
     };
     let mut cursor = table;
@@ -330,7 +335,9 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
     for (i, ca) in a.chars().enumerate() {
         let mut cur = vec![i + 1; b.len() + 1];
         for (j, cb) in b.iter().enumerate() {
-            cur[j + 1] = (prev[j] + usize::from(ca != *cb)).min(prev[j + 1] + 1).min(cur[j] + 1);
+            cur[j + 1] = (prev[j] + usize::from(ca != *cb))
+                .min(prev[j + 1] + 1)
+                .min(cur[j] + 1);
         }
         prev = cur;
     }
@@ -338,7 +345,10 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 /// The closest of `candidates` to `word`, if it is close enough to be a likely typo.
-pub fn did_you_mean<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+pub fn did_you_mean<'a>(
+    word: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
     // A likely typo: a few edits away, or an abbreviation (a prefix of three or more letters).
     candidates
         .into_iter()
@@ -362,7 +372,11 @@ fn deserialize_error(err: serde_path_to_error::Error<toml::de::Error>) -> SceneE
         let (field, tail) = rest.split_once('`').unwrap_or((rest, ""));
         let expected: Vec<&str> = tail.split('`').skip(1).step_by(2).collect();
         let section = path.rsplit_once('.').map(|(s, _)| s).unwrap_or("");
-        let full = if path.is_empty() || path == "." { field.to_string() } else { path.clone() };
+        let full = if path.is_empty() || path == "." {
+            field.to_string()
+        } else {
+            path.clone()
+        };
         let mut message = format!("unknown key `{full}`");
         if let Some(s) = did_you_mean(field, expected.iter().copied()) {
             let suggestion = if section.is_empty() || section == "." {
@@ -397,7 +411,11 @@ fn deserialize_error(err: serde_path_to_error::Error<toml::de::Error>) -> SceneE
 
 impl Scene {
     /// Builds a scene from TOML text (may be empty) and `--set` overrides, validated.
-    pub fn from_toml_with_overrides(text: &str, origin: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+    pub fn from_toml_with_overrides(
+        text: &str,
+        origin: &str,
+        overrides: &[String],
+    ) -> Result<Scene, SceneError> {
         let mut table = parse_table(text, origin)?;
         for o in overrides {
             apply_override(&mut table, o)?;
@@ -407,7 +425,8 @@ impl Scene {
 
     /// Deserialises and validates a table.
     pub fn from_table(table: toml::Table) -> Result<Scene, SceneError> {
-        let scene: Scene = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(deserialize_error)?;
+        let scene: Scene = serde_path_to_error::deserialize(toml::Value::Table(table))
+            .map_err(deserialize_error)?;
         scene.validate()?;
         Ok(scene)
     }
@@ -453,11 +472,19 @@ impl Scene {
         let st = &self.spacetime;
         let kind = st.kind;
         let used = kind.parameters();
-        for (name, value) in [("mass", st.mass), ("spin", st.spin), ("charge", st.charge), ("throat", st.throat)] {
+        for (name, value) in [
+            ("mass", st.mass),
+            ("spin", st.spin),
+            ("charge", st.charge),
+            ("throat", st.throat),
+        ] {
             let key = format!("spacetime.{name}");
             if let Some(v) = value {
                 if !v.is_finite() {
-                    return Err(SceneError::new(key, format!("must be a finite number, got {v}")));
+                    return Err(SceneError::new(
+                        key,
+                        format!("must be a finite number, got {v}"),
+                    ));
                 }
                 if !used.contains(&name) {
                     let kinds: Vec<&str> = SpacetimeKind::ALL
@@ -486,7 +513,10 @@ impl Scene {
         }
         if let Some(b) = st.throat {
             if !(b > 0.0) {
-                return Err(SceneError::new("spacetime.throat", format!("must be > 0, got {b}")));
+                return Err(SceneError::new(
+                    "spacetime.throat",
+                    format!("must be > 0, got {b}"),
+                ));
             }
         }
         match (kind, &st.custom) {
@@ -515,12 +545,18 @@ impl Scene {
             }
             if let Some(h) = c.horizon {
                 if !(h > 0.0 && h.is_finite()) {
-                    return Err(SceneError::new("spacetime.custom.horizon", format!("must be a positive radius, got {h}")));
+                    return Err(SceneError::new(
+                        "spacetime.custom.horizon",
+                        format!("must be a positive radius, got {h}"),
+                    ));
                 }
             }
             if let Some(s) = c.scale {
                 if !(s > 0.0 && s.is_finite()) {
-                    return Err(SceneError::new("spacetime.custom.scale", format!("must be a positive length, got {s}")));
+                    return Err(SceneError::new(
+                        "spacetime.custom.scale",
+                        format!("must be a positive length, got {s}"),
+                    ));
                 }
             }
         }
@@ -529,7 +565,10 @@ impl Scene {
         if !cam.distance.is_finite() || cam.distance == 0.0 || cam.distance.abs() > 1e12 {
             return Err(SceneError::new(
                 "camera.distance",
-                format!("must be a non-zero finite distance up to 1e12 M, got {}", cam.distance),
+                format!(
+                    "must be a non-zero finite distance up to 1e12 M, got {}",
+                    cam.distance
+                ),
             ));
         }
         if cam.distance < 0.0 && kind != SpacetimeKind::EllisWormhole {
@@ -544,17 +583,32 @@ impl Scene {
         if !(0.0..=180.0).contains(&cam.inclination) {
             return Err(SceneError::new(
                 "camera.inclination",
-                format!("must be between 0 and 180 degrees (from the +spin axis), got {}", cam.inclination),
+                format!(
+                    "must be between 0 and 180 degrees (from the +spin axis), got {}",
+                    cam.inclination
+                ),
             ));
         }
         if !cam.azimuth.is_finite() {
-            return Err(SceneError::new("camera.azimuth", format!("must be a finite angle in degrees, got {}", cam.azimuth)));
+            return Err(SceneError::new(
+                "camera.azimuth",
+                format!("must be a finite angle in degrees, got {}", cam.azimuth),
+            ));
         }
         if !(cam.fov >= 0.01 && cam.fov <= 179.0) {
-            return Err(SceneError::new("camera.fov", format!("must be a vertical angle of view between 0.01 and 179 degrees, got {}", cam.fov)));
+            return Err(SceneError::new(
+                "camera.fov",
+                format!(
+                    "must be a vertical angle of view between 0.01 and 179 degrees, got {}",
+                    cam.fov
+                ),
+            ));
         }
         if cam.target.iter().any(|v| !v.is_finite()) || !cam.roll.is_finite() {
-            return Err(SceneError::new("camera.target", "camera.target and camera.roll must be finite"));
+            return Err(SceneError::new(
+                "camera.target",
+                "camera.target and camera.roll must be finite",
+            ));
         }
         validate_image(&self.image)?;
         validate_disk(&self.disk)?;
@@ -578,7 +632,10 @@ impl Scene {
         }
         if let Some(r) = it.escape_radius {
             if !(r > 0.0 && r.is_finite()) {
-                return Err(SceneError::new("integrator.escape_radius", format!("must be a positive radius, got {r}")));
+                return Err(SceneError::new(
+                    "integrator.escape_radius",
+                    format!("must be a positive radius, got {r}"),
+                ));
             }
         }
 
@@ -615,9 +672,17 @@ impl Scene {
                 throat: st.throat.unwrap_or(1.0),
             }),
             SpacetimeKind::Custom => {
-                let c = st.custom.as_ref().ok_or_else(|| SceneError::new("spacetime.custom", "missing"))?;
+                let c = st
+                    .custom
+                    .as_ref()
+                    .ok_or_else(|| SceneError::new("spacetime.custom", "missing"))?;
                 let mut parameters: Vec<(String, f64)> = Vec::new();
-                for (name, v) in [("mass", st.mass), ("spin", st.spin), ("charge", st.charge), ("throat", st.throat)] {
+                for (name, v) in [
+                    ("mass", st.mass),
+                    ("spin", st.spin),
+                    ("charge", st.charge),
+                    ("throat", st.throat),
+                ] {
                     if let Some(v) = v {
                         parameters.push((name.into(), v));
                     }
@@ -636,20 +701,26 @@ impl Scene {
                         Coordinates::Spherical => CustomCoordinates::Spherical,
                         Coordinates::Cartesian => CustomCoordinates::Cartesian,
                     },
-                    components: c.metric.iter().map(|(k, v)| (k.clone(), v.clone())).collect(),
+                    components: c
+                        .metric
+                        .iter()
+                        .map(|(k, v)| (k.clone(), v.clone()))
+                        .collect(),
                     parameters,
                 };
-                let cs = CustomSpacetime::new(&spec, c.horizon, c.scale.unwrap_or(1.0)).map_err(|e| match e {
-                    spacetime::SpacetimeError::Custom(ce) => {
-                        let key = if ce.component.is_empty() {
-                            "spacetime.custom.parameters".to_string()
-                        } else {
-                            format!("spacetime.custom.metric.{}", ce.component)
-                        };
-                        SceneError::new(key, format!("\n{ce}"))
-                    }
-                    other => SceneError::new("spacetime.custom", other.to_string()),
-                })?;
+                let cs = CustomSpacetime::new(&spec, c.horizon, c.scale.unwrap_or(1.0)).map_err(
+                    |e| match e {
+                        spacetime::SpacetimeError::Custom(ce) => {
+                            let key = if ce.component.is_empty() {
+                                "spacetime.custom.parameters".to_string()
+                            } else {
+                                format!("spacetime.custom.metric.{}", ce.component)
+                            };
+                            SceneError::new(key, format!("\n{ce}"))
+                        }
+                        other => SceneError::new("spacetime.custom", other.to_string()),
+                    },
+                )?;
                 Spacetime::Custom(Box::new(cs))
             }
         })
@@ -682,13 +753,18 @@ impl Scene {
             SpacetimeKind::Flat => "Flat (Minkowski) space".into(),
             SpacetimeKind::Schwarzschild => format!("Schwarzschild  M = {m}"),
             SpacetimeKind::Kerr => format!("Kerr  M = {m}, a = {} M", st.spin.unwrap_or(0.9)),
-            SpacetimeKind::ReissnerNordstrom => format!("Reissner–Nordström  M = {m}, Q = {} M", st.charge.unwrap_or(0.5)),
+            SpacetimeKind::ReissnerNordstrom => format!(
+                "Reissner–Nordström  M = {m}, Q = {} M",
+                st.charge.unwrap_or(0.5)
+            ),
             SpacetimeKind::KerrNewman => format!(
                 "Kerr–Newman  M = {m}, a = {} M, Q = {} M",
                 st.spin.unwrap_or(0.5),
                 st.charge.unwrap_or(0.5)
             ),
-            SpacetimeKind::EllisWormhole => format!("Ellis wormhole  b₀ = {}", st.throat.unwrap_or(1.0)),
+            SpacetimeKind::EllisWormhole => {
+                format!("Ellis wormhole  b₀ = {}", st.throat.unwrap_or(1.0))
+            }
             SpacetimeKind::Custom => "User-defined metric".into(),
         }
     }

@@ -22,7 +22,12 @@ pub struct ImageSection {
 
 impl Default for ImageSection {
     fn default() -> Self {
-        ImageSection { width: 1280, height: 720, spp: 1, tolerance: 1e-6 }
+        ImageSection {
+            width: 1280,
+            height: 720,
+            spp: 1,
+            tolerance: 1e-6,
+        }
     }
 }
 
@@ -251,7 +256,11 @@ impl Default for SkySection {
     fn default() -> Self {
         SkySection {
             home: SkyLayer::default(),
-            second: SkyLayer { kind: SkyKind::Stars, seed: 2, ..SkyLayer::default() },
+            second: SkyLayer {
+                kind: SkyKind::Stars,
+                seed: 2,
+                ..SkyLayer::default()
+            },
         }
     }
 }
@@ -270,7 +279,11 @@ pub struct EffectsSection {
 
 impl Default for EffectsSection {
     fn default() -> Self {
-        EffectsSection { beaming: true, color_shift: true, gravitational_redshift: true }
+        EffectsSection {
+            beaming: true,
+            color_shift: true,
+            gravitational_redshift: true,
+        }
     }
 }
 
@@ -302,7 +315,14 @@ pub struct BloomSection {
 
 impl Default for BloomSection {
     fn default() -> Self {
-        BloomSection { enabled: true, threshold: 0.8, knee: 4.0, radius: 0.01, passes: 3, strength: 0.35 }
+        BloomSection {
+            enabled: true,
+            threshold: 0.8,
+            knee: 4.0,
+            radius: 0.01,
+            passes: 3,
+            strength: 0.35,
+        }
     }
 }
 
@@ -331,7 +351,12 @@ pub struct PostSection {
 
 impl Default for PostSection {
     fn default() -> Self {
-        PostSection { channel: Channel::Color, exposure: 0.0, tone_map: ToneMapKind::Aces, bloom: BloomSection::default() }
+        PostSection {
+            channel: Channel::Color,
+            exposure: 0.0,
+            tone_map: ToneMapKind::Aces,
+            bloom: BloomSection::default(),
+        }
     }
 }
 
@@ -345,14 +370,20 @@ pub struct TimeSection {
 
 fn range(key: &str, v: f64, lo: f64, hi: f64, what: &str) -> Result<(), SceneError> {
     if !v.is_finite() || v < lo || v > hi {
-        return Err(SceneError::new(key, format!("must be {what} ({lo} to {hi}), got {v}")));
+        return Err(SceneError::new(
+            key,
+            format!("must be {what} ({lo} to {hi}), got {v}"),
+        ));
     }
     Ok(())
 }
 
 fn positive(key: &str, v: f64, hi: f64) -> Result<(), SceneError> {
     if !v.is_finite() || v <= 0.0 || v > hi {
-        return Err(SceneError::new(key, format!("must be a positive number up to {hi}, got {v}")));
+        return Err(SceneError::new(
+            key,
+            format!("must be a positive number up to {hi}, got {v}"),
+        ));
     }
     Ok(())
 }
@@ -363,7 +394,10 @@ pub const MAX_PIXELS: u64 = 16384 * 16384;
 pub fn validate_image(im: &ImageSection) -> Result<(), SceneError> {
     for (key, v) in [("image.width", im.width), ("image.height", im.height)] {
         if v == 0 || v > 65536 {
-            return Err(SceneError::new(key, format!("must be between 1 and 65536 pixels, got {v}")));
+            return Err(SceneError::new(
+                key,
+                format!("must be between 1 and 65536 pixels, got {v}"),
+            ));
         }
     }
     let pixels = im.width as u64 * im.height as u64;
@@ -377,9 +411,21 @@ pub fn validate_image(im: &ImageSection) -> Result<(), SceneError> {
             ),
         ));
     }
-    range("image.tolerance", im.tolerance, 1e-12, 1e-4, "a relative integration tolerance")?;
+    range(
+        "image.tolerance",
+        im.tolerance,
+        1e-12,
+        1e-4,
+        "a relative integration tolerance",
+    )?;
     if im.spp == 0 || im.spp > 4096 {
-        return Err(SceneError::new("image.spp", format!("must be between 1 and 4096 samples per pixel, got {}", im.spp)));
+        return Err(SceneError::new(
+            "image.spp",
+            format!(
+                "must be between 1 and 4096 samples per pixel, got {}",
+                im.spp
+            ),
+        ));
     }
     Ok(())
 }
@@ -387,7 +433,10 @@ pub fn validate_image(im: &ImageSection) -> Result<(), SceneError> {
 pub fn validate_disk(d: &DiskSection) -> Result<(), SceneError> {
     if let InnerEdge::Named(name) = &d.inner {
         if name != "isco" {
-            return Err(SceneError::new("disk.inner", format!("must be \"isco\" or a radius in M, got \"{name}\"")));
+            return Err(SceneError::new(
+                "disk.inner",
+                format!("must be \"isco\" or a radius in M, got \"{name}\""),
+            ));
         }
     }
     if let InnerEdge::Radius(r) = d.inner {
@@ -396,25 +445,70 @@ pub fn validate_disk(d: &DiskSection) -> Result<(), SceneError> {
     positive("disk.outer", d.outer, 1e6)?;
     if let InnerEdge::Radius(r) = d.inner {
         if d.outer <= r {
-            return Err(SceneError::new("disk.outer", format!("must be larger than disk.inner = {r}, got {}", d.outer)));
+            return Err(SceneError::new(
+                "disk.outer",
+                format!("must be larger than disk.inner = {r}, got {}", d.outer),
+            ));
         }
     }
-    range("disk.inner_falloff", d.inner_falloff, 0.0, 1e3, "a width in M")?;
-    range("disk.outer_falloff", d.outer_falloff, 0.0, 1e4, "a width in M")?;
-    range("disk.thickness", d.thickness, 0.001, 1.0, "a scale height over radius")?;
+    range(
+        "disk.inner_falloff",
+        d.inner_falloff,
+        0.0,
+        1e3,
+        "a width in M",
+    )?;
+    range(
+        "disk.outer_falloff",
+        d.outer_falloff,
+        0.0,
+        1e4,
+        "a width in M",
+    )?;
+    range(
+        "disk.thickness",
+        d.thickness,
+        0.001,
+        1.0,
+        "a scale height over radius",
+    )?;
     range("disk.flare", d.flare, -1.0, 2.0, "a flaring power")?;
-    range("disk.density_power", d.density_power, -5.0, 5.0, "a power-law index")?;
+    range(
+        "disk.density_power",
+        d.density_power,
+        -5.0,
+        5.0,
+        "a power-law index",
+    )?;
     range("disk.opacity", d.opacity, 0.0, 1e4, "an optical depth")?;
-    range("disk.temperature", d.temperature, 100.0, 1e6, "a temperature in kelvin")?;
-    range("disk.brightness", d.brightness, 0.0, 1e6, "an emission scale")?;
+    range(
+        "disk.temperature",
+        d.temperature,
+        100.0,
+        1e6,
+        "a temperature in kelvin",
+    )?;
+    range(
+        "disk.brightness",
+        d.brightness,
+        0.0,
+        1e6,
+        "an emission scale",
+    )?;
     positive("disk.crossfade_rate", d.crossfade_rate, 1e3)?;
     let n = &d.noise;
     if !(1..=12).contains(&n.octaves) {
-        return Err(SceneError::new("disk.noise.octaves", format!("must be 1 to 12, got {}", n.octaves)));
+        return Err(SceneError::new(
+            "disk.noise.octaves",
+            format!("must be 1 to 12, got {}", n.octaves),
+        ));
     }
     positive("disk.noise.scale_r", n.scale_r, 1e4)?;
     if !(1..=4096).contains(&n.cells_phi) {
-        return Err(SceneError::new("disk.noise.cells_phi", format!("must be 1 to 4096, got {}", n.cells_phi)));
+        return Err(SceneError::new(
+            "disk.noise.cells_phi",
+            format!("must be 1 to 4096, got {}", n.cells_phi),
+        ));
     }
     positive("disk.noise.scale_z", n.scale_z, 1e4)?;
     range("disk.noise.contrast", n.contrast, 0.0, 10.0, "a contrast")?;
@@ -430,37 +524,92 @@ pub fn validate_disk(d: &DiskSection) -> Result<(), SceneError> {
 
 pub fn validate_orbital(o: &OrbitalSection) -> Result<(), SceneError> {
     if !(1..=12).contains(&o.n) {
-        return Err(SceneError::new("orbital.n", format!("must be 1 to 12, got {}", o.n)));
+        return Err(SceneError::new(
+            "orbital.n",
+            format!("must be 1 to 12, got {}", o.n),
+        ));
     }
     if o.l >= o.n {
-        return Err(SceneError::new("orbital.l", format!("must be in 0..n (0 to {} for n = {}), got {}", o.n - 1, o.n, o.l)));
+        return Err(SceneError::new(
+            "orbital.l",
+            format!(
+                "must be in 0..n (0 to {} for n = {}), got {}",
+                o.n - 1,
+                o.n,
+                o.l
+            ),
+        ));
     }
     if o.m.unsigned_abs() > o.l {
-        return Err(SceneError::new("orbital.m", format!("must be in −l..=l (−{0} to {0}), got {1}", o.l, o.m)));
+        return Err(SceneError::new(
+            "orbital.m",
+            format!("must be in −l..=l (−{0} to {0}), got {1}", o.l, o.m),
+        ));
     }
     if o.kind != "real" && o.kind != "complex" {
-        return Err(SceneError::new("orbital.kind", format!("must be \"real\" or \"complex\", got \"{}\"", o.kind)));
+        return Err(SceneError::new(
+            "orbital.kind",
+            format!("must be \"real\" or \"complex\", got \"{}\"", o.kind),
+        ));
     }
     positive("orbital.bohr_radius", o.bohr_radius, 1e6)?;
-    range("orbital.brightness", o.brightness, 0.0, 1e6, "an emission scale")?;
-    range("orbital.opacity", o.opacity, 0.0, 1e4, "an absorption scale")?;
-    range("orbital.temperature", o.temperature, 100.0, 1e6, "a temperature in kelvin")?;
+    range(
+        "orbital.brightness",
+        o.brightness,
+        0.0,
+        1e6,
+        "an emission scale",
+    )?;
+    range(
+        "orbital.opacity",
+        o.opacity,
+        0.0,
+        1e4,
+        "an absorption scale",
+    )?;
+    range(
+        "orbital.temperature",
+        o.temperature,
+        100.0,
+        1e6,
+        "a temperature in kelvin",
+    )?;
     Ok(())
 }
 
 fn validate_sky_layer(prefix: &str, s: &SkyLayer) -> Result<(), SceneError> {
-    range(&format!("{prefix}brightness"), s.brightness, 0.0, 1e6, "a radiance scale")?;
-    range(&format!("{prefix}star_density"), s.star_density, 0.0, 100.0, "stars per square degree")?;
-    range(&format!("{prefix}star_size"), s.star_size, 0.001, 1.0, "an angular radius in degrees")?;
+    range(
+        &format!("{prefix}brightness"),
+        s.brightness,
+        0.0,
+        1e6,
+        "a radiance scale",
+    )?;
+    range(
+        &format!("{prefix}star_density"),
+        s.star_density,
+        0.0,
+        100.0,
+        "stars per square degree",
+    )?;
+    range(
+        &format!("{prefix}star_size"),
+        s.star_size,
+        0.001,
+        1.0,
+        "an angular radius in degrees",
+    )?;
     match (s.kind, &s.image) {
         (SkyKind::Image, None) => Err(SceneError::new(
             format!("{prefix}image"),
             "sky kind \"image\" needs an equirectangular image file: image = \"path.png\"",
         )),
-        (SkyKind::Image, Some(path)) if !std::path::Path::new(path).is_file() => Err(SceneError::new(
-            format!("{prefix}image"),
-            format!("cannot read the sky image \"{path}\": no such file"),
-        )),
+        (SkyKind::Image, Some(path)) if !std::path::Path::new(path).is_file() => {
+            Err(SceneError::new(
+                format!("{prefix}image"),
+                format!("cannot read the sky image \"{path}\": no such file"),
+            ))
+        }
         _ => Ok(()),
     }
 }
@@ -471,13 +620,28 @@ pub fn validate_sky(s: &SkySection) -> Result<(), SceneError> {
 }
 
 pub fn validate_post(p: &PostSection) -> Result<(), SceneError> {
-    range("post.exposure", p.exposure, -30.0, 30.0, "an exposure in stops")?;
+    range(
+        "post.exposure",
+        p.exposure,
+        -30.0,
+        30.0,
+        "an exposure in stops",
+    )?;
     let b = &p.bloom;
     positive("post.bloom.threshold", b.threshold, 1e6)?;
     range("post.bloom.knee", b.knee, 0.0, 16.0, "a power")?;
-    range("post.bloom.radius", b.radius, 0.0, 0.5, "a fraction of the image height")?;
+    range(
+        "post.bloom.radius",
+        b.radius,
+        0.0,
+        0.5,
+        "a fraction of the image height",
+    )?;
     if b.passes > 8 {
-        return Err(SceneError::new("post.bloom.passes", format!("must be 0 to 8, got {}", b.passes)));
+        return Err(SceneError::new(
+            "post.bloom.passes",
+            format!("must be 0 to 8, got {}", b.passes),
+        ));
     }
     range("post.bloom.strength", b.strength, 0.0, 10.0, "a strength")?;
     Ok(())

@@ -18,23 +18,62 @@ fn load(text: &str, overrides: &[&str]) -> Result<Scene, scene::SceneError> {
 #[test]
 fn typed_in_schwarzschild_traces_the_same_rays_as_the_built_in_one() {
     let custom = load(&example("custom-schwarzschild.toml"), &[]).unwrap();
-    let builtin = load("", &["spacetime.kind=schwarzschild", "camera.distance=1000"]).unwrap();
-    let (st_c, st_b) = (custom.build_spacetime().unwrap(), builtin.build_spacetime().unwrap());
-    assert!((st_c.horizons()[0] - 2.0).abs() < 1e-9, "horizon found at g^rr = 0");
+    let builtin = load(
+        "",
+        &["spacetime.kind=schwarzschild", "camera.distance=1000"],
+    )
+    .unwrap();
+    let (st_c, st_b) = (
+        custom.build_spacetime().unwrap(),
+        builtin.build_spacetime().unwrap(),
+    );
+    assert!(
+        (st_c.horizons()[0] - 2.0).abs() < 1e-9,
+        "horizon found at g^rr = 0"
+    );
     let pc = st_c.photon_orbit(spacetime::Direction::Prograde).unwrap();
-    assert!((pc - 3.0).abs() < 1e-7, "photon sphere of the typed-in metric: {pc}");
+    assert!(
+        (pc - 3.0).abs() < 1e-7,
+        "photon sphere of the typed-in metric: {pc}"
+    );
     let isco = st_c.isco(spacetime::Direction::Prograde).unwrap();
-    assert!((isco - 6.0).abs() < 1e-5, "ISCO of the typed-in metric: {isco}");
-    let opts = TraceOptions { tolerance: 1e-12, ..Default::default() };
+    assert!(
+        (isco - 6.0).abs() < 1e-5,
+        "ISCO of the typed-in metric: {isco}"
+    );
+    let opts = TraceOptions {
+        tolerance: 1e-12,
+        ..Default::default()
+    };
     let cam = custom.camera_placement();
     let mut compared = 0;
-    for (alpha, beta) in [(6.0, 0.0), (0.0, 7.5), (-9.0, 4.0), (15.0, -12.0), (5.6, 1.0), (30.0, 2.0)] {
-        let rc = trace(&st_c, screen_ray(&st_c, &cam, alpha, beta).unwrap(), &opts, &mut NullObserver);
-        let rb = trace(&st_b, screen_ray(&st_b, &cam, alpha, beta).unwrap(), &opts, &mut NullObserver);
+    for (alpha, beta) in [
+        (6.0, 0.0),
+        (0.0, 7.5),
+        (-9.0, 4.0),
+        (15.0, -12.0),
+        (5.6, 1.0),
+        (30.0, 2.0),
+    ] {
+        let rc = trace(
+            &st_c,
+            screen_ray(&st_c, &cam, alpha, beta).unwrap(),
+            &opts,
+            &mut NullObserver,
+        );
+        let rb = trace(
+            &st_b,
+            screen_ray(&st_b, &cam, alpha, beta).unwrap(),
+            &opts,
+            &mut NullObserver,
+        );
         match (&rc.fate, &rb.fate) {
             (Fate::Escaped { direction: dc, .. }, Fate::Escaped { direction: db, .. }) => {
                 let angle = angle_between(dc, db);
-                assert!(angle < 1e-8, "α = {alpha}, β = {beta}: directions differ by {angle:e} rad");
+                assert!(
+                    angle < 1e-8,
+                    "α = {alpha}, β = {beta}: directions differ by {angle:e} rad"
+                );
                 compared += 1;
             }
             (a, b) => panic!("α = {alpha}, β = {beta}: fates {a:?} vs {b:?}"),
@@ -42,19 +81,31 @@ fn typed_in_schwarzschild_traces_the_same_rays_as_the_built_in_one() {
     }
     assert_eq!(compared, 6);
     // And a captured ray is captured by both.
-    let rc = trace(&st_c, screen_ray(&st_c, &cam, 3.0, 0.0).unwrap(), &opts, &mut NullObserver);
+    let rc = trace(
+        &st_c,
+        screen_ray(&st_c, &cam, 3.0, 0.0).unwrap(),
+        &opts,
+        &mut NullObserver,
+    );
     assert_eq!(rc.fate, Fate::Horizon);
 }
 
 #[test]
 fn malformed_expression_points_at_the_position() {
-    let err = load(&example("custom-schwarzschild.toml"), &["spacetime.custom.metric.r_r=1/(1 - 2*M/rr)"]).unwrap_err();
+    let err = load(
+        &example("custom-schwarzschild.toml"),
+        &["spacetime.custom.metric.r_r=1/(1 - 2*M/rr)"],
+    )
+    .unwrap_err();
     let text = err.to_string();
     assert_eq!(err.key, "spacetime.custom.metric.r_r");
     assert!(text.contains('^'), "{text}");
     assert!(text.contains("did you mean `r`"), "{text}");
     let caret_line = text.lines().find(|l| l.trim() == "^").expect("caret line");
-    let expr_line = text.lines().find(|l| l.contains("1/(1 - 2*M/rr)")).expect("expression line");
+    let expr_line = text
+        .lines()
+        .find(|l| l.contains("1/(1 - 2*M/rr)"))
+        .expect("expression line");
     let col = expr_line.find("rr").unwrap();
     assert_eq!(caret_line.find('^').unwrap(), col, "{text}");
 }
@@ -63,9 +114,16 @@ fn malformed_expression_points_at_the_position() {
 fn unknown_keys_name_the_full_path_with_a_suggestion() {
     let err = load("", &["spacetime.spinn=0.5"]).unwrap_err();
     assert_eq!(err.key, "spacetime.spinn");
-    assert!(err.message.contains("did you mean `spacetime.spin`"), "{err}");
+    assert!(
+        err.message.contains("did you mean `spacetime.spin`"),
+        "{err}"
+    );
     let err = load("[camera]\ninclinaton = 3\n", &[]).unwrap_err();
-    assert!(err.to_string().contains("camera.inclinaton") && err.to_string().contains("camera.inclination"), "{err}");
+    assert!(
+        err.to_string().contains("camera.inclinaton")
+            && err.to_string().contains("camera.inclination"),
+        "{err}"
+    );
     let err = load("", &["spacetime.kind=ker"]).unwrap_err();
     assert!(err.to_string().contains("did you mean `kerr`"), "{err}");
     let err = load("[cam]\n", &[]).unwrap_err();
@@ -83,11 +141,23 @@ fn syntax_errors_give_line_and_column() {
 #[test]
 fn values_are_validated_with_what_is_allowed() {
     for (set, key, needle) in [
-        ("camera.inclination=190", "camera.inclination", "between 0 and 180"),
+        (
+            "camera.inclination=190",
+            "camera.inclination",
+            "between 0 and 180",
+        ),
         ("camera.distance=nan", "camera.distance", "finite"),
-        ("camera.distance=1.2", "camera.distance", "inside the outer horizon at r = 1.435890"),
+        (
+            "camera.distance=1.2",
+            "camera.distance",
+            "inside the outer horizon at r = 1.435890",
+        ),
         ("spacetime.spin=inf", "spacetime.spin", "finite"),
-        ("integrator.tolerance=0.5", "integrator.tolerance", "between 1e-14 and 1e-3"),
+        (
+            "integrator.tolerance=0.5",
+            "integrator.tolerance",
+            "between 1e-14 and 1e-3",
+        ),
         ("spacetime.charge=0.3", "spacetime.charge", "does not apply"),
         ("spacetime.mass=0", "spacetime.mass", "must not be 0"),
     ] {
@@ -95,7 +165,11 @@ fn values_are_validated_with_what_is_allowed() {
         assert_eq!(err.key, key, "{set}: {err}");
         assert!(err.to_string().contains(needle), "{set}: {err}");
     }
-    let err = load("", &["spacetime.kind=ellis-wormhole", "spacetime.throat=-1"]).unwrap_err();
+    let err = load(
+        "",
+        &["spacetime.kind=ellis-wormhole", "spacetime.throat=-1"],
+    )
+    .unwrap_err();
     assert_eq!(err.key, "spacetime.throat");
     // Allowed on purpose: negative mass, |a| > M.
     load("", &["spacetime.mass=-1"]).unwrap();
@@ -104,7 +178,11 @@ fn values_are_validated_with_what_is_allowed() {
 
 #[test]
 fn resolved_scene_round_trips() {
-    let s = load(&example("custom-schwarzschild.toml"), &["camera.azimuth=30"]).unwrap();
+    let s = load(
+        &example("custom-schwarzschild.toml"),
+        &["camera.azimuth=30"],
+    )
+    .unwrap();
     let again = load(&s.to_toml(), &[]).unwrap();
     assert_eq!(s, again);
 }

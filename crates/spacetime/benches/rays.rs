@@ -37,11 +37,18 @@ fn kerr_grid(c: &mut Criterion) {
     group.bench_function("interleaved_lanes", |b| {
         b.iter(|| {
             let mut obs: Vec<NullObserver> = (0..rays.len()).map(|_| NullObserver).collect();
-            trace_many(&st, &rays, &opts, &mut obs).iter().map(|r| r.steps).sum::<usize>()
+            trace_many(&st, &rays, &opts, &mut obs)
+                .iter()
+                .map(|r| r.steps)
+                .sum::<usize>()
         })
     });
     group.bench_function("one_ray_at_a_time", |b| {
-        b.iter(|| rays.iter().map(|r| trace(&st, *r, &opts, &mut NullObserver).steps).sum::<usize>())
+        b.iter(|| {
+            rays.iter()
+                .map(|r| trace(&st, *r, &opts, &mut NullObserver).steps)
+                .sum::<usize>()
+        })
     });
     group.finish();
 }

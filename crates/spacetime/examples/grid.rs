@@ -5,7 +5,11 @@ use spacetime::{trace_many, NullObserver, Spacetime, TraceOptions};
 
 fn main() {
     let st = Spacetime::kerr(1.0, 0.9);
-    let cam = CameraPlacement { distance: 1000.0, inclination: 60f64.to_radians(), azimuth: 0.0 };
+    let cam = CameraPlacement {
+        distance: 1000.0,
+        inclination: 60f64.to_radians(),
+        azimuth: 0.0,
+    };
     let n = 128;
     let rays: Vec<_> = (0..n * n)
         .map(|k| {
@@ -20,5 +24,10 @@ fn main() {
     let results = trace_many(&st, &rays, &TraceOptions::default(), &mut obs);
     let dt = t.elapsed().as_secs_f64();
     let steps: usize = results.iter().map(|r| r.steps).sum();
-    println!("{} rays in {dt:.3} s: {:.0} rays/s, {:.1} steps/ray", rays.len(), rays.len() as f64 / dt, steps as f64 / rays.len() as f64);
+    println!(
+        "{} rays in {dt:.3} s: {:.0} rays/s, {:.1} steps/ray",
+        rays.len(),
+        rays.len() as f64 / dt,
+        steps as f64 / rays.len() as f64
+    );
 }

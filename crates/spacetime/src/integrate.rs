@@ -223,7 +223,12 @@ pub fn trace(
     options: &TraceOptions,
     observer: &mut impl StepObserver,
 ) -> RayResult {
-    let mut out = run_lanes::<_, 1>(spacetime, std::slice::from_ref(&start), options, std::slice::from_mut(observer));
+    let mut out = run_lanes::<_, 1>(
+        spacetime,
+        std::slice::from_ref(&start),
+        options,
+        std::slice::from_mut(observer),
+    );
     out.pop().expect("one ray in, one result out")
 }
 
@@ -272,7 +277,9 @@ impl Context<'_> {
     #[inline(always)]
     fn rhs(&self, y: &Y, start: &Y, sheet: f64) -> (Y, f64) {
         let (x, p) = split(y);
-        let s = self.spacetime.sheet_after(&[start[0], start[1], start[2], start[3]], &x, sheet);
+        let s = self
+            .spacetime
+            .sheet_after(&[start[0], start[1], start[2], start[3]], &x, sheet);
         let (dx, dp, h) = self.spacetime.hamilton(&x, &p, s);
         ([dx[0], dx[1], dx[2], dx[3], dp[0], dp[1], dp[2], dp[3]], h)
     }
@@ -287,7 +294,14 @@ impl Context<'_> {
     /// Sets a ray up; returns its result at once if it ends before the first step.
     fn start(&self, ray: usize, start: RayState) -> Result<Lane, RayResult> {
         let y: Y = [
-            start.pos[0], start.pos[1], start.pos[2], start.pos[3], start.p[0], start.p[1], start.p[2], start.p[3],
+            start.pos[0],
+            start.pos[1],
+            start.pos[2],
+            start.pos[3],
+            start.p[0],
+            start.p[1],
+            start.p[2],
+            start.p[3],
         ];
         let sheet = start.sheet;
         let (k1, h0) = self.rhs(&y, &y, sheet);
@@ -304,15 +318,21 @@ impl Context<'_> {
             affine: 0.0,
         };
         if y.iter().chain(k1.iter()).any(|v| !v.is_finite()) {
-            result.fate = Fate::Error("the initial state or the metric at the camera is not finite".into());
+            result.fate =
+                Fate::Error("the initial state or the metric at the camera is not finite".into());
             return Err(result);
         }
         let r0 = self.spacetime.radius(&start.pos, sheet);
-        if let Some(t) = self.spacetime.termination(&start.pos, &[k1[0], k1[1], k1[2], k1[3]], r0, &self.bounds) {
+        if let Some(t) =
+            self.spacetime
+                .termination(&start.pos, &[k1[0], k1[1], k1[2], k1[3]], r0, &self.bounds)
+        {
             result.fate = self.terminated(t);
             return Err(result);
         }
-        let speed = (k1[1] * k1[1] + k1[2] * k1[2] + k1[3] * k1[3]).sqrt().max(1e-300);
+        let speed = (k1[1] * k1[1] + k1[2] * k1[2] + k1[3] * k1[3])
+            .sqrt()
+            .max(1e-300);
         Ok(Lane {
             ray,
             y,
@@ -322,7 +342,10 @@ impl Context<'_> {
             state: start,
             result,
             last_rejected: false,
-            escape_radius: self.options.escape_radius.unwrap_or_else(|| (1e4 * self.scale).max(2.0 * r_start)),
+            escape_radius: self
+                .options
+                .escape_radius
+                .unwrap_or_else(|| (1e4 * self.scale).max(2.0 * r_start)),
         })
     }
 
@@ -357,30 +380,67 @@ impl Context<'_> {
             1 => combine(y, h, &[(A21, &lane.k1)]),
             2 => combine(y, h, &[(A31, &lane.k1), (A32, &k[1])]),
             3 => combine(y, h, &[(A41, &lane.k1), (A42, &k[1]), (A43, &k[2])]),
-            4 => combine(y, h, &[(A51, &lane.k1), (A52, &k[1]), (A53, &k[2]), (A54, &k[3])]),
-            _ => combine(y, h, &[(A61, &lane.k1), (A62, &k[1]), (A63, &k[2]), (A64, &k[3]), (A65, &k[4])]),
+            4 => combine(
+                y,
+                h,
+                &[(A51, &lane.k1), (A52, &k[1]), (A53, &k[2]), (A54, &k[3])],
+            ),
+            _ => combine(
+                y,
+                h,
+                &[
+                    (A61, &lane.k1),
+                    (A62, &k[1]),
+                    (A63, &k[2]),
+                    (A64, &k[3]),
+                    (A65, &k[4]),
+                ],
+            ),
         };
         self.rhs(&arg, y, lane.sheet).0
     }
 
     /// Accepts or rejects a trial step from its stages; `Some(fate)` when the ray ends.
-    fn finish(&self, lane: &mut Lane, k: &[Y; 7], observer: &mut impl StepObserver) -> Option<Fate> {
+    fn finish(
+        &self,
+        lane: &mut Lane,
+        k: &[Y; 7],
+        observer: &mut impl StepObserver,
+    ) -> Option<Fate> {
         let tol = self.options.tolerance;
         let (y, h, k1) = (lane.y, lane.h, lane.k1);
-        let y_new = combine(&y, h, &[(B1, &k1), (B3, &k[2]), (B4, &k[3]), (B5, &k[4]), (B6, &k[5])]);
+        let y_new = combine(
+            &y,
+            h,
+            &[
+                (B1, &k1),
+                (B3, &k[2]),
+                (B4, &k[3]),
+                (B5, &k[4]),
+                (B6, &k[5]),
+            ],
+        );
         let (k7, h_new) = self.rhs(&y_new, &y, lane.sheet);
 
         // Error estimate, scaled per group (see the module docs).
         let mut err = [0.0; 8];
         for (i, e) in err.iter_mut().enumerate() {
-            *e = h * (E1 * k1[i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k7[i]);
+            *e = h
+                * (E1 * k1[i]
+                    + E3 * k[2][i]
+                    + E4 * k[3][i]
+                    + E5 * k[4][i]
+                    + E6 * k[5][i]
+                    + E7 * k7[i]);
         }
         let sq = |v: &Y, o: usize| v[o] * v[o] + v[o + 1] * v[o + 1] + v[o + 2] * v[o + 2];
         let pos_scale = tol * sq(&y, 1).max(sq(&y_new, 1)).sqrt().max(self.scale);
         let mom_scale = tol * sq(&y, 5).max(sq(&y_new, 5)).sqrt().max(1e-300);
         let mut e = 0.0_f64;
         for i in 1..4 {
-            e = e.max(err[i].abs() / pos_scale).max(err[i + 4].abs() / mom_scale);
+            e = e
+                .max(err[i].abs() / pos_scale)
+                .max(err[i + 4].abs() / mom_scale);
         }
         if !self.stationary {
             e = e.max(err[0].abs() / (tol * y[0].abs().max(self.scale)));
@@ -389,7 +449,11 @@ impl Context<'_> {
         let finite = e.is_finite() && y_new.iter().chain(k7.iter()).all(|v| v.is_finite());
         if !finite || e > 1.0 {
             lane.result.rejected += 1;
-            lane.h *= if finite { (0.9 * e.powf(-0.2)).clamp(0.1, 0.9) } else { 0.25 };
+            lane.h *= if finite {
+                (0.9 * e.powf(-0.2)).clamp(0.1, 0.9)
+            } else {
+                0.25
+            };
             lane.last_rejected = true;
             if lane.result.rejected > 50 * self.options.max_steps.max(1000) {
                 return Some(Fate::Error("too many rejected steps".into()));
@@ -399,8 +463,14 @@ impl Context<'_> {
 
         // Accept.
         let (x_new, p_new) = split(&y_new);
-        let new_sheet = self.spacetime.sheet_after(&lane.state.pos, &x_new, lane.sheet);
-        let next = RayState { pos: x_new, p: p_new, sheet: new_sheet };
+        let new_sheet = self
+            .spacetime
+            .sheet_after(&lane.state.pos, &x_new, lane.sheet);
+        let next = RayState {
+            pos: x_new,
+            p: p_new,
+            sheet: new_sheet,
+        };
         lane.result.steps += 1;
         lane.result.affine += h;
         let keep_going = observer.accept(&lane.state, &next, h);
@@ -408,7 +478,11 @@ impl Context<'_> {
         lane.y = y_new;
         lane.sheet = new_sheet;
         lane.state = next;
-        lane.k1 = if flipped { self.rhs(&y_new, &y_new, new_sheet).0 } else { k7 };
+        lane.k1 = if flipped {
+            self.rhs(&y_new, &y_new, new_sheet).0
+        } else {
+            k7
+        };
         let habs = h_new.abs();
         lane.result.hamiltonian = habs;
         lane.result.max_hamiltonian = lane.result.max_hamiltonian.max(habs);
@@ -416,12 +490,20 @@ impl Context<'_> {
         lane.result.min_radius = lane.result.min_radius.min(r_now.abs());
 
         let vel = [lane.k1[0], lane.k1[1], lane.k1[2], lane.k1[3]];
-        if let Some(t) = self.spacetime.termination(&lane.state.pos, &vel, r_now, &self.bounds) {
+        if let Some(t) = self
+            .spacetime
+            .termination(&lane.state.pos, &vel, r_now, &self.bounds)
+        {
             return Some(self.terminated(t));
         }
-        if let Some(universe) = self.spacetime.escaping(&lane.state.pos, &vel, new_sheet, lane.escape_radius) {
+        if let Some(universe) =
+            self.spacetime
+                .escaping(&lane.state.pos, &vel, new_sheet, lane.escape_radius)
+        {
             return Some(Fate::Escaped {
-                direction: self.spacetime.sky_direction(&lane.state.pos, &vel, new_sheet, universe),
+                direction: self
+                    .spacetime
+                    .sky_direction(&lane.state.pos, &vel, new_sheet, universe),
                 universe,
             });
         }
@@ -429,7 +511,11 @@ impl Context<'_> {
             return Some(Fate::Absorbed);
         }
         let fac = if e > 0.0 { 0.9 * e.powf(-0.2) } else { 5.0 };
-        let fac = if lane.last_rejected { fac.min(1.0) } else { fac.min(5.0) };
+        let fac = if lane.last_rejected {
+            fac.min(1.0)
+        } else {
+            fac.min(5.0)
+        };
         lane.h *= fac.max(0.2);
         lane.last_rejected = false;
         None
@@ -500,5 +586,8 @@ fn run_lanes<O: StepObserver, const L: usize>(
             }
         }
     }
-    results.into_iter().map(|r| r.expect("every ray ends")).collect()
+    results
+        .into_iter()
+        .map(|r| r.expect("every ray ends"))
+        .collect()
 }

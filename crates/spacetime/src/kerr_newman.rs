@@ -180,7 +180,8 @@ impl KerrNewman {
         let fl = f * big_l;
         let dx = [-p[0] + fl, p[1] - fl * lx, p[2] - fl * ly, p[3] - fl * lz];
 
-        let c = (p[1] * (x - 2.0 * r * lx) + p[2] * (y - 2.0 * r * ly)) * inv_ra - p[3] * lz * inv_r;
+        let c =
+            (p[1] * (x - 2.0 * r * lx) + p[2] * (y - 2.0 * r * ly)) * inv_ra - p[3] * lz * inv_r;
         let half_l2 = 0.5 * big_l * big_l;
         let common = half_l2 * f_r + fl * c;
         let dp = [

@@ -58,7 +58,8 @@ impl CameraPlacement {
         let theta = self.safe_inclination();
         match spacetime {
             Spacetime::KerrNewman(kn) => {
-                let [x, y, z] = kn.cartesian_from_spheroidal(self.distance.abs(), theta, self.azimuth);
+                let [x, y, z] =
+                    kn.cartesian_from_spheroidal(self.distance.abs(), theta, self.azimuth);
                 let sheet = if self.distance < 0.0 { -1.0 } else { 1.0 };
                 // On the r < 0 sheet the same Cartesian point has r = −D.
                 ([0.0, x, y, z], sheet)
@@ -81,8 +82,14 @@ impl CameraPlacement {
     /// The local frame of the camera's observer (static, or ZAMO in an ergosphere).
     pub fn tetrad(&self, spacetime: &Spacetime) -> Result<(Vec4, f64, Tetrad), LaunchError> {
         let (pos, sheet) = self.position(spacetime);
-        let tetrad = local_tetrad(spacetime, &pos, sheet, self.safe_inclination(), self.azimuth)
-            .map_err(|e| LaunchError(e.reason))?;
+        let tetrad = local_tetrad(
+            spacetime,
+            &pos,
+            sheet,
+            self.safe_inclination(),
+            self.azimuth,
+        )
+        .map_err(|e| LaunchError(e.reason))?;
         Ok((pos, sheet, tetrad))
     }
 }
@@ -99,7 +106,10 @@ pub fn ray_from_tetrad(
     // k^μ = −p^μ = −u^μ + n^a e_a^μ (photon energy 1 in the observer's frame), lowered.
     let mut k_con = [0.0; 4];
     for (mu, k) in k_con.iter_mut().enumerate() {
-        *k = -tetrad.u[mu] + n[0] * tetrad.e_r[mu] + n[1] * tetrad.e_theta[mu] + n[2] * tetrad.e_phi[mu];
+        *k = -tetrad.u[mu]
+            + n[0] * tetrad.e_r[mu]
+            + n[1] * tetrad.e_theta[mu]
+            + n[2] * tetrad.e_phi[mu];
     }
     let g = spacetime.g_cov(&pos, sheet);
     let mut k = linalg::mat_vec(&g, &k_con);
@@ -107,7 +117,8 @@ pub fn ray_from_tetrad(
         // Rescale to E = k_t = 1, the normalisation of the Bardeen rays.
         if !(k[0] > 0.0) {
             return Err(LaunchError(
-                "the photon has no positive Killing energy at the camera (inside an ergoregion?)".into(),
+                "the photon has no positive Killing energy at the camera (inside an ergoregion?)"
+                    .into(),
             ));
         }
         let s = 1.0 / k[0];
@@ -137,19 +148,25 @@ pub fn bardeen_ray(
     beta: f64,
 ) -> Result<RayState, LaunchError> {
     let Spacetime::KerrNewman(kn) = spacetime else {
-        return Err(LaunchError("Bardeen coordinates need a Kerr–Newman spacetime".into()));
+        return Err(LaunchError(
+            "Bardeen coordinates need a Kerr–Newman spacetime".into(),
+        ));
     };
     let a = kn.spin;
     let r = camera.distance;
     if !(r > 0.0) {
-        return Err(LaunchError("Bardeen rays need a camera at positive r".into()));
+        return Err(LaunchError(
+            "Bardeen rays need a camera at positive r".into(),
+        ));
     }
     let inc = camera.safe_inclination();
     let lambda = -alpha * inc.sin();
     let eta = beta * beta + (alpha * alpha - a * a) * inc.cos().powi(2);
     let delta = kn.delta(r);
     if !(delta > 0.0) {
-        return Err(LaunchError(format!("the camera at r = {r} is not outside the horizon (Δ = {delta:.3e} ≤ 0)")));
+        return Err(LaunchError(format!(
+            "the camera at r = {r} is not outside the horizon (Δ = {delta:.3e} ≤ 0)"
+        )));
     }
     let big_r = (r * r + a * a - a * lambda).powi(2) - delta * (eta + (lambda - a).powi(2));
     if big_r < 0.0 {
@@ -167,7 +184,8 @@ pub fn bardeen_ray(
             jt[n][m] = *v;
         }
     }
-    let jt_inv = linalg::invert(&jt).ok_or_else(|| LaunchError("singular Boyer–Lindquist Jacobian at the camera".into()))?;
+    let jt_inv = linalg::invert(&jt)
+        .ok_or_else(|| LaunchError("singular Boyer–Lindquist Jacobian at the camera".into()))?;
     let p_ks = linalg::mat_vec(&jt_inv, &p_bl);
     Ok(RayState {
         pos,
@@ -185,7 +203,9 @@ pub fn image_plane_ray(
     beta: f64,
 ) -> Result<RayState, LaunchError> {
     match spacetime {
-        Spacetime::KerrNewman(_) if camera.distance > 0.0 => bardeen_ray(spacetime, camera, alpha, beta),
+        Spacetime::KerrNewman(_) if camera.distance > 0.0 => {
+            bardeen_ray(spacetime, camera, alpha, beta)
+        }
         _ => screen_ray(spacetime, camera, alpha, beta),
     }
 }

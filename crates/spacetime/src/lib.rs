@@ -29,7 +29,12 @@ pub mod observer;
 pub mod orbits;
 mod spacetime;
 
-pub use integrate::{trace, trace_many, Fate, NullObserver, PathRecorder, RayResult, RayState, StepObserver, TraceOptions};
+pub use integrate::{
+    trace, trace_many, Fate, NullObserver, PathRecorder, RayResult, RayState, StepObserver,
+    TraceOptions,
+};
 pub use launch::{CameraPlacement, LaunchError};
 pub use orbits::Direction;
-pub use spacetime::{Boundaries, Conserved, CustomSpacetime, Spacetime, SpacetimeError, Termination};
+pub use spacetime::{
+    Boundaries, Conserved, CustomSpacetime, Spacetime, SpacetimeError, Termination,
+};

@@ -56,10 +56,7 @@ pub fn invert(m: &Mat4) -> Option<Mat4> {
     for (i, row) in inv.iter_mut().enumerate() {
         row[i] = 1.0;
     }
-    let scale = m
-        .iter()
-        .flatten()
-        .fold(0.0_f64, |acc, v| acc.max(v.abs()));
+    let scale = m.iter().flatten().fold(0.0_f64, |acc, v| acc.max(v.abs()));
     if !(scale.is_finite() && scale > 0.0) {
         return None;
     }

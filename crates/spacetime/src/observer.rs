@@ -78,7 +78,12 @@ fn scaled(v: &Vec4, s: f64) -> Vec4 {
 fn sub_projection(v: &Vec4, e: &Vec4, g: &Mat4, sign: f64) -> Vec4 {
     // v − sign·g(v, e) e, where sign = g(e, e) = ±1 for a unit vector.
     let c = sign * quad(g, v, e);
-    [v[0] - c * e[0], v[1] - c * e[1], v[2] - c * e[2], v[3] - c * e[3]]
+    [
+        v[0] - c * e[0],
+        v[1] - c * e[1],
+        v[2] - c * e[2],
+        v[3] - c * e[3],
+    ]
 }
 
 /// The camera's local frame at `pos` (angles `theta`, `phi` of the point).
@@ -105,7 +110,9 @@ pub fn local_tetrad(
         let g_tp = quad(&g, &xi_t, &xi_phi);
         if g_pp <= 0.0 {
             return Err(NoObserver {
-                reason: "no static or zero-angular-momentum observer exists here (g_tt ≥ 0 on the axis)".into(),
+                reason:
+                    "no static or zero-angular-momentum observer exists here (g_tt ≥ 0 on the axis)"
+                        .into(),
             });
         }
         let omega = -g_tp / g_pp;

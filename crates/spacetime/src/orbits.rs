@@ -156,7 +156,11 @@ pub fn isco(
     )
     .map(|r0| {
         // Refine the minimum of E with golden-section search around the bracket found.
-        golden_minimum(|r| energy(r).unwrap_or(f64::INFINITY), r0 * 0.995, r0 * 1.005)
+        golden_minimum(
+            |r| energy(r).unwrap_or(f64::INFINITY),
+            r0 * 0.995,
+            r0 * 1.005,
+        )
     })
 }
 

@@ -128,8 +128,7 @@ impl CustomSpacetime {
         }
         let r_min = cs.horizon.map_or(1e-3 * scale, |h| h * (1.0 + 1e-9));
         for d in [Direction::Prograde, Direction::Retrograde] {
-            cs.photon[index(d)] =
-                orbits::photon_orbit(|r| cs.equatorial(r), d, r_min, 1e3 * scale);
+            cs.photon[index(d)] = orbits::photon_orbit(|r| cs.equatorial(r), d, r_min, 1e3 * scale);
             let isco_min = cs.photon[index(d)].unwrap_or(r_min);
             cs.isco[index(d)] = orbits::isco(|r| cs.equatorial(r), d, isco_min, 1e3 * scale);
         }
@@ -285,10 +284,16 @@ impl Spacetime {
     /// for the wormhole, flat spherical angles otherwise.
     pub fn spherical(&self, pos: &Vec4, sheet: f64) -> [f64; 3] {
         match self {
-            Spacetime::KerrNewman(kn) => kn.spheroidal_from_cartesian(pos[1], pos[2], pos[3], sheet),
+            Spacetime::KerrNewman(kn) => {
+                kn.spheroidal_from_cartesian(pos[1], pos[2], pos[3], sheet)
+            }
             _ => {
                 let rho = pos[1].hypot(pos[2]);
-                [self.radius(pos, sheet), rho.atan2(pos[3]), pos[2].atan2(pos[1])]
+                [
+                    self.radius(pos, sheet),
+                    rho.atan2(pos[3]),
+                    pos[2].atan2(pos[1]),
+                ]
             }
         }
     }
@@ -317,8 +322,18 @@ impl Spacetime {
                     // Kerr closed form; for |a| > M the prograde orbit is gone.
                     return orbits::kerr::photon_orbit(kn.mass, kn.spin, direction);
                 }
-                let r_min = kn.horizons().first().copied().unwrap_or(0.0).max(1e-9 * kn.scale());
-                orbits::photon_orbit(|r| kn.equatorial(r), direction, r_min * (1.0 + 1e-12), 1e3 * kn.scale())
+                let r_min = kn
+                    .horizons()
+                    .first()
+                    .copied()
+                    .unwrap_or(0.0)
+                    .max(1e-9 * kn.scale());
+                orbits::photon_orbit(
+                    |r| kn.equatorial(r),
+                    direction,
+                    r_min * (1.0 + 1e-12),
+                    1e3 * kn.scale(),
+                )
             }
             Spacetime::Custom(c) => c.photon[index(direction)],
         }
@@ -339,7 +354,12 @@ impl Spacetime {
                     .photon_orbit(direction)
                     .or(kn.horizons().first().copied())
                     .unwrap_or(1e-6 * kn.scale());
-                orbits::isco(|r| kn.equatorial(r), direction, r_min * (1.0 + 1e-9), 1e3 * kn.scale())
+                orbits::isco(
+                    |r| kn.equatorial(r),
+                    direction,
+                    r_min * (1.0 + 1e-9),
+                    1e3 * kn.scale(),
+                )
             }
             Spacetime::Custom(c) => c.isco[index(direction)],
         }
@@ -393,7 +413,13 @@ impl Spacetime {
     /// spiral onto the horizon; `bounds.photon_capture` controls this shortcut.
     #[inline]
     /// `r` is [`Spacetime::radius`] at `pos` (the caller has it already).
-    pub fn termination(&self, pos: &Vec4, vel: &Vec4, r: f64, bounds: &Boundaries) -> Option<Termination> {
+    pub fn termination(
+        &self,
+        pos: &Vec4,
+        vel: &Vec4,
+        r: f64,
+        bounds: &Boundaries,
+    ) -> Option<Termination> {
         match self {
             Spacetime::Flat | Spacetime::Ellis(_) => None,
             Spacetime::KerrNewman(kn) => {
@@ -420,7 +446,9 @@ impl Spacetime {
             Spacetime::Custom(c) => {
                 let inward = pos[1] * vel[1] + pos[2] * vel[2] + pos[3] * vel[3] < 0.0;
                 let inside_orbit = bounds.photon_capture.is_some_and(|rc| r < rc);
-                if bounds.horizon.is_some() && (r < bounds.capture_radius || (inside_orbit && inward)) {
+                if bounds.horizon.is_some()
+                    && (r < bounds.capture_radius || (inside_orbit && inward))
+                {
                     Some(Termination::Horizon)
                 } else if r < 1e-6 * c.scale {
                     Some(Termination::Singularity)
@@ -465,8 +493,11 @@ impl Spacetime {
             }
             _ => {
                 let r2 = pos[1] * pos[1] + pos[2] * pos[2] + pos[3] * pos[3];
-                (r2 > escape_radius * escape_radius && rdot > 0.0)
-                    .then_some(if sheet < 0.0 { -1 } else { 1 })
+                (r2 > escape_radius * escape_radius && rdot > 0.0).then_some(if sheet < 0.0 {
+                    -1
+                } else {
+                    1
+                })
             }
         }
     }
@@ -482,7 +513,11 @@ impl Spacetime {
             let r = linalg::norm3(&x);
             let n = [x[0] / r, x[1] / r, x[2] / r];
             let nv = linalg::dot3(&n, &v);
-            let v2 = [v[0] - 2.0 * n[0] * nv, v[1] - 2.0 * n[1] * nv, v[2] - 2.0 * n[2] * nv];
+            let v2 = [
+                v[0] - 2.0 * n[0] * nv,
+                v[1] - 2.0 * n[1] * nv,
+                v[2] - 2.0 * n[2] * nv,
+            ];
             let s = e.throat * e.throat / (r * r);
             return ([x[0] * s, x[1] * s, x[2] * s], v2);
         }
@@ -506,7 +541,8 @@ impl Spacetime {
                 let mut h = [[0.0; 3]; 3];
                 for i in 0..3 {
                     for j in 0..3 {
-                        h[i][j] = g[i + 1][j + 1] - g[0][i + 1] * g[0][j + 1] / g[0][0]
+                        h[i][j] = g[i + 1][j + 1]
+                            - g[0][i + 1] * g[0][j + 1] / g[0][0]
                             - if i == j { 1.0 } else { 0.0 };
                     }
                 }

@@ -26,13 +26,22 @@ fn camera(distance: f64, inclination_deg: f64) -> CameraPlacement {
     }
 }
 
-fn trace_bardeen(st: &Spacetime, cam: &CameraPlacement, alpha: f64, beta: f64, opts: &TraceOptions) -> RayResult {
+fn trace_bardeen(
+    st: &Spacetime,
+    cam: &CameraPlacement,
+    alpha: f64,
+    beta: f64,
+    opts: &TraceOptions,
+) -> RayResult {
     let ray = bardeen_ray(st, cam, alpha, beta).expect("launch");
     trace(st, ray, opts, &mut NullObserver)
 }
 
 fn assert_close(got: f64, want: f64, tol: f64, what: &str) {
-    assert!((got - want).abs() <= tol, "{what}: got {got}, want {want} (±{tol})");
+    assert!(
+        (got - want).abs() <= tol,
+        "{what}: got {got}, want {want} (±{tol})"
+    );
 }
 
 // --- Horizons, photon orbits, ISCO (table in physics-values.md) ---------------------
@@ -40,9 +49,15 @@ fn assert_close(got: f64, want: f64, tol: f64, what: &str) {
 const KERR_TABLE: [(f64, f64, f64, f64, f64, f64, f64, f64); 4] = [
     // a, r+, r−, r_ph pro, r_ph retro, isco pro, isco retro, Ω(isco pro)
     (0.0, 2.0, 0.0, 3.0, 3.0, 6.0, 6.0, 0.068041),
-    (0.5, 1.866025, 0.133975, 2.347296, 3.532089, 4.233003, 7.554585, 0.108588),
-    (0.9, 1.435890, 0.564110, 1.557855, 3.910268, 2.320883, 8.717352, 0.225442),
-    (0.998, 1.063214, 0.936786, 1.073909, 3.998222, 1.236971, 8.994374, 0.421275),
+    (
+        0.5, 1.866025, 0.133975, 2.347296, 3.532089, 4.233003, 7.554585, 0.108588,
+    ),
+    (
+        0.9, 1.435890, 0.564110, 1.557855, 3.910268, 2.320883, 8.717352, 0.225442,
+    ),
+    (
+        0.998, 1.063214, 0.936786, 1.073909, 3.998222, 1.236971, 8.994374, 0.421275,
+    ),
 ];
 
 #[test]
@@ -52,12 +67,32 @@ fn kerr_horizons_photon_orbits_and_isco_match_the_table() {
         let h = st.horizons();
         assert_close(h[0], rp, 1e-6, "r+");
         assert_close(h[1], rm, 1e-6, "r−");
-        assert_close(st.photon_orbit(Direction::Prograde).unwrap(), ph_pro, 1e-6, "photon pro");
-        assert_close(st.photon_orbit(Direction::Retrograde).unwrap(), ph_retro, 1e-6, "photon retro");
+        assert_close(
+            st.photon_orbit(Direction::Prograde).unwrap(),
+            ph_pro,
+            1e-6,
+            "photon pro",
+        );
+        assert_close(
+            st.photon_orbit(Direction::Retrograde).unwrap(),
+            ph_retro,
+            1e-6,
+            "photon retro",
+        );
         let ip = st.isco(Direction::Prograde).unwrap();
         assert_close(ip, isco_pro, 1e-6, "isco pro");
-        assert_close(st.isco(Direction::Retrograde).unwrap(), isco_retro, 1e-6, "isco retro");
-        assert_close(st.keplerian_omega(ip, Direction::Prograde).unwrap(), omega, 1e-6, "Ω(isco)");
+        assert_close(
+            st.isco(Direction::Retrograde).unwrap(),
+            isco_retro,
+            1e-6,
+            "isco retro",
+        );
+        assert_close(
+            st.keplerian_omega(ip, Direction::Prograde).unwrap(),
+            omega,
+            1e-6,
+            "Ω(isco)",
+        );
     }
 }
 
@@ -69,10 +104,30 @@ fn general_circular_orbit_machinery_reproduces_kerr_closed_forms() {
         let k = kn(1.0, a, 0.0);
         let r_min = rp * (1.0 + 1e-9);
         let eq = |r| k.equatorial(r);
-        assert_close(orbits::photon_orbit(eq, Direction::Prograde, r_min, 1e3).unwrap(), ph_pro, 1e-6, "photon pro");
-        assert_close(orbits::photon_orbit(eq, Direction::Retrograde, r_min, 1e3).unwrap(), ph_retro, 1e-6, "photon retro");
-        assert_close(orbits::isco(eq, Direction::Prograde, ph_pro, 1e3).unwrap(), isco_pro, 1e-5, "isco pro");
-        assert_close(orbits::isco(eq, Direction::Retrograde, ph_retro, 1e3).unwrap(), isco_retro, 1e-5, "isco retro");
+        assert_close(
+            orbits::photon_orbit(eq, Direction::Prograde, r_min, 1e3).unwrap(),
+            ph_pro,
+            1e-6,
+            "photon pro",
+        );
+        assert_close(
+            orbits::photon_orbit(eq, Direction::Retrograde, r_min, 1e3).unwrap(),
+            ph_retro,
+            1e-6,
+            "photon retro",
+        );
+        assert_close(
+            orbits::isco(eq, Direction::Prograde, ph_pro, 1e3).unwrap(),
+            isco_pro,
+            1e-5,
+            "isco pro",
+        );
+        assert_close(
+            orbits::isco(eq, Direction::Retrograde, ph_retro, 1e3).unwrap(),
+            isco_retro,
+            1e-5,
+            "isco retro",
+        );
         let om = k.equatorial(isco_pro).omega(Direction::Prograde).unwrap();
         assert_close(om, omega, 1e-6, "Ω");
     }
@@ -82,7 +137,12 @@ fn general_circular_orbit_machinery_reproduces_kerr_closed_forms() {
 fn overspun_kerr_keeps_only_the_retrograde_photon_orbit() {
     let st = Spacetime::kerr(1.0, 2.0);
     assert!(st.horizons().is_empty());
-    assert_close(st.photon_orbit(Direction::Retrograde).unwrap(), 4.821640, 1e-6, "a = 2 retro");
+    assert_close(
+        st.photon_orbit(Direction::Retrograde).unwrap(),
+        4.821640,
+        1e-6,
+        "a = 2 retro",
+    );
 }
 
 #[test]
@@ -92,17 +152,35 @@ fn reissner_nordstrom_values() {
         let h = st.horizons();
         assert_close(h[0], 1.0 + (1.0 - q * q).sqrt(), 1e-12, "r+");
         let rph = (3.0 + (9.0 - 8.0 * q * q).sqrt()) / 2.0;
-        assert_close(st.photon_orbit(Direction::Prograde).unwrap(), rph, 1e-8, "RN photon sphere");
+        assert_close(
+            st.photon_orbit(Direction::Prograde).unwrap(),
+            rph,
+            1e-8,
+            "RN photon sphere",
+        );
     }
     let extremal = Spacetime::KerrNewman(kn(1.0, 0.0, 1.0));
-    assert_close(extremal.photon_orbit(Direction::Prograde).unwrap(), 2.0, 1e-8, "Q = 1 photon sphere");
-    assert_close(extremal.isco(Direction::Prograde).unwrap(), 4.0, 1e-5, "Q = 1 ISCO");
+    assert_close(
+        extremal.photon_orbit(Direction::Prograde).unwrap(),
+        2.0,
+        1e-8,
+        "Q = 1 photon sphere",
+    );
+    assert_close(
+        extremal.isco(Direction::Prograde).unwrap(),
+        4.0,
+        1e-5,
+        "Q = 1 ISCO",
+    );
 }
 
 #[test]
 fn negative_mass_has_no_horizon_orbit_or_isco() {
     let st = Spacetime::kerr(-1.0, 0.5);
-    assert!(st.horizons().iter().all(|h| *h < 0.0), "horizons of M < 0 lie on the r < 0 sheet");
+    assert!(
+        st.horizons().iter().all(|h| *h < 0.0),
+        "horizons of M < 0 lie on the r < 0 sheet"
+    );
     assert!(st.photon_orbit(Direction::Prograde).is_none());
     assert!(st.isco(Direction::Prograde).is_none());
     assert!(st.keplerian_omega(10.0, Direction::Prograde).is_none());
@@ -126,13 +204,22 @@ fn metric_times_inverse_is_identity_at_random_points() {
     let mut rng = rng();
     for st in random_spacetimes() {
         for _ in 0..200 {
-            let pos = [0.0, rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0)];
+            let pos = [
+                0.0,
+                rng.random_range(-20.0..20.0),
+                rng.random_range(-20.0..20.0),
+                rng.random_range(-20.0..20.0),
+            ];
             for sheet in [1.0, -1.0] {
                 let id = linalg::mat_mul(&st.g_cov(&pos, sheet), &st.g_con(&pos, sheet));
                 for (i, row) in id.iter().enumerate() {
                     for (j, v) in row.iter().enumerate() {
                         let e = if i == j { 1.0 } else { 0.0 };
-                        assert!((v - e).abs() < 1e-12, "{} at {pos:?}: g·g⁻¹[{i}][{j}] = {v}", st.name());
+                        assert!(
+                            (v - e).abs() < 1e-12,
+                            "{} at {pos:?}: g·g⁻¹[{i}][{j}] = {v}",
+                            st.name()
+                        );
                     }
                 }
             }
@@ -146,11 +233,21 @@ fn hamilton_equations_match_finite_differences_of_the_hamiltonian() {
     let mut rng = rng();
     for st in random_spacetimes() {
         for _ in 0..200 {
-            let pos = [0.0, rng.random_range(-15.0..15.0), rng.random_range(-15.0..15.0), rng.random_range(-15.0..15.0)];
+            let pos = [
+                0.0,
+                rng.random_range(-15.0..15.0),
+                rng.random_range(-15.0..15.0),
+                rng.random_range(-15.0..15.0),
+            ];
             if linalg::norm3(&spatial(&pos)) < 2.0 {
                 continue;
             }
-            let p = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
+            let p = [
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            ];
             let ham = |x: &[f64; 4], q: &[f64; 4]| 0.5 * linalg::quad(&st.g_con(x, 1.0), q, q);
             let (dx, dp, h) = st.hamilton(&pos, &p, 1.0);
             assert!((h - ham(&pos, &p)).abs() < 1e-12);
@@ -160,12 +257,22 @@ fn hamilton_equations_match_finite_differences_of_the_hamiltonian() {
                 xp[i] += eps;
                 xm[i] -= eps;
                 let dh_dx = (ham(&xp, &p) - ham(&xm, &p)) / (2.0 * eps);
-                assert!((dp[i] + dh_dx).abs() < 1e-7 * (1.0 + dh_dx.abs()), "{} dp[{i}] = {} vs −∂H/∂x = {}", st.name(), dp[i], -dh_dx);
+                assert!(
+                    (dp[i] + dh_dx).abs() < 1e-7 * (1.0 + dh_dx.abs()),
+                    "{} dp[{i}] = {} vs −∂H/∂x = {}",
+                    st.name(),
+                    dp[i],
+                    -dh_dx
+                );
                 let (mut pp, mut pm) = (p, p);
                 pp[i] += eps;
                 pm[i] -= eps;
                 let dh_dp = (ham(&pos, &pp) - ham(&pos, &pm)) / (2.0 * eps);
-                assert!((dx[i] - dh_dp).abs() < 1e-7 * (1.0 + dh_dp.abs()), "{} dx[{i}]", st.name());
+                assert!(
+                    (dx[i] - dh_dp).abs() < 1e-7 * (1.0 + dh_dp.abs()),
+                    "{} dx[{i}]",
+                    st.name()
+                );
             }
         }
     }
@@ -197,7 +304,13 @@ fn tetrads_are_orthonormal_static_and_zamo() {
         let legs = [t.u, t.e_r, t.e_theta, t.e_phi];
         for (i, a) in legs.iter().enumerate() {
             for (j, b) in legs.iter().enumerate() {
-                let want = if i != j { 0.0 } else if i == 0 { -1.0 } else { 1.0 };
+                let want = if i != j {
+                    0.0
+                } else if i == 0 {
+                    -1.0
+                } else {
+                    1.0
+                };
                 assert_close(linalg::quad(&g, a, b), want, 1e-12, "g(e_a, e_b)");
             }
         }
@@ -267,12 +380,22 @@ fn schwarzschild_light_deflection_at_b_10() {
     // From far away, and from the usual camera distance (the asymptotic corrections of
     // both ends must then account for the 10⁻⁵ rad of bending beyond r = 1000).
     for d in [1e6, 1e3] {
-        assert_close(deflection(&st, &camera(d, 90.0), 10.0), 0.59039579, 1e-6, "deflection");
+        assert_close(
+            deflection(&st, &camera(d, 90.0), 10.0),
+            0.59039579,
+            1e-6,
+            "deflection",
+        );
     }
     // Weak field: 4/b + (15π/4)/b² + (128/3)/b³ at b = 1000 (next term ~1e-10).
     let b = 1000.0;
     let series = 4.0 / b + 15.0 * PI / 4.0 / (b * b) + 128.0 / 3.0 / (b * b * b);
-    assert_close(deflection(&st, &camera(1e7, 90.0), b), series, 1e-9, "weak-field deflection");
+    assert_close(
+        deflection(&st, &camera(1e7, 90.0), b),
+        series,
+        1e-9,
+        "weak-field deflection",
+    );
 }
 
 #[test]
@@ -304,7 +427,10 @@ fn conservation_over_1000_random_rays_from_r_1000() {
         let r = trace_bardeen(&st, &cam, alpha, beta, &opts);
         *fates.entry(r.fate.name()).or_insert(0) += 1;
         let q0 = st.conserved(&r.start.pos, &r.start.p, 1.0).carter.unwrap();
-        let q1 = st.conserved(&r.end.pos, &r.end.p, r.end.sheet).carter.unwrap();
+        let q1 = st
+            .conserved(&r.end.pos, &r.end.p, r.end.sheet)
+            .carter
+            .unwrap();
         drifts.push((q1 - q0).abs() / q0.abs().max(1.0));
         let e1 = st.conserved(&r.end.pos, &r.end.p, r.end.sheet).energy;
         assert_eq!(e1, -1.0, "E = −p_t is exact in a stationary metric");
@@ -314,7 +440,10 @@ fn conservation_over_1000_random_rays_from_r_1000() {
     println!("Carter Q drift: median {median:.2e}, max {max:.2e}, fates {fates:?}");
     assert!(median < 1e-9, "median drift {median:e}");
     assert!(max < 1e-6, "max drift {max:e}");
-    assert!(fates.get("horizon").copied().unwrap_or(0) > 50 && fates.get("escaped").copied().unwrap_or(0) > 500);
+    assert!(
+        fates.get("horizon").copied().unwrap_or(0) > 50
+            && fates.get("escaped").copied().unwrap_or(0) > 500
+    );
 }
 
 #[test]
@@ -327,11 +456,25 @@ fn bardeen_and_screen_rays_agree_far_away() {
     let cam = camera(1e8, 60.0);
     for (alpha, beta) in [(8.0, 0.0), (0.0, 8.0), (-7.0, 5.0), (12.0, -9.0)] {
         let opts = TraceOptions::default();
-        let a = trace(&st, bardeen_ray(&st, &cam, alpha, beta).unwrap(), &opts, &mut NullObserver);
-        let b = trace(&st, screen_ray(&st, &cam, alpha, beta).unwrap(), &opts, &mut NullObserver);
+        let a = trace(
+            &st,
+            bardeen_ray(&st, &cam, alpha, beta).unwrap(),
+            &opts,
+            &mut NullObserver,
+        );
+        let b = trace(
+            &st,
+            screen_ray(&st, &cam, alpha, beta).unwrap(),
+            &opts,
+            &mut NullObserver,
+        );
         match (a.fate, b.fate) {
             (Fate::Escaped { direction: da, .. }, Fate::Escaped { direction: db, .. }) => {
-                assert!(angle_between(&da, &db) < 1e-6, "α={alpha} β={beta}: {}", angle_between(&da, &db));
+                assert!(
+                    angle_between(&da, &db) < 1e-6,
+                    "α={alpha} β={beta}: {}",
+                    angle_between(&da, &db)
+                );
             }
             other => panic!("{other:?}"),
         }
@@ -353,12 +496,24 @@ fn rays_through_the_ring_continue_on_the_negative_sheet() {
     // a = 1.5 > M: no horizon. Down the axis (inclination 0, α = β = 0) the ray crosses
     // the disk r = 0 at its centre and ends in the r < 0 sheet's sky, never NaN.
     let st = Spacetime::kerr(1.0, 1.5);
-    let r = trace_bardeen(&st, &camera(1000.0, 0.0), 0.0, 0.0, &TraceOptions::default());
+    let r = trace_bardeen(
+        &st,
+        &camera(1000.0, 0.0),
+        0.0,
+        0.0,
+        &TraceOptions::default(),
+    );
     match r.fate {
-        Fate::Escaped { universe, direction } => {
+        Fate::Escaped {
+            universe,
+            direction,
+        } => {
             assert_eq!(universe, -1);
             assert!(direction.iter().all(|v| v.is_finite()));
-            assert!(direction[2] < -0.99, "continues down the axis: {direction:?}");
+            assert!(
+                direction[2] < -0.99,
+                "continues down the axis: {direction:?}"
+            );
         }
         other => panic!("{other:?}"),
     }
@@ -366,13 +521,24 @@ fn rays_through_the_ring_continue_on_the_negative_sheet() {
     let mut sheets = [0, 0];
     for i in 0..200 {
         let alpha = -4.0 + 8.0 * i as f64 / 199.0;
-        let r = trace_bardeen(&st, &camera(1000.0, 30.0), alpha, 0.3, &TraceOptions::default());
+        let r = trace_bardeen(
+            &st,
+            &camera(1000.0, 30.0),
+            alpha,
+            0.3,
+            &TraceOptions::default(),
+        );
         match r.fate {
             Fate::Escaped { universe, .. } => sheets[usize::from(universe < 0)] += 1,
             Fate::Singularity => {}
             other => panic!("α = {alpha}: {other:?}"),
         }
-        assert!(r.end.pos.iter().chain(r.end.p.iter()).all(|v| v.is_finite()));
+        assert!(r
+            .end
+            .pos
+            .iter()
+            .chain(r.end.p.iter())
+            .all(|v| v.is_finite()));
     }
     assert!(sheets[0] > 0 && sheets[1] > 0, "{sheets:?}");
 }
@@ -387,17 +553,29 @@ fn negative_mass_repels_and_its_centre_is_a_singularity() {
     let b: f64 = 200.0;
     let cam = camera(1e6, 90.0);
     let defl = deflection(&st, &cam, b);
-    let series = 4.0 / b - 15.0 * PI / 4.0 / b.powi(2) + 128.0 / 3.0 / b.powi(3) - 3465.0 * PI / 64.0 / b.powi(4)
+    let series = 4.0 / b - 15.0 * PI / 4.0 / b.powi(2) + 128.0 / 3.0 / b.powi(3)
+        - 3465.0 * PI / 64.0 / b.powi(4)
         + 3584.0 / 5.0 / b.powi(5);
     assert_close(defl, series, 1e-9, "repulsive deflection");
     // ... and it bends away: the backward ray leaves (D, 0, 0) towards −x passing the
     // centre on the +y side (α > 0 is e_φ = +y), and repulsion turns it further to +y.
     let ray = bardeen_ray(&st, &cam, b, 0.0).unwrap();
     let r = trace(&st, ray, &TraceOptions::default(), &mut NullObserver);
-    let Fate::Escaped { direction, .. } = r.fate else { panic!() };
-    assert!(direction[1] > 1e-2, "bent away from the centre: {direction:?}");
+    let Fate::Escaped { direction, .. } = r.fate else {
+        panic!()
+    };
+    assert!(
+        direction[1] > 1e-2,
+        "bent away from the centre: {direction:?}"
+    );
     assert!(r.min_radius > b);
-    let radial = trace_bardeen(&st, &camera(1000.0, 90.0), 0.0, 0.0, &TraceOptions::default());
+    let radial = trace_bardeen(
+        &st,
+        &camera(1000.0, 90.0),
+        0.0,
+        0.0,
+        &TraceOptions::default(),
+    );
     assert_eq!(radial.fate, Fate::Singularity);
 }
 
@@ -409,15 +587,41 @@ fn ellis_wormhole_passes_rays_to_the_other_side() {
     // Straight through the throat: the far sky. Directions there are labelled by the
     // angles (θ, φ) carried through the throat (ℓ → −ℓ), so a radial ray that entered
     // along the +x axis leaves along +x of the far side.
-    let r = trace(&st, screen_ray(&st, &cam, 0.0, 0.0).unwrap(), &opts, &mut NullObserver);
+    let r = trace(
+        &st,
+        screen_ray(&st, &cam, 0.0, 0.0).unwrap(),
+        &opts,
+        &mut NullObserver,
+    );
     match r.fate {
-        Fate::Escaped { universe: -1, direction } => assert!(angle_between(&direction, &[1.0, 0.0, 0.0]) < 1e-9),
+        Fate::Escaped {
+            universe: -1,
+            direction,
+        } => assert!(angle_between(&direction, &[1.0, 0.0, 0.0]) < 1e-9),
         other => panic!("{other:?}"),
     }
     // The throat is a photon sphere of radius b₀: rays with impact parameter above b₀
     // turn back before it and stay on our side; below b₀ they pass through.
-    let far = trace(&st, screen_ray(&st, &cam, 2.0, 0.0).unwrap(), &opts, &mut NullObserver);
-    assert!(matches!(far.fate, Fate::Escaped { universe: 1, .. }), "{:?}", far.fate);
-    let near = trace(&st, screen_ray(&st, &cam, 0.5, 0.0).unwrap(), &opts, &mut NullObserver);
-    assert!(matches!(near.fate, Fate::Escaped { universe: -1, .. }), "{:?}", near.fate);
+    let far = trace(
+        &st,
+        screen_ray(&st, &cam, 2.0, 0.0).unwrap(),
+        &opts,
+        &mut NullObserver,
+    );
+    assert!(
+        matches!(far.fate, Fate::Escaped { universe: 1, .. }),
+        "{:?}",
+        far.fate
+    );
+    let near = trace(
+        &st,
+        screen_ray(&st, &cam, 0.5, 0.0).unwrap(),
+        &opts,
+        &mut NullObserver,
+    );
+    assert!(
+        matches!(near.fate, Fate::Escaped { universe: -1, .. }),
+        "{:?}",
+        near.fate
+    );
 }
