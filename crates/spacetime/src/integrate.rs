@@ -46,7 +46,7 @@ pub struct TraceOptions {
 impl Default for TraceOptions {
     fn default() -> Self {
         TraceOptions {
-            tolerance: 3e-10,
+            tolerance: 5e-10,
             max_steps: 200_000,
             escape_radius: None,
             max_step_fraction: 0.5,
@@ -516,7 +516,13 @@ impl Context<'_> {
         } else {
             fac.min(5.0)
         };
-        lane.h *= fac.max(0.2);
+        // The error of a step of given length falls as r grows (far away the solution is
+        // nearly a straight line), so the controller works with h/r: a ray moving inwards
+        // shrinks its next step in proportion, instead of overshooting and being rejected
+        // on every other step, and an outgoing ray grows it.
+        let r_old = sq(&y, 1).sqrt().max(self.scale);
+        let r_new = sq(&y_new, 1).sqrt().max(self.scale);
+        lane.h *= fac.max(0.2) * (r_new / r_old);
         lane.last_rejected = false;
         None
     }
