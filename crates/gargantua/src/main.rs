@@ -69,6 +69,10 @@ struct RenderArgs {
     /// No progress bar or summary.
     #[arg(long, short)]
     quiet: bool,
+    /// Continue an interrupted render from its checkpoint (OUTPUT.checkpoint), e.g. after
+    /// Ctrl-C or a crash; the result is bit-identical to an uninterrupted render.
+    #[arg(long)]
+    resume: bool,
 }
 
 #[derive(Args)]
@@ -203,6 +207,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     output: &args.output,
                     stats: args.stats.as_deref(),
                     quiet: args.quiet,
+                    resume: args.resume,
                 },
             )
         }

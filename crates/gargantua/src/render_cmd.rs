@@ -6,6 +6,7 @@ use render::Renderer;
 use scene::Scene;
 use std::io::IsTerminal;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Built-in scenes, compiled into the binary from `scenes/*.toml`.
@@ -150,6 +151,8 @@ pub struct RenderRequest<'a> {
     pub output: &'a Path,
     pub stats: Option<&'a Path>,
     pub quiet: bool,
+    /// Continue from the checkpoint of an interrupted render.
+    pub resume: bool,
 }
 
 pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
@@ -167,6 +170,16 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
         )));
     }
     let renderer = Renderer::new(scene).map_err(Failure::input)?;
+    let checkpoint = render::tiles::checkpoint_path(req.output);
+    if checkpoint.exists() && !req.resume {
+        return Err(Failure::input(format!(
+            "{} holds the tiles of an interrupted render of {}: add --resume to continue it, or delete the file to start over",
+            checkpoint.display(),
+            req.output.display()
+        )));
+    }
+    let scene_hash =
+        render::tiles::fnv1a(scene.resolved().to_toml().as_bytes(), 0xcbf2_9ce4_8422_2325);
     let height = renderer.height();
     let show = !req.quiet && std::io::stderr().is_terminal();
     let bar = if show {
@@ -182,17 +195,46 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
     } else {
         None
     };
+    // Ctrl-C stops between tiles and keeps the checkpoint; a second Ctrl-C is not caught
+    // twice (the handler only raises the flag).
+    static STOP: AtomicBool = AtomicBool::new(false);
+    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
     let start = Instant::now();
-    let frame = renderer.render(&|done| {
-        if let Some(b) = &bar {
-            b.set_position(done as u64);
+    let outcome = render::tiles::render_tiled(
+        &renderer,
+        scene_hash,
+        &checkpoint,
+        req.resume,
+        &STOP,
+        &|done| {
+            if let Some(b) = &bar {
+                b.set_position(done as u64);
+            }
+        },
+    )
+    .map_err(Failure::input)?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let frame = match outcome {
+        render::tiles::Outcome::Complete(frame) => frame,
+        render::tiles::Outcome::Interrupted { done, total } => {
+            return Err(Failure {
+                code: 130,
+                message: format!(
+                    "interrupted after {done} of {total} tiles; {} keeps them: run the same command with --resume to finish",
+                    checkpoint.display()
+                ),
+            });
         }
-    });
+    };
     let seconds = start.elapsed().as_secs_f64();
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     write_frame(&frame, &scene.post, req.output).map_err(Failure::runtime)?;
+    // The picture is safely in place: the checkpoint has done its job.
+    let _ = std::fs::remove_file(&checkpoint);
     let st = &frame.stats;
     if let Some(path) = req.stats {
         let json = serde_json::json!({

@@ -324,3 +324,158 @@ fn trace_reports_disk_crossings_with_the_keplerian_redshift() {
         "g = {g}, analytic {expected} at r = {r}"
     );
 }
+
+fn spawn(args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_gargantua"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn gargantua")
+}
+
+/// Waits until the checkpoint holds at least one tile (its header is 28 bytes).
+fn wait_for_tiles(checkpoint: &std::path::Path) {
+    for _ in 0..600 {
+        if std::fs::metadata(checkpoint)
+            .map(|m| m.len() > 28 + 1000)
+            .unwrap_or(false)
+        {
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    panic!("no tile reached {}", checkpoint.display());
+}
+
+const LONG: [&str; 8] = [
+    "render",
+    "kerr-6000k",
+    "--width",
+    "160",
+    "--height",
+    "96",
+    "--spp",
+    "9",
+];
+
+#[test]
+fn a_render_killed_with_sigkill_resumes_to_the_identical_image() {
+    let dir = temp_dir("kill9");
+    let (reference, out) = (dir.join("ref.png"), dir.join("out.png"));
+    let mut args = LONG.to_vec();
+    args.extend(["-q", "-o", reference.to_str().unwrap()]);
+    assert!(gargantua(&args).status.success());
+
+    let mut args = LONG.to_vec();
+    args.extend(["-q", "-o", out.to_str().unwrap()]);
+    let checkpoint = dir.join("out.png.checkpoint");
+    let mut child = spawn(&args);
+    wait_for_tiles(&checkpoint);
+    child.kill().unwrap(); // SIGKILL: no chance to clean up
+    let _ = child.wait();
+    assert!(!out.exists(), "no partial output after kill -9");
+    assert!(checkpoint.exists());
+
+    // Without --resume the checkpoint is not thrown away silently.
+    let o = gargantua(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--resume"));
+
+    args.push("--resume");
+    let o = gargantua(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        std::fs::read(&reference).unwrap(),
+        "resumed image differs"
+    );
+    assert!(
+        !checkpoint.exists(),
+        "checkpoint removed after a finished render"
+    );
+}
+
+#[test]
+fn ctrl_c_stops_cleanly_and_keeps_the_work_for_resume() {
+    let dir = temp_dir("sigint");
+    let (reference, out) = (dir.join("ref.png"), dir.join("out.png"));
+    let mut args = LONG.to_vec();
+    args.extend(["-q", "-o", reference.to_str().unwrap()]);
+    assert!(gargantua(&args).status.success());
+
+    let mut args = LONG.to_vec();
+    args.extend(["-q", "-o", out.to_str().unwrap()]);
+    let checkpoint = dir.join("out.png.checkpoint");
+    let child = spawn(&args);
+    wait_for_tiles(&checkpoint);
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    assert!(checkpoint.exists() && !out.exists());
+    args.push("--resume");
+    assert!(gargantua(&args).status.success());
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        std::fs::read(&reference).unwrap()
+    );
+}
+
+#[test]
+fn killing_a_render_at_any_moment_never_clobbers_the_existing_output() {
+    let dir = temp_dir("clobber");
+    let out = dir.join("keep.png");
+    // An earlier, complete picture of another scene.
+    let o = gargantua(&[
+        "render",
+        "luminet",
+        "--width",
+        "64",
+        "--height",
+        "36",
+        "-q",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let old = std::fs::read(&out).unwrap();
+    let checkpoint = dir.join("keep.png.checkpoint");
+    // Kill a new render at spread-out moments, the last ones around the final write.
+    for delay_ms in [50u64, 200, 400, 600, 700, 750, 800, 850, 900, 1000] {
+        let _ = std::fs::remove_file(&checkpoint);
+        let mut child = spawn(&[
+            "render",
+            "kerr-6000k",
+            "--width",
+            "200",
+            "--height",
+            "112",
+            "--spp",
+            "1",
+            "-q",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = child.kill();
+        let _ = child.wait();
+        let now = std::fs::read(&out).unwrap();
+        if now != old {
+            // The rename happened: it must be the complete new picture.
+            let img = image::load_from_memory(&now).expect("a complete PNG");
+            assert_eq!((img.width(), img.height()), (200, 112));
+        }
+    }
+    let _ = std::fs::remove_file(&checkpoint);
+}

@@ -19,5 +19,6 @@ pub mod post;
 pub mod renderer;
 pub mod sky;
 pub mod thin_disk;
+pub mod tiles;
 
 pub use renderer::{Frame, Renderer, Stats};

@@ -25,7 +25,10 @@ fn main() {
     let dt = t.elapsed().as_secs_f64();
     let steps: usize = results.iter().map(|r| r.steps).sum();
     let rejected: usize = results.iter().map(|r| r.rejected).sum();
-    println!("rejected steps per ray: {:.1}", rejected as f64 / rays.len() as f64);
+    println!(
+        "rejected steps per ray: {:.1}",
+        rejected as f64 / rays.len() as f64
+    );
     println!(
         "{} rays in {dt:.3} s: {:.0} rays/s, {:.1} steps/ray",
         rays.len(),
