@@ -246,6 +246,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
 }
 
 fn main() -> ExitCode {
+    // A bug must still read as a message, not a backtrace; the checkpoint of a render in
+    // progress stays on disk for --resume.
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("gargantua: internal error ({info}); any render checkpoint is kept: rerun with --resume");
+    }));
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,

@@ -232,13 +232,14 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    write_frame(&frame, &scene.post, req.output).map_err(Failure::runtime)?;
+    let (width, height, st) = (frame.width, frame.height, frame.stats.clone());
+    write_frame(frame, &scene.post, req.output).map_err(Failure::runtime)?;
     // The picture is safely in place: the checkpoint has done its job.
     let _ = std::fs::remove_file(&checkpoint);
-    let st = &frame.stats;
+    let st = &st;
     if let Some(path) = req.stats {
         let json = serde_json::json!({
-            "width": frame.width, "height": frame.height, "spp": st.spp,
+            "width": width, "height": height, "spp": st.spp,
             "rays": st.rays, "steps_total": st.steps,
             "steps_mean": if st.rays > 0 { st.steps as f64 / st.rays as f64 } else { 0.0 },
             "seconds": seconds, "rays_per_second": st.rays as f64 / seconds.max(1e-9),
@@ -255,8 +256,8 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
         eprintln!(
             "wrote {} ({} × {}, {} spp) in {:.1} s: {} rays, {:.0} rays/s, {:.1} steps/ray",
             req.output.display(),
-            frame.width,
-            frame.height,
+            width,
+            height,
             st.spp,
             seconds,
             st.rays,

@@ -36,29 +36,21 @@ impl Format {
     }
 }
 
-/// Applies exposure and bloom in linear light (the post-processed HDR image).
-pub fn post_process(frame: &Frame, post: &PostSection) -> Vec<[f32; 3]> {
-    let mut img = match post.channel {
-        Channel::Color => frame.rgb.clone(),
+/// Applies exposure and bloom in linear light, in place on the film's colour (for the
+/// bolometric channel, the colour is first replaced by that channel as grey), so a large
+/// render holds one float film and the bloom's own buffer, never a second copy.
+pub fn post_process(frame: &mut Frame, post: &PostSection) {
+    if post.channel == Channel::Bolometric {
         // Grey from the bolometric channel, normalised so its 99.5th percentile is 1
         // before exposure (the channel's absolute units depend on the emitter).
-        Channel::Bolometric => {
-            let mut v: Vec<f32> = frame
-                .bolometric
-                .iter()
-                .copied()
-                .filter(|b| *b > 0.0)
-                .collect();
-            v.sort_by(f32::total_cmp);
-            let scale = v
-                .get((v.len() as f64 * 0.995) as usize)
-                .copied()
-                .filter(|s| *s > 0.0)
-                .unwrap_or(1.0);
-            frame.bolometric.iter().map(|b| [b / scale; 3]).collect()
+        let mut v: Vec<f32> = frame.bolometric.iter().copied().filter(|b| *b > 0.0).collect();
+        v.sort_by(f32::total_cmp);
+        let scale = v.get((v.len() as f64 * 0.995) as usize).copied().filter(|s| *s > 0.0).unwrap_or(1.0);
+        for (c, b) in frame.rgb.iter_mut().zip(&frame.bolometric) {
+            *c = [b / scale; 3];
         }
-    };
-    apply_exposure(&mut img, post.exposure as f32);
+    }
+    apply_exposure(&mut frame.rgb, post.exposure as f32);
     let b = &post.bloom;
     if b.enabled && b.strength > 0.0 && b.passes > 0 {
         let settings = BloomSettings {
@@ -70,9 +62,8 @@ pub fn post_process(frame: &Frame, post: &PostSection) -> Vec<[f32; 3]> {
         };
         // The scene was validated against the same ranges, so this cannot fail; a
         // failure would leave the image without bloom rather than abort the render.
-        let _ = apply_bloom(&mut img, frame.width, frame.height, &settings);
+        let _ = apply_bloom(&mut frame.rgb, frame.width, frame.height, &settings);
     }
-    img
 }
 
 /// Tone maps and encodes to 8-bit sRGB with triangular-PDF dither (deterministic).
@@ -138,27 +129,20 @@ pub fn write_atomically(
     }
 }
 
-/// Writes the frame as PNG (display pipeline) or EXR (linear and physical channels).
-pub fn write_frame(frame: &Frame, post: &PostSection, path: &Path) -> Result<(), String> {
+/// Writes the frame as PNG (display pipeline) or EXR (post-processed linear colour and
+/// the physical channels). Consumes the frame: post-processing happens in place.
+pub fn write_frame(mut frame: Frame, post: &PostSection, path: &Path) -> Result<(), String> {
     let format = Format::from_path(path)?;
+    post_process(&mut frame, post);
     write_atomically(path, |tmp| match format {
         Format::Png => {
-            let img = post_process(frame, post);
-            let bytes = to_srgb8(&img, post.tone_map);
-            image::save_buffer_with_format(
-                tmp,
-                &bytes,
-                frame.width as u32,
-                frame.height as u32,
-                image::ExtendedColorType::Rgb8,
-                image::ImageFormat::Png,
-            )
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))
+            let bytes = to_srgb8(&frame.rgb, post.tone_map);
+            image::save_buffer_with_format(tmp, &bytes, frame.width as u32, frame.height as u32, image::ExtendedColorType::Rgb8, image::ImageFormat::Png)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))
         }
         Format::Exr => {
             use exr::prelude::*;
             let w = frame.width;
-            let img = post_process(frame, post);
             let pixels = SpecificChannels::build()
                 .with_channel("R")
                 .with_channel("G")
@@ -168,15 +152,8 @@ pub fn write_frame(frame: &Frame, post: &PostSection, path: &Path) -> Result<(),
                 .with_channel("radius")
                 .with_pixel_fn(|p: Vec2<usize>| {
                     let i = p.1 * w + p.0;
-                    let c = img[i];
-                    (
-                        c[0],
-                        c[1],
-                        c[2],
-                        frame.bolometric[i],
-                        frame.redshift[i],
-                        frame.radius[i],
-                    )
+                    let c = frame.rgb[i];
+                    (c[0], c[1], c[2], frame.bolometric[i], frame.redshift[i], frame.radius[i])
                 });
             Image::from_channels((frame.width, frame.height), pixels)
                 .write()

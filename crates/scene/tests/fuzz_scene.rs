@@ -341,18 +341,29 @@ struct Entry {
 }
 
 fn entry() -> impl Strategy<Value = Entry> {
-    (0..KEYS.len()).prop_flat_map(|index| {
+    entry_with(6, 0.05)
+}
+
+/// An entry whose value is a plausible one with weight `good_weight` against 1 for a
+/// random value, misspelt with probability `typo_p`.
+fn entry_with(good_weight: u32, typo_p: f64) -> impl Strategy<Value = Entry> {
+    (0..KEYS.len()).prop_flat_map(move |index| {
         let good = prop::sample::select(KEYS[index].2.to_vec()).prop_map(str::to_owned);
-        let value = prop_oneof![6 => good, 1 => random_value()];
+        let value = prop_oneof![good_weight => good, 1 => random_value()];
         let typo = prop::option::weighted(
-            0.05,
+            // `weighted` needs p > 0; a zero rate is applied below.
+            typo_p.max(1e-9),
             (
                 any::<usize>(),
                 any::<usize>(),
                 prop::sample::select(vec!['a', 'e', '_', '.', 's', 'é', ' ']),
             ),
         );
-        (Just(index), value, typo).prop_map(|(index, value, typo)| Entry { index, value, typo })
+        (Just(index), value, typo).prop_map(move |(index, value, typo)| Entry {
+            index,
+            value,
+            typo: typo.filter(|_| typo_p > 0.0),
+        })
     })
 }
 
@@ -430,8 +441,17 @@ fn render(entries: &[Entry], dotted: bool, junk: &[String]) -> String {
 
 /// A structure-aware scene document.
 fn scene_text() -> impl Strategy<Value = String> {
+    scene_text_with(6, 0.05)
+}
+
+/// Only plausible values, no typos: mostly accepted scenes, for the round trip.
+fn plausible_scene_text() -> impl Strategy<Value = String> {
+    scene_text_with(1000, 0.0)
+}
+
+fn scene_text_with(good_weight: u32, typo_p: f64) -> impl Strategy<Value = String> {
     (
-        prop::collection::vec(entry(), 0..14),
+        prop::collection::vec(entry_with(good_weight, typo_p), 0..14),
         any::<bool>(),
         prop::collection::vec(
             prop_oneof![
@@ -559,6 +579,12 @@ proptest! {
         check(&text, &[])?;
     }
 
+    /// (b') Structure-aware TOML with plausible values only: exercises the round trip.
+    #[test]
+    fn plausible_structured_toml(text in plausible_scene_text()) {
+        check(&text, &[])?;
+    }
+
     /// (c) Random `--set` overrides, on an empty scene, a preset, or a generated one.
     #[test]
     fn overrides(
@@ -589,6 +615,7 @@ fn sanity_generators_reach_valid_scenes() {
             Err(e) => panic!("{e}"),
         }
     }
+    eprintln!("{accepted} of 200 generated scenes accepted");
     assert!(
         accepted >= 10,
         "only {accepted} of 200 generated scenes were accepted"
