@@ -402,28 +402,10 @@ fn maximise_on_grid(f: impl Fn(f64) -> f64, a: f64, b: f64, samples: usize) -> f
             best_i = i;
         }
     }
-    let mut lo = a + h * best_i.saturating_sub(1) as f64;
-    let mut hi = (a + h * (best_i + 1) as f64).min(b);
-    let golden = 0.5 * (5f64.sqrt() - 1.0);
-    let mut x1 = hi - golden * (hi - lo);
-    let mut x2 = lo + golden * (hi - lo);
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..80 {
-        if f1 < f2 {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + golden * (hi - lo);
-            f2 = f(x2);
-        } else {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - golden * (hi - lo);
-            f1 = f(x1);
-        }
-    }
-    best.max(f1).max(f2)
+    let lo = a + h * best_i.saturating_sub(1) as f64;
+    let hi = (a + h * (best_i + 1) as f64).min(b);
+    let x = spacetime::orbits::golden_section_minimum(|x| -f(x), lo, hi);
+    best.max(f(x))
 }
 
 /// Gauss–Legendre nodes and weights on [−1, 1], by Newton's method on P_n.

@@ -216,30 +216,11 @@ impl ThinDisk {
                 best_i = i;
             }
         }
-        let mut lo = lo_log + step * best_i.saturating_sub(1) as f64;
-        let mut hi = lo_log + step * (best_i + 1).min(samples) as f64;
-        let golden = 0.5 * (5f64.sqrt() - 1.0);
+        let lo = lo_log + step * best_i.saturating_sub(1) as f64;
+        let hi = lo_log + step * (best_i + 1).min(samples) as f64;
         let g = |u: f64| self.flux(u.exp());
-        let mut u1 = hi - golden * (hi - lo);
-        let mut u2 = lo + golden * (hi - lo);
-        let (mut f1, mut f2) = (g(u1), g(u2));
-        for _ in 0..100 {
-            if f1 < f2 {
-                lo = u1;
-                u1 = u2;
-                f1 = f2;
-                u2 = lo + golden * (hi - lo);
-                f2 = g(u2);
-            } else {
-                hi = u2;
-                u2 = u1;
-                f2 = f1;
-                u1 = hi - golden * (hi - lo);
-                f1 = g(u1);
-            }
-        }
-        let u = 0.5 * (u1 + u2);
-        let peak = g(u).max(f1).max(f2).max(best);
+        let u = spacetime::orbits::golden_section_minimum(|u| -g(u), lo, hi);
+        let peak = g(u).max(best);
         (u.exp(), peak)
     }
 }

@@ -156,7 +156,7 @@ pub fn isco(
     )
     .map(|r0| {
         // Refine the minimum of E with golden-section search around the bracket found.
-        golden_minimum(
+        golden_section_minimum(
             |r| energy(r).unwrap_or(f64::INFINITY),
             r0 * 0.995,
             r0 * 1.005,
@@ -164,7 +164,9 @@ pub fn isco(
     })
 }
 
-fn golden_minimum(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+/// The minimum of a unimodal `f` on [a, b] by golden-section search, to ~10⁻¹³ of |b|
+/// (at most 200 evaluations). For a maximum, pass −f.
+pub fn golden_section_minimum(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let mut c = b - g * (b - a);
     let mut d = a + g * (b - a);
