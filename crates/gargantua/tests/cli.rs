@@ -363,14 +363,9 @@ const LONG: [&str; 8] = [
 #[test]
 fn a_render_killed_with_sigkill_resumes_to_the_identical_image() {
     let dir = temp_dir("kill9");
-    let (reference, out) = (dir.join("ref.png"), dir.join("out.png"));
-    let mut args = LONG.to_vec();
-    args.extend(["-q", "-o", reference.to_str().unwrap()]);
-    assert!(gargantua(&args).status.success());
-
-    let mut args = LONG.to_vec();
+    let (reference, out, checkpoint) = reference_render(&dir);
+    let mut args: Vec<&str> = LONG.to_vec();
     args.extend(["-q", "-o", out.to_str().unwrap()]);
-    let checkpoint = dir.join("out.png.checkpoint");
     let mut child = spawn(&args);
     wait_for_tiles(&checkpoint);
     child.kill().unwrap(); // SIGKILL: no chance to clean up
@@ -400,14 +395,9 @@ fn a_render_killed_with_sigkill_resumes_to_the_identical_image() {
 #[test]
 fn ctrl_c_stops_cleanly_and_keeps_the_work_for_resume() {
     let dir = temp_dir("sigint");
-    let (reference, out) = (dir.join("ref.png"), dir.join("out.png"));
-    let mut args = LONG.to_vec();
-    args.extend(["-q", "-o", reference.to_str().unwrap()]);
-    assert!(gargantua(&args).status.success());
-
-    let mut args = LONG.to_vec();
+    let (reference, out, checkpoint) = reference_render(&dir);
+    let mut args: Vec<&str> = LONG.to_vec();
     args.extend(["-q", "-o", out.to_str().unwrap()]);
-    let checkpoint = dir.join("out.png.checkpoint");
     let child = spawn(&args);
     wait_for_tiles(&checkpoint);
     let status = Command::new("kill")
