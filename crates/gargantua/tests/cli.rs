@@ -360,6 +360,22 @@ const LONG: [&str; 8] = [
     "9",
 ];
 
+/// Renders the uninterrupted reference of `LONG` into `dir`; returns its path, the path
+/// the interrupted render writes, and that render's checkpoint.
+fn reference_render(
+    dir: &std::path::Path,
+) -> (std::path::PathBuf, std::path::PathBuf, std::path::PathBuf) {
+    let reference = dir.join("ref.png");
+    let mut args = LONG.to_vec();
+    args.extend(["-q", "-o", reference.to_str().unwrap()]);
+    assert!(gargantua(&args).status.success());
+    (
+        reference,
+        dir.join("out.png"),
+        dir.join("out.png.checkpoint"),
+    )
+}
+
 #[test]
 fn a_render_killed_with_sigkill_resumes_to_the_identical_image() {
     let dir = temp_dir("kill9");
