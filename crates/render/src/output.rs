@@ -43,9 +43,18 @@ pub fn post_process(frame: &mut Frame, post: &PostSection) {
     if post.channel == Channel::Bolometric {
         // Grey from the bolometric channel, normalised so its 99.5th percentile is 1
         // before exposure (the channel's absolute units depend on the emitter).
-        let mut v: Vec<f32> = frame.bolometric.iter().copied().filter(|b| *b > 0.0).collect();
+        let mut v: Vec<f32> = frame
+            .bolometric
+            .iter()
+            .copied()
+            .filter(|b| *b > 0.0)
+            .collect();
         v.sort_by(f32::total_cmp);
-        let scale = v.get((v.len() as f64 * 0.995) as usize).copied().filter(|s| *s > 0.0).unwrap_or(1.0);
+        let scale = v
+            .get((v.len() as f64 * 0.995) as usize)
+            .copied()
+            .filter(|s| *s > 0.0)
+            .unwrap_or(1.0);
         for (c, b) in frame.rgb.iter_mut().zip(&frame.bolometric) {
             *c = [b / scale; 3];
         }
@@ -137,8 +146,15 @@ pub fn write_frame(mut frame: Frame, post: &PostSection, path: &Path) -> Result<
     write_atomically(path, |tmp| match format {
         Format::Png => {
             let bytes = to_srgb8(&frame.rgb, post.tone_map);
-            image::save_buffer_with_format(tmp, &bytes, frame.width as u32, frame.height as u32, image::ExtendedColorType::Rgb8, image::ImageFormat::Png)
-                .map_err(|e| format!("cannot write {}: {e}", path.display()))
+            image::save_buffer_with_format(
+                tmp,
+                &bytes,
+                frame.width as u32,
+                frame.height as u32,
+                image::ExtendedColorType::Rgb8,
+                image::ImageFormat::Png,
+            )
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))
         }
         Format::Exr => {
             use exr::prelude::*;
@@ -153,7 +169,14 @@ pub fn write_frame(mut frame: Frame, post: &PostSection, path: &Path) -> Result<
                 .with_pixel_fn(|p: Vec2<usize>| {
                     let i = p.1 * w + p.0;
                     let c = frame.rgb[i];
-                    (c[0], c[1], c[2], frame.bolometric[i], frame.redshift[i], frame.radius[i])
+                    (
+                        c[0],
+                        c[1],
+                        c[2],
+                        frame.bolometric[i],
+                        frame.redshift[i],
+                        frame.radius[i],
+                    )
                 });
             Image::from_channels((frame.width, frame.height), pixels)
                 .write()
