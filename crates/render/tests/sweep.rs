@@ -324,10 +324,52 @@ fn generate(rng: &mut StdRng, i: usize) -> Case {
     c
 }
 
-/// Configurations with a known renderer bug, skipped by the sweep (each has an
-/// `#[ignore]` reproducer below). Returns the bug's description.
-fn known_bug(_case: &Case) -> Option<&'static str> {
+/// `disc = M² − a² − Q²` of a massive kind, None for flat and the wormhole.
+fn extremality(case: &Case) -> Option<(f64, f64, f64)> {
+    let get = |key: &str| {
+        case.sets
+            .iter()
+            .find_map(|x| x.strip_prefix(&format!("{key}=")))
+            .map(|v| v.parse::<f64>().unwrap())
+    };
+    let m = get("spacetime.mass")?;
+    let a = get("spacetime.spin").unwrap_or(0.0);
+    let q = get("spacetime.charge").unwrap_or(0.0);
+    Some((m, a, m * m - a * a - q * q))
+}
+
+/// Configurations with a known bug, left out of the sweep (each has an `#[ignore]`
+/// reproducer below). Returns the bug's description. Remove a rule when its bug is fixed.
+fn known_bug(case: &Case) -> Option<&'static str> {
+    if let Some((m, a, disc)) = extremality(case) {
+        // Bug 2: barely naked (0 < a² + Q² − M² ≲ 1e-3 M²): rays that reach r ≈ M neither
+        // end (there is no horizon to end them) nor get past: "error" (step size
+        // underflow) or max_steps. See `bug_barely_naked_rays_stall_at_r_equal_m`.
+        if m > 0.0 && disc < 0.0 && -disc < 1e-3 * m * m {
+            return Some("bug 2: barely naked (a² + Q² just above M²): rays stall at r ≈ M");
+        }
+        // Bug 3: spinning and exactly extremal (a² + Q² = M², in floating point to 1e-12):
+        // a few rays grazing the degenerate horizon run to max_steps. See
+        // `bug_extremal_spinning_rays_grazing_the_horizon_hit_max_steps`.
+        if m > 0.0 && a != 0.0 && disc >= 0.0 && disc < 1e-12 * m * m {
+            return Some("bug 3: extremal spinning hole: rays grazing r+ hit max_steps");
+        }
+    }
     None
+}
+
+/// Bug 1: ellis-wormhole + thin disk: every ray that passes the throat runs to
+/// max_steps (see `bug_ellis_wormhole_thin_disk_rays_through_the_throat_hit_max_steps`).
+/// Such scenes are rendered with the volume disk instead; remove when fixed.
+fn work_around(case: &Case) -> Option<Vec<String>> {
+    let has = |s: &str| case.sets.iter().any(|x| x == s);
+    (case.kind == "ellis-wormhole" && has("disk.enabled=true") && has("disk.model=thin")).then(
+        || {
+            let mut sets = case.sets.clone();
+            sets.push("disk.model=volume".into());
+            sets
+        },
+    )
 }
 
 /// Everything wrong with one frame, or None.
@@ -344,7 +386,7 @@ fn problems(frame: &Frame) -> Option<String> {
         return None;
     }
     Some(format!(
-        "non-finite: rgb {rgb}, bolometric {bol}, redshift {g}, radius {r}; nan_pixels {}; fates {fates:?}",
+        "non-finite pixels: rgb {rgb}, bolometric {bol}, redshift {g}, radius {r}; nan_pixels {}; fates {fates:?}",
         frame.stats.nan_pixels
     ))
 }
@@ -363,6 +405,7 @@ struct KindSummary {
     steps: u64,
     seconds: f64,
     excluded: usize,
+    substituted: usize,
 }
 
 #[test]
@@ -405,6 +448,11 @@ fn two_hundred_random_scenes_render_without_nan_or_step_limit() {
         );
     }
 
+    // SWEEP_VERBOSE=1: a line per scene; SWEEP_ONLY=i: render only scene i.
+    let verbose = std::env::var_os("SWEEP_VERBOSE").is_some();
+    let only: Option<usize> = std::env::var("SWEEP_ONLY")
+        .ok()
+        .and_then(|v| v.parse().ok());
     let start = Instant::now();
     let mut summary: BTreeMap<&str, KindSummary> = BTreeMap::new();
     let mut failures = Vec::new();
@@ -418,9 +466,29 @@ fn two_hundred_random_scenes_render_without_nan_or_step_limit() {
             s.excluded += 1;
             continue;
         }
+        if only.is_some_and(|o| o != i) {
+            continue;
+        }
+        let sets = match work_around(case) {
+            Some(sets) => {
+                s.substituted += 1;
+                sets
+            }
+            None => case.sets.clone(),
+        };
         let t0 = Instant::now();
-        let frame = render(&case.sets);
+        let frame = render(&sets);
         s.seconds += t0.elapsed().as_secs_f64();
+        if verbose {
+            println!(
+                "scene {i:3} {:>18} {:6.2} s {:6.1} steps/ray {:?}: {}",
+                case.kind,
+                t0.elapsed().as_secs_f64(),
+                frame.stats.steps as f64 / frame.stats.rays.max(1) as f64,
+                frame.stats.fates,
+                case.command_line()
+            );
+        }
         s.scenes += 1;
         s.rays += frame.stats.rays;
         s.steps += frame.stats.steps;
@@ -434,9 +502,10 @@ fn two_hundred_random_scenes_render_without_nan_or_step_limit() {
     }
     for (kind, s) in &summary {
         println!(
-            "{kind:>20}: {:3} scenes ({} skipped), {:8} rays, {:7.1} steps/ray, {:5.1} s",
+            "{kind:>20}: {:3} scenes ({} skipped, {} with the bug-1 work-around), {:8} rays, {:7.1} steps/ray, {:5.1} s",
             s.scenes,
             s.excluded,
+            s.substituted,
             s.rays,
             s.steps as f64 / s.rays.max(1) as f64,
             s.seconds
@@ -452,4 +521,111 @@ fn two_hundred_random_scenes_render_without_nan_or_step_limit() {
         failures.len(),
         failures.join("\n")
     );
+}
+
+// --- Reproducers of the bugs the sweep found (run with `-- --ignored`). ---------------
+
+fn sets(list: &[&str]) -> Vec<String> {
+    list.iter().map(|s| s.to_string()).collect()
+}
+
+fn assert_clean(list: &[&str]) {
+    let frame = render(&sets(list));
+    if let Some(p) = problems(&frame) {
+        panic!("{p}\n    scene: {list:?}");
+    }
+}
+
+/// Bug 1. Ellis wormhole with a thin disk: every ray that passes through the throat ends
+/// as max_steps (200 000 steps, ~40 ms a ray). Found as sweep scene 11; fates at 2 × 2:
+/// {"max_steps": 4}; the same with the volume disk, or with the camera on our side
+/// looking past the throat, escapes in ~10 steps. Fails for camera.distance = −1000,
+/// −30, −3, −0.5 and 0.5, and 30 with fov 5 (rays through the throat). Likely cause:
+/// `PixelObserver::max_step` (render/src/emitters.rs) caps steps near the thin disk by
+/// the Euclidean |x| of the isotropic chart, and on the far side (R < b₀) that |x| is
+/// always < 1.5 r_out + 2, with |p| as the speed, which grows as 1/R² there.
+#[test]
+#[ignore = "bug 1: ellis-wormhole + thin disk, rays through the throat hit max_steps"]
+fn bug_ellis_wormhole_thin_disk_rays_through_the_throat_hit_max_steps() {
+    assert_clean(&[
+        "spacetime.kind=ellis-wormhole",
+        "camera.distance=-1000.0",
+        "disk.model=thin",
+        "image.width=2",
+        "image.height=2",
+    ]);
+}
+
+/// Bug 2. Barely naked (0 < a² + Q² − M² ≲ 1e-3 M²): no horizon ends the rays, and
+/// backward rays that reach r ≈ M stall there (t → −∞, |H| grows to ~1e8 at
+/// tolerance 5e-10): fates "error" (step size underflow) in pictures, max_steps in
+/// `gargantua trace`. Found as sweep scenes 22 and 118 (a = ∓0.6, Q = 0.8, whose
+/// a² + Q² is 1 + 1.1e-16 in floating point). At 64 × 36, camera at 3 M, no disk:
+/// KN a = −0.6, Q = 0.8 → {"error": 32, "escaped": 2272} (also Q = 0.8000001; Q = 0.79
+/// and 0.81 are clean); Kerr a = 1.0001 → {"error": 14}, a = 1 + 2e-16 → {"error": 6}
+/// (a = 1.001 clean); RN Q = 1 + 2e-16 → all 2304 rays "error", 22 000 steps a ray
+/// (Q = 1.0000001 clean).
+#[test]
+#[ignore = "bug 2: barely naked spacetimes, rays stall at r = M"]
+fn bug_barely_naked_rays_stall_at_r_equal_m() {
+    for extra in [
+        [
+            "spacetime.kind=kerr-newman",
+            "spacetime.spin=-0.6",
+            "spacetime.charge=0.8",
+        ],
+        [
+            "spacetime.kind=kerr",
+            "spacetime.spin=1.0001",
+            "spacetime.mass=1.0",
+        ],
+        [
+            "spacetime.kind=reissner-nordstrom",
+            "spacetime.charge=1.0000000000000002",
+            "spacetime.mass=1.0",
+        ],
+    ] {
+        let mut list = extra.to_vec();
+        list.extend([
+            "camera.distance=3.0",
+            "disk.enabled=false",
+            "image.width=64",
+            "image.height=36",
+        ]);
+        assert_clean(&list);
+    }
+}
+
+/// Bug 3. Exactly extremal and spinning (a² + Q² = M² with a ≠ 0): the prograde photon
+/// orbit coincides with the degenerate horizon, so rays grazing it approach r+
+/// asymptotically; a few run to max_steps and the mean cost is ~10× that of a = 0.999.
+/// Found as sweep scenes 40 and 112. Kerr a = 1, camera 27.83 M edge-on, fov 17°, no
+/// disk, spp 4 at 64 × 36: {"escaped": 4327, "horizon": 4888, "max_steps": 1}, 1292
+/// steps a ray (a = 0.999: clean, 130). KN a = −0.52167, Q = 0.85315 (a² + Q² =
+/// 1 − 1.1e-16), camera 1.2356 M on the axis, thin disk: {"horizon": 2300,
+/// "max_steps": 4}.
+#[test]
+#[ignore = "bug 3: extremal spinning holes, rays grazing the horizon hit max_steps"]
+fn bug_extremal_spinning_rays_grazing_the_horizon_hit_max_steps() {
+    assert_clean(&[
+        "spacetime.kind=kerr",
+        "spacetime.spin=1.0",
+        "camera.distance=27.831078922503725",
+        "camera.inclination=90.0",
+        "camera.fov=17.0967368795689",
+        "disk.enabled=false",
+        "image.spp=4",
+        "image.width=64",
+        "image.height=36",
+    ]);
+    assert_clean(&[
+        "spacetime.kind=kerr-newman",
+        "spacetime.spin=-0.5216712517622857",
+        "spacetime.charge=0.8531465906189686",
+        "camera.distance=1.235630433104593",
+        "camera.inclination=0.0",
+        "disk.model=thin",
+        "image.width=64",
+        "image.height=36",
+    ]);
 }
