@@ -695,7 +695,12 @@ impl StepObserver for PixelObserver<'_> {
             + state.pos[2] * state.pos[2]
             + state.pos[3] * state.pos[3])
             .sqrt();
-        if let Some(disk) = &self.emitters.volume {
+        // The disks live in the home region only: nothing to resolve on the far side of
+        // the wormhole (R < b₀, where the chart's |x| is small and |p| large) or on the
+        // r < 0 sheet.
+        let far_side = state.sheet < 0.0
+            || matches!(self.spacetime, Spacetime::Ellis(e) if r_euclid < e.throat);
+        if let (Some(disk), false) = (&self.emitters.volume, far_side) {
             let r = r_euclid;
             if r > 0.5 * disk.r_in && r < 1.2 * disk.r_max() + 1.0 {
                 let rr = r.clamp(disk.r_in, disk.r_max());
@@ -709,7 +714,7 @@ impl StepObserver for PixelObserver<'_> {
                 cap = cap.min(step / speed);
             }
         }
-        if let Some(thin) = &self.emitters.thin {
+        if let (Some(thin), false) = (&self.emitters.thin, far_side) {
             let r = r_euclid;
             if r < 1.5 * thin.r_out + 2.0 {
                 // Short steps near the plane keep the linear crossing point accurate.

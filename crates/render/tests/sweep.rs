@@ -358,18 +358,10 @@ fn known_bug(case: &Case) -> Option<&'static str> {
     None
 }
 
-/// Bug 1: ellis-wormhole + thin disk: every ray that passes the throat runs to
-/// max_steps (see `bug_ellis_wormhole_thin_disk_rays_through_the_throat_hit_max_steps`).
-/// Such scenes are rendered with the volume disk instead; remove when fixed.
-fn work_around(case: &Case) -> Option<Vec<String>> {
-    let has = |s: &str| case.sets.iter().any(|x| x == s);
-    (case.kind == "ellis-wormhole" && has("disk.enabled=true") && has("disk.model=thin")).then(
-        || {
-            let mut sets = case.sets.clone();
-            sets.push("disk.model=volume".into());
-            sets
-        },
-    )
+/// Work-arounds for known bugs (none at present: bug 1, the wormhole with a thin disk, is
+/// fixed and its reproducer is an ordinary test).
+fn work_around(_case: &Case) -> Option<Vec<String>> {
+    None
 }
 
 /// Everything wrong with one frame, or None.
@@ -543,9 +535,9 @@ fn assert_clean(list: &[&str]) {
 /// −30, −3, −0.5 and 0.5, and 30 with fov 5 (rays through the throat). Likely cause:
 /// `PixelObserver::max_step` (render/src/emitters.rs) caps steps near the thin disk by
 /// the Euclidean |x| of the isotropic chart, and on the far side (R < b₀) that |x| is
-/// always < 1.5 r_out + 2, with |p| as the speed, which grows as 1/R² there.
+/// always < 1.5 r_out + 2, with |p| as the speed, which grows as 1/R² there. Fixed:
+/// emitters no longer limit steps on the far side of the throat (or the r < 0 sheet).
 #[test]
-#[ignore = "bug 1: ellis-wormhole + thin disk, rays through the throat hit max_steps"]
 fn bug_ellis_wormhole_thin_disk_rays_through_the_throat_hit_max_steps() {
     assert_clean(&[
         "spacetime.kind=ellis-wormhole",
