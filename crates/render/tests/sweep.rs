@@ -324,37 +324,12 @@ fn generate(rng: &mut StdRng, i: usize) -> Case {
     c
 }
 
-/// `disc = M² − a² − Q²` of a massive kind, None for flat and the wormhole.
-fn extremality(case: &Case) -> Option<(f64, f64, f64)> {
-    let get = |key: &str| {
-        case.sets
-            .iter()
-            .find_map(|x| x.strip_prefix(&format!("{key}=")))
-            .map(|v| v.parse::<f64>().unwrap())
-    };
-    let m = get("spacetime.mass")?;
-    let a = get("spacetime.spin").unwrap_or(0.0);
-    let q = get("spacetime.charge").unwrap_or(0.0);
-    Some((m, a, m * m - a * a - q * q))
-}
-
 /// Configurations with a known bug, left out of the sweep (each has an `#[ignore]`
 /// reproducer below). Returns the bug's description. Remove a rule when its bug is fixed.
-fn known_bug(case: &Case) -> Option<&'static str> {
-    if let Some((m, a, disc)) = extremality(case) {
-        // Bug 2: barely naked (0 < a² + Q² − M² ≲ 1e-3 M²): rays that reach r ≈ M neither
-        // end (there is no horizon to end them) nor get past: "error" (step size
-        // underflow) or max_steps. See `bug_barely_naked_rays_stall_at_r_equal_m`.
-        if m > 0.0 && disc < 0.0 && -disc < 1e-3 * m * m {
-            return Some("bug 2: barely naked (a² + Q² just above M²): rays stall at r ≈ M");
-        }
-        // Bug 3: spinning and exactly extremal (a² + Q² = M², in floating point to 1e-12):
-        // a few rays grazing the degenerate horizon run to max_steps. See
-        // `bug_extremal_spinning_rays_grazing_the_horizon_hit_max_steps`.
-        if m > 0.0 && a != 0.0 && disc >= 0.0 && disc < 1e-12 * m * m {
-            return Some("bug 3: extremal spinning hole: rays grazing r+ hit max_steps");
-        }
-    }
+fn known_bug(_case: &Case) -> Option<&'static str> {
+    // None at present: bug 2 (barely naked) and bug 3 (extremal spinning) are fixed by
+    // ending inward rays near r = M as captured (see `Spacetime::boundaries`), and their
+    // reproducers below are ordinary tests.
     None
 }
 
@@ -558,7 +533,6 @@ fn bug_ellis_wormhole_thin_disk_rays_through_the_throat_hit_max_steps() {
 /// (a = 1.001 clean); RN Q = 1 + 2e-16 → all 2304 rays "error", 22 000 steps a ray
 /// (Q = 1.0000001 clean).
 #[test]
-#[ignore = "bug 2: barely naked spacetimes, rays stall at r = M"]
 fn bug_barely_naked_rays_stall_at_r_equal_m() {
     for extra in [
         [
@@ -597,7 +571,6 @@ fn bug_barely_naked_rays_stall_at_r_equal_m() {
 /// 1 − 1.1e-16), camera 1.2356 M on the axis, thin disk: {"horizon": 2300,
 /// "max_steps": 4}.
 #[test]
-#[ignore = "bug 3: extremal spinning holes, rays grazing the horizon hit max_steps"]
 fn bug_extremal_spinning_rays_grazing_the_horizon_hit_max_steps() {
     assert_clean(&[
         "spacetime.kind=kerr",

@@ -199,11 +199,17 @@ impl KerrNewman {
         r * r - 2.0 * self.mass * r + self.spin * self.spin + self.charge * self.charge
     }
 
+    /// M² − a² − Q²: ≥ 0 with horizons, < 0 for a naked singularity. One expression for
+    /// every caller, so that the same rounding decides both.
+    pub fn extremality(&self) -> f64 {
+        self.mass * self.mass - self.spin * self.spin - self.charge * self.charge
+    }
+
     /// Horizon radii (roots of Δ), outer first, signed: for M < 0 they lie on the r < 0
     /// sheet. Empty for a naked singularity (a² + Q² > M²).
     pub fn horizons(&self) -> Vec<f64> {
         let m = self.mass;
-        let disc = m * m - self.spin * self.spin - self.charge * self.charge;
+        let disc = self.extremality();
         // For M < 0 the roots are negative; they exist only on the r < 0 sheet, which a
         // non-spinning spacetime does not have (there r = 0 is a point, not a disk).
         if m == 0.0 || disc < 0.0 || (m < 0.0 && self.spin == 0.0) {

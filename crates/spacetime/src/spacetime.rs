@@ -71,6 +71,9 @@ pub struct Boundaries {
     /// photon orbit, the smallest radius at which a photon from infinity can turn);
     /// `None` disables the shortcut.
     pub photon_capture: Option<f64>,
+    /// Inside this radius an ingoing ray ends as captured whatever the options: near an
+    /// extremal or barely naked Kerr–Newman r = M, where it could not be followed further.
+    pub quasi_horizon: Option<f64>,
 }
 
 /// Constants of motion of a ray (per unit of the photon's energy scale).
@@ -388,15 +391,37 @@ impl Spacetime {
     /// Where rays end, computed once per ray rather than per step.
     pub fn boundaries(&self) -> Boundaries {
         let horizon = self.horizons().first().copied();
-        let photon_capture = match (horizon, self.photon_orbit(Direction::Prograde)) {
-            (Some(h), Some(rp)) if h > 0.0 && rp > h => Some(rp * (1.0 - 1e-6)),
+        let scale = self.scale();
+        let photon_orbit = self.photon_orbit(Direction::Prograde);
+        let photon_capture = match (horizon, photon_orbit) {
+            (Some(h), Some(rp)) if h > 0.0 && rp - h >= 0.05 * scale => Some(rp * (1.0 - 1e-6)),
             _ => None,
+        };
+        let quasi_horizon = match (horizon, photon_orbit) {
+            // (Near-)extremal: the prograde photon orbit sits on the degenerate horizon
+            // and grazing rays would wind there without end; rays moving inwards within
+            // 5 % of M of the horizon count as captured (they are within a hair of the
+            // shadow's edge, and their light is redshifted to nothing).
+            (Some(h), Some(rp)) if h > 0.0 && rp - h < 0.05 * scale => Some(h + 0.05 * scale),
+            (Some(_), _) => None,
+            _ => match self {
+                // Barely naked (0 < a² + Q² − M² < 10⁻³ M²): Δ nearly vanishes at r = M, a
+                // backward ray there is blueshifted without bound as if at a horizon and
+                // the integrator cannot follow it through. Its light reaches the camera
+                // redshifted by √Δ_min, i.e. black: end it there as captured.
+                Spacetime::KerrNewman(kn) if kn.mass > 0.0 => {
+                    let excess = -kn.extremality();
+                    (excess > 0.0 && excess < 1e-3 * kn.mass * kn.mass).then_some(kn.mass * 1.05)
+                }
+                _ => None,
+            },
         };
         Boundaries {
             horizon,
             capture_radius: horizon.map_or(0.0, |h| h.abs() + self.horizon_margin()),
             singular_sigma: SINGULARITY_SIGMA * self.scale() * self.scale(),
             photon_capture,
+            quasi_horizon,
         }
     }
 
@@ -428,10 +453,14 @@ impl Spacetime {
                     if r * rh > 0.0 && r.abs() < bounds.capture_radius {
                         return Some(Termination::Horizon);
                     }
-                    if let Some(rc) = bounds.photon_capture {
-                        if r > 0.0 && r < rc && kn.radial_velocity(pos, vel, r) < 0.0 {
-                            return Some(Termination::Horizon);
-                        }
+                }
+                let capture = match (bounds.photon_capture, bounds.quasi_horizon) {
+                    (Some(a), Some(b)) => Some(a.max(b)),
+                    (a, b) => a.or(b),
+                };
+                if let Some(rc) = capture {
+                    if r > 0.0 && r < rc && kn.radial_velocity(pos, vel, r) < 0.0 {
+                        return Some(Termination::Horizon);
                     }
                 }
                 let a2 = kn.spin * kn.spin;
