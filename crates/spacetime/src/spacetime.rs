@@ -394,15 +394,18 @@ impl Spacetime {
         let scale = self.scale();
         let photon_orbit = self.photon_orbit(Direction::Prograde);
         let photon_capture = match (horizon, photon_orbit) {
-            (Some(h), Some(rp)) if h > 0.0 && rp - h >= 0.05 * scale => Some(rp * (1.0 - 1e-6)),
+            (Some(h), Some(rp)) if h > 0.0 && rp > h => Some(rp * (1.0 - 1e-6)),
             _ => None,
         };
         let quasi_horizon = match (horizon, photon_orbit) {
-            // (Near-)extremal: the prograde photon orbit sits on the degenerate horizon
-            // and grazing rays would wind there without end; rays moving inwards within
-            // 5 % of M of the horizon count as captured (they are within a hair of the
-            // shadow's edge, and their light is redshifted to nothing).
-            (Some(h), Some(rp)) if h > 0.0 && rp - h < 0.05 * scale => Some(h + 0.05 * scale),
+            // Extremal (the prograde photon orbit within 10⁻³ M of the horizon, |a| ≳
+            // 0.99998 M for Kerr): it sits on the degenerate horizon and grazing rays
+            // would wind there without end; rays moving inwards within 5 % of M of the
+            // horizon count as captured (a sliver at the shadow's prograde edge, whose
+            // light is redshifted to nothing). Below that spin the photon orbit is the
+            // exact criterion and nothing changes.
+            (Some(h), Some(rp)) if h > 0.0 && rp - h < 1e-3 * scale => Some(h + 0.05 * scale),
+            (Some(h), None) if h > 0.0 => Some(h + 0.05 * scale),
             (Some(_), _) => None,
             _ => match self {
                 // Barely naked (0 < a² + Q² − M² < 10⁻³ M²): Δ nearly vanishes at r = M, a

@@ -625,3 +625,40 @@ fn ellis_wormhole_passes_rays_to_the_other_side() {
         near.fate
     );
 }
+
+/// Bardeen's critical curve at β = 0 for an edge-on observer: the photon-orbit radius
+/// where η(r) = 0, i.e. 4a² = r(r − 3)², and α = −λ(r) with
+/// λ(r) = −(r³ − 3r² + a²r + a²)/(a(r − 1)) (physics-values.md).
+fn critical_alpha(a: f64, prograde: bool) -> f64 {
+    let f = |r: f64| r * (r - 3.0).powi(2) - 4.0 * a * a;
+    let (mut lo, mut hi) = if prograde {
+        (1.0 + 1e-12, 3.0)
+    } else {
+        (3.0, 4.0 + 1e-9)
+    };
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if (f(lo) < 0.0) == (f(mid) < 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let r = 0.5 * (lo + hi);
+    (r.powi(3) - 3.0 * r * r + a * a * r + a * a) / (a * (r - 1.0))
+}
+
+#[test]
+fn high_spin_shadow_edges_match_bardeen() {
+    // Near-extremal holes: the capture shortcuts near the horizon must not eat rays that
+    // turn just outside it (the prograde edge is where those rays are).
+    for a in [0.99, 0.998] {
+        let st = Spacetime::kerr(1.0, a);
+        let cam = camera(1000.0, 90.0);
+        let (left, right) = (critical_alpha(a, true), critical_alpha(a, false));
+        let l = edge(&st, &cam, 0.0, left - 0.4, 2e-5);
+        let r = edge(&st, &cam, 3.0, right + 0.4, 2e-5);
+        assert_close(l, left, 1e-4, "prograde edge");
+        assert_close(r, right, 1e-4, "retrograde edge");
+    }
+}
