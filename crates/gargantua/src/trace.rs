@@ -37,20 +37,9 @@ impl StepObserver for TraceObserver<'_> {
 
     fn accept(&mut self, from: &RayState, to: &RayState, dlambda: f64) -> bool {
         self.path.accept(from, to, dlambda);
-        let (z0, z1) = (from.pos[3], to.pos[3]);
         if let Some((r_in, r_out, direction)) = self.disk {
-            if from.sheet > 0.0 && to.sheet > 0.0 && z0 * z1 <= 0.0 && z0 != z1 {
-                let s = z0 / (z0 - z1);
-                let lerp = |a: &[f64; 4], b: &[f64; 4]| {
-                    [
-                        a[0] + s * (b[0] - a[0]),
-                        a[1] + s * (b[1] - a[1]),
-                        a[2] + s * (b[2] - a[2]),
-                        a[3] + s * (b[3] - a[3]),
-                    ]
-                };
-                let (pos, k) = (lerp(&from.pos, &to.pos), lerp(&from.p, &to.p));
-                let r = self.spacetime.radius(&pos, 1.0);
+            if let Some((pos, k, r)) = render::emitters::midplane_crossing(self.spacetime, from, to)
+            {
                 if r >= r_in && r <= r_out {
                     let g = render::emitters::keplerian_redshift(
                         self.spacetime,

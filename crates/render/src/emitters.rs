@@ -377,6 +377,32 @@ pub fn keplerian_redshift(
     (e_gas > 0.0 && g.is_finite()).then_some(g)
 }
 
+/// `a + s (b − a)` componentwise.
+fn lerp4(a: &Vec4, b: &Vec4, s: f64) -> Vec4 {
+    [
+        a[0] + s * (b[0] - a[0]),
+        a[1] + s * (b[1] - a[1]),
+        a[2] + s * (b[2] - a[2]),
+        a[3] + s * (b[3] - a[3]),
+    ]
+}
+
+/// Where a step from `from` to `to` crosses the equatorial plane z = 0 on the home sheet:
+/// position, backward momentum (both interpolated linearly in z) and radius there.
+pub fn midplane_crossing(
+    spacetime: &Spacetime,
+    from: &RayState,
+    to: &RayState,
+) -> Option<(Vec4, Vec4, f64)> {
+    let (z0, z1) = (from.pos[3], to.pos[3]);
+    if !(from.sheet > 0.0 && to.sheet > 0.0 && z0 * z1 <= 0.0 && z0 != z1) {
+        return None;
+    }
+    let s = z0 / (z0 - z1);
+    let pos = lerp4(&from.pos, &to.pos, s);
+    Some((pos, lerp4(&from.p, &to.p, s), spacetime.radius(&pos, 1.0)))
+}
+
 /// What a ray accumulates.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Accumulated {
@@ -736,21 +762,8 @@ impl StepObserver for PixelObserver<'_> {
     }
 
     fn accept(&mut self, from: &RayState, to: &RayState, dlambda: f64) -> bool {
-        let lerp4 = |a: &Vec4, b: &Vec4, s: f64| {
-            [
-                a[0] + s * (b[0] - a[0]),
-                a[1] + s * (b[1] - a[1]),
-                a[2] + s * (b[2] - a[2]),
-                a[3] + s * (b[3] - a[3]),
-            ]
-        };
         if let Some(thin) = &self.emitters.thin {
-            let (z0, z1) = (from.pos[3], to.pos[3]);
-            if from.sheet > 0.0 && to.sheet > 0.0 && z0 * z1 <= 0.0 && z0 != z1 {
-                let s = z0 / (z0 - z1);
-                let pos = lerp4(&from.pos, &to.pos, s);
-                let k = lerp4(&from.p, &to.p, s);
-                let r = self.spacetime.radius(&pos, 1.0);
+            if let Some((pos, k, r)) = midplane_crossing(self.spacetime, from, to) {
                 if r >= thin.r_in && r <= thin.r_out {
                     let Some((g, _)) = self.redshift(&pos, &k, 1.0, r) else {
                         return true;
