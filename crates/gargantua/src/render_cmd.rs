@@ -200,7 +200,10 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
     static STOP: AtomicBool = AtomicBool::new(false);
     let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
     let start = Instant::now();
-    let outcome = render::tiles::render_tiled(
+    // The film keeps only the channels the output needs (a PNG: 12 bytes per pixel).
+    let format = Format::from_path(req.output).map_err(Failure::input)?;
+    let channels = render::output::channels_for(format, &scene.post);
+    let outcome = render::tiles::render_tiled_with(
         &renderer,
         scene_hash,
         &checkpoint,
@@ -211,6 +214,7 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
                 b.set_position(done as u64);
             }
         },
+        channels,
     )
     .map_err(Failure::input)?;
     if let Some(b) = &bar {

@@ -21,4 +21,4 @@ pub mod sky;
 pub mod thin_disk;
 pub mod tiles;
 
-pub use renderer::{Frame, Renderer, Stats};
+pub use renderer::{Channels, Frame, Renderer, Stats};

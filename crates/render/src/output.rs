@@ -42,21 +42,25 @@ impl Format {
 pub fn post_process(frame: &mut Frame, post: &PostSection) {
     if post.channel == Channel::Bolometric {
         // Grey from the bolometric channel, normalised so its 99.5th percentile is 1
-        // before exposure (the channel's absolute units depend on the emitter).
-        let mut v: Vec<f32> = frame
-            .bolometric
-            .iter()
-            .copied()
-            .filter(|b| *b > 0.0)
-            .collect();
-        v.sort_by(f32::total_cmp);
-        let scale = v
-            .get((v.len() as f64 * 0.995) as usize)
-            .copied()
-            .filter(|s| *s > 0.0)
-            .unwrap_or(1.0);
+        // before exposure (the channel's absolute units depend on the emitter). The
+        // colour is overwritten anyway, so it holds the values while the bolometric
+        // plane itself becomes the scratch space of the percentile: no extra image.
         for (c, b) in frame.rgb.iter_mut().zip(&frame.bolometric) {
-            *c = [b / scale; 3];
+            c[0] = *b;
+        }
+        let mut v = std::mem::take(&mut frame.bolometric);
+        v.retain(|b| *b > 0.0);
+        let k = (v.len() as f64 * 0.995) as usize;
+        let scale = if k < v.len() {
+            *v.select_nth_unstable_by(k, f32::total_cmp).1
+        } else {
+            1.0
+        };
+        let scale = if scale > 0.0 { scale } else { 1.0 };
+        drop(v);
+        frame.bolometric = frame.rgb.iter().map(|c| c[0]).collect();
+        for c in frame.rgb.iter_mut() {
+            *c = [c[0] / scale; 3];
         }
     }
     apply_exposure(&mut frame.rgb, post.exposure as f32);
@@ -77,13 +81,21 @@ pub fn post_process(frame: &mut Frame, post: &PostSection) {
 
 /// Tone maps and encodes to 8-bit sRGB with triangular-PDF dither (deterministic).
 pub fn to_srgb8(img: &[[f32; 3]], tone: ToneMapKind) -> Vec<u8> {
+    let mut out = Vec::with_capacity(img.len() * 3);
+    srgb8_into(img, 0, tone, &mut out);
+    out
+}
+
+/// [`to_srgb8`] of pixels `first..first + img.len()` of an image, appended to `out`
+/// (the dither depends on the pixel's index, so a row encoded alone equals the same row
+/// of the whole image).
+pub fn srgb8_into(img: &[[f32; 3]], first: usize, tone: ToneMapKind, out: &mut Vec<u8>) {
     let curve = match tone {
         ToneMapKind::Aces => color::ToneMap::Aces,
         ToneMapKind::Reinhard => color::ToneMap::Reinhard,
         ToneMapKind::None => color::ToneMap::None,
     };
-    let mut out = Vec::with_capacity(img.len() * 3);
-    for (i, px) in img.iter().enumerate() {
+    for (i, px) in (first..).zip(img) {
         let mapped = curve.apply([px[0] as f64, px[1] as f64, px[2] as f64], 1.0);
         for (c, v) in mapped.iter().enumerate() {
             let e = color::srgb::encode(v.clamp(0.0, 1.0)) * 255.0;
@@ -97,7 +109,45 @@ pub fn to_srgb8(img: &[[f32; 3]], tone: ToneMapKind) -> Vec<u8> {
             out.push((e + 0.5 + 0.5 * dither).floor().clamp(0.0, 255.0) as u8);
         }
     }
-    out
+}
+
+/// Writes a film's colour as an 8-bit sRGB PNG, encoding and compressing a band of rows
+/// at a time, so a very large picture never exists as a whole in 8 bits.
+pub fn write_png(
+    rgb: &[[f32; 3]],
+    width: usize,
+    height: usize,
+    tone: ToneMapKind,
+    file: &Path,
+) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", file.display());
+    let out = std::fs::File::create(file).map_err(|e| err(&e))?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(out), width as u32, height as u32);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().map_err(|e| err(&e))?;
+    let mut stream = writer.stream_writer().map_err(|e| err(&e))?;
+    let band = (1 << 20) / width.max(1) + 1;
+    let mut bytes = Vec::with_capacity(band.min(height) * width * 3);
+    for y0 in (0..height).step_by(band) {
+        let y1 = (y0 + band).min(height);
+        bytes.clear();
+        srgb8_into(&rgb[y0 * width..y1 * width], y0 * width, tone, &mut bytes);
+        std::io::Write::write_all(&mut stream, &bytes).map_err(|e| err(&e))?;
+    }
+    stream.finish().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// The film channels an output needs: an EXR holds them all; a PNG holds the colours, or
+/// the bolometric channel as grey.
+pub fn channels_for(format: Format, post: &PostSection) -> crate::renderer::Channels {
+    use crate::renderer::Channels;
+    match (format, post.channel) {
+        (Format::Exr, _) => Channels::All,
+        (Format::Png, Channel::Bolometric) => Channels::ColorAndBolometric,
+        (Format::Png, Channel::Color) => Channels::ColorOnly,
+    }
 }
 
 fn temp_path(path: &Path) -> PathBuf {
@@ -144,19 +194,16 @@ pub fn write_frame(mut frame: Frame, post: &PostSection, path: &Path) -> Result<
     let format = Format::from_path(path)?;
     post_process(&mut frame, post);
     write_atomically(path, |tmp| match format {
-        Format::Png => {
-            let bytes = to_srgb8(&frame.rgb, post.tone_map);
-            image::save_buffer_with_format(
-                tmp,
-                &bytes,
-                frame.width as u32,
-                frame.height as u32,
-                image::ExtendedColorType::Rgb8,
-                image::ImageFormat::Png,
-            )
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))
-        }
+        Format::Png => write_png(&frame.rgb, frame.width, frame.height, post.tone_map, tmp)
+            .map_err(|e| e.replace(&tmp.display().to_string(), &path.display().to_string())),
         Format::Exr => {
+            if frame.redshift.len() != frame.rgb.len() || frame.bolometric.len() != frame.rgb.len()
+            {
+                return Err(format!(
+                    "cannot write {}: the film was rendered without the EXR's physical channels",
+                    path.display()
+                ));
+            }
             use exr::prelude::*;
             let w = frame.width;
             let pixels = SpecificChannels::build()
@@ -184,4 +231,71 @@ pub fn write_frame(mut frame: Frame, post: &PostSection, path: &Path) -> Result<
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streamed_png_holds_the_same_bytes_as_the_whole_image_encoding() {
+        // Wide enough that the encoder works in several bands of rows.
+        let (w, h) = (1500usize, 800usize);
+        let img: Vec<[f32; 3]> = (0..w * h)
+            .map(|i| {
+                let (x, y) = ((i % w) as f32, (i / w) as f32);
+                [
+                    x / w as f32 * 3.0,
+                    y / h as f32,
+                    ((x + y) * 0.01).sin().abs() * 0.2,
+                ]
+            })
+            .collect();
+        let dir = std::env::temp_dir().join(format!("gargantua-png-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("band.png");
+        write_png(&img, w, h, ToneMapKind::Aces, &path).unwrap();
+        let decoded = image::open(&path).unwrap().to_rgb8();
+        assert_eq!((decoded.width(), decoded.height()), (w as u32, h as u32));
+        assert!(decoded.as_raw() == &to_srgb8(&img, ToneMapKind::Aces));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_png_film_keeps_only_what_the_picture_shows() {
+        use crate::renderer::Channels;
+        let mut post = PostSection::default();
+        assert_eq!(channels_for(Format::Png, &post), Channels::ColorOnly);
+        assert_eq!(channels_for(Format::Exr, &post), Channels::All);
+        post.channel = Channel::Bolometric;
+        assert_eq!(
+            channels_for(Format::Png, &post),
+            Channels::ColorAndBolometric
+        );
+        let f = Frame::empty(4, 3, 1, Channels::ColorOnly);
+        assert_eq!(
+            (f.rgb.len(), f.bolometric.len(), f.redshift.len()),
+            (12, 0, 0)
+        );
+        let f = Frame::empty(4, 3, 1, Channels::ColorAndBolometric);
+        assert_eq!((f.bolometric.len(), f.radius.len()), (12, 0));
+    }
+
+    #[test]
+    fn bolometric_post_processing_keeps_the_channel_for_the_exr() {
+        use crate::renderer::Channels;
+        let mut f = Frame::empty(10, 10, 1, Channels::All);
+        for (i, b) in f.bolometric.iter_mut().enumerate() {
+            *b = i as f32;
+        }
+        let before = f.bolometric.clone();
+        let mut post = PostSection::default();
+        post.channel = Channel::Bolometric;
+        post.bloom.enabled = false;
+        post_process(&mut f, &post);
+        assert_eq!(f.bolometric, before);
+        // 99.5th percentile of the 99 positive values 1..=99 is the value at index 98.
+        assert_eq!(f.rgb[99], [1.0; 3]);
+        assert_eq!(f.rgb[50], [50.0 / 99.0; 3]);
+    }
 }

@@ -64,6 +64,17 @@
 //! results, see `blur_planes`). Single-threaded and dependency-free; the three
 //! channels (and rows) are independent if a caller wants to parallelise.
 //!
+//! **Very large images.** Above [`BLOOM_FULL_RES_PIXELS`] pixels (4096², 16.8 Mpx) the
+//! bright pass is averaged over f × f blocks (f a power of two), blurred with σ/f on
+//! that grid, and added back with bilinear interpolation — the half- and
+//! quarter-resolution bloom of real-time renderers. f is the smallest power of two that
+//! brings the grid under the limit, but never so large that σ/f drops below
+//! [`MIN_REDUCED_SIGMA`] px, so the halo stays resolved (the test
+//! `reduced_resolution_bloom_matches_the_full_one` bounds the difference). This keeps a
+//! 16384² render from holding a second full-size float image for its bloom (12 bytes
+//! per pixel of bright pass plus 4 of scratch at full resolution; 1/f² of that here).
+//! Images up to 4096² are bloomed exactly as above.
+//!
 //! # Exposure
 //!
 //! [`apply_exposure`] multiplies by `2^stops`, the photographic exposure scale, so
@@ -254,6 +265,23 @@ pub fn gaussian_blur(image: &mut [[f32; 3]], width: usize, height: usize, sigma:
     }
 }
 
+/// Images with more pixels than this get their bloom at reduced resolution.
+pub const BLOOM_FULL_RES_PIXELS: usize = 4096 * 4096;
+/// The reduced-resolution bloom keeps its blur at least this wide (σ in grid pixels).
+pub const MIN_REDUCED_SIGMA: f32 = 8.0;
+
+/// The block size f (a power of two, 1 = full resolution) on which a `width × height`
+/// image with blur σ = `radius` px is bloomed. See the module docs.
+pub fn bloom_reduction(width: usize, height: usize, radius: f32) -> usize {
+    let mut f = 1usize;
+    while width.div_ceil(f) * height.div_ceil(f) > BLOOM_FULL_RES_PIXELS
+        && radius / (2 * f) as f32 >= MIN_REDUCED_SIGMA
+    {
+        f *= 2;
+    }
+    f
+}
+
 /// Bloom into a new image: `image + strength × blur(bright_pass(image))`.
 /// See [`apply_bloom`].
 pub fn bloom(
@@ -288,6 +316,11 @@ pub fn apply_bloom(
     if settings.passes == 0 || settings.strength == 0.0 || image.is_empty() {
         return Ok(());
     }
+    let f = bloom_reduction(width, height, settings.radius);
+    if f > 1 {
+        apply_reduced_bloom(image, width, height, settings, f);
+        return Ok(());
+    }
     let weight = Weighter::new(settings.threshold, settings.knee);
     let mut planes = to_planes(image.iter().map(|&px| weight.apply(px)));
     // A frame with nothing bright (common while the disk is off screen) needs no blur.
@@ -305,6 +338,77 @@ pub fn apply_bloom(
         px[2] += s * planes[2][i];
     }
     Ok(())
+}
+
+/// Bloom on an f × f block grid (module docs, "Very large images"): the bright pass is
+/// averaged over each block (partial blocks at the right and bottom edges average the
+/// pixels they have), blurred with σ/f, and added back at every pixel by bilinear
+/// interpolation between block centres (clamped at the edges). Settings are valid.
+pub fn apply_reduced_bloom(
+    image: &mut [[f32; 3]],
+    width: usize,
+    height: usize,
+    settings: &BloomSettings,
+    f: usize,
+) {
+    let weight = Weighter::new(settings.threshold, settings.knee);
+    let (lw, lh) = (width.div_ceil(f), height.div_ceil(f));
+    let mut planes = [
+        vec![0.0f32; lw * lh],
+        vec![0.0; lw * lh],
+        vec![0.0; lw * lh],
+    ];
+    for y in 0..height {
+        let row = &image[y * width..(y + 1) * width];
+        let o = (y / f) * lw;
+        for (x, &px) in row.iter().enumerate() {
+            let b = weight.apply(px);
+            for c in 0..3 {
+                planes[c][o + x / f] += b[c];
+            }
+        }
+    }
+    for by in 0..lh {
+        let rows = (height - by * f).min(f);
+        for bx in 0..lw {
+            let inv = 1.0 / (rows * (width - bx * f).min(f)) as f32;
+            for plane in planes.iter_mut() {
+                plane[by * lw + bx] *= inv;
+            }
+        }
+    }
+    if planes.iter().all(|p| p.iter().all(|&v| v == 0.0)) {
+        return;
+    }
+    let kernel = gaussian_kernel(settings.radius / f as f32, kernel_radius_cap(lw, lh));
+    if kernel.len() > 1 {
+        blur_planes(&mut planes, lw, lh, &kernel, settings.passes);
+    }
+    // Bilinear weights along one axis: pixel i lies at (i + ½)/f − ½ in block-centre
+    // coordinates.
+    let axis = |n: usize, blocks: usize| -> Vec<(usize, usize, f32)> {
+        (0..n)
+            .map(|i| {
+                let u = ((i as f32 + 0.5) / f as f32 - 0.5).clamp(0.0, (blocks - 1) as f32);
+                let i0 = (u.floor() as usize).min(blocks - 1);
+                let i1 = (i0 + 1).min(blocks - 1);
+                (i0, i1, u - i0 as f32)
+            })
+            .collect()
+    };
+    let (xs, ys) = (axis(width, lw), axis(height, lh));
+    let s = settings.strength;
+    for (y, &(y0, y1, ty)) in ys.iter().enumerate() {
+        let row = &mut image[y * width..(y + 1) * width];
+        for (px, &(x0, x1, tx)) in row.iter_mut().zip(&xs) {
+            for c in 0..3 {
+                let p = &planes[c];
+                let top = p[y0 * lw + x0] * (1.0 - tx) + p[y0 * lw + x1] * tx;
+                let bottom = p[y1 * lw + x0] * (1.0 - tx) + p[y1 * lw + x1] * tx;
+                px[c] += s * (top * (1.0 - ty) + bottom * ty);
+            }
+        }
+    }
 }
 
 /// Multiplies every channel by `2^stops` (photographic exposure; +1 stop doubles
@@ -931,5 +1035,72 @@ mod tests {
     #[should_panic(expected = "stops must be finite")]
     fn exposure_rejects_nan() {
         apply_exposure(&mut [[1.0; 3]], f32::NAN);
+    }
+
+    #[test]
+    fn reduced_resolution_bloom_matches_the_full_one() {
+        // A disk-like bright ring and a few hot spots on a dim background, bloomed with
+        // σ = 32 px exactly and on 2×2 and 4×4 grids (σ/f = 16 and 8, the smallest the
+        // large-image path uses): the halo differs by < 1 % of its peak.
+        let (w, h) = (384usize, 256usize);
+        let mut img = vec![[0.05f32, 0.04, 0.03]; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let (dx, dy) = (x as f32 - 190.0, (y as f32 - 130.0) * 3.0);
+                let r = (dx * dx + dy * dy).sqrt();
+                if (r - 100.0).abs() < 6.0 {
+                    img[y * w + x] = [4.0, 2.5, 1.0];
+                }
+            }
+        }
+        for (x, y) in [(20usize, 30usize), (301, 200), (150, 17)] {
+            img[y * w + x] = [300.0, 200.0, 100.0];
+        }
+        let settings = BloomSettings {
+            threshold: 1.0,
+            knee: 4.0,
+            radius: 32.0,
+            passes: 2,
+            strength: 1.0,
+        };
+        let mut exact = img.clone();
+        apply_bloom(&mut exact, w, h, &settings).unwrap();
+        let halo: Vec<[f32; 3]> = exact
+            .iter()
+            .zip(&img)
+            .map(|(a, b)| [a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+            .collect();
+        let peak = halo.iter().map(|p| p[0]).fold(0.0f32, f32::max);
+        assert!(peak > 0.1, "the test image must bloom (peak {peak})");
+        for f in [2usize, 4] {
+            let mut reduced = img.clone();
+            apply_reduced_bloom(&mut reduced, w, h, &settings, f);
+            let worst = reduced
+                .iter()
+                .zip(&exact)
+                .flat_map(|(a, b)| (0..3).map(move |c| (a[c] - b[c]).abs()))
+                .fold(0.0f32, f32::max);
+            assert!(
+                worst < 0.01 * peak,
+                "f = {f}: largest difference {worst} vs halo peak {peak}"
+            );
+            let (se, sr) = (total(&exact), total(&reduced));
+            for c in 0..3 {
+                assert!(
+                    (se[c] - sr[c]).abs() < 1e-3 * se[c],
+                    "f = {f}: energy {se:?} vs {sr:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn only_very_large_images_get_a_reduced_bloom() {
+        assert_eq!(bloom_reduction(4096, 4096, 41.0), 1);
+        assert_eq!(bloom_reduction(8192, 8192, 82.0), 2);
+        assert_eq!(bloom_reduction(16384, 16384, 164.0), 4);
+        // A narrow halo stays resolved: σ/f never drops below MIN_REDUCED_SIGMA.
+        assert_eq!(bloom_reduction(16384, 16384, 12.0), 1);
+        assert_eq!(bloom_reduction(16384, 16384, 20.0), 2);
     }
 }

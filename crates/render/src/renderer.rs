@@ -14,19 +14,70 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The float film of a render: linear HDR colour and the physical channels.
+///
+/// A channel the output does not need (see [`Channels`]) is left empty, so that a PNG
+/// of a very large image holds 12 bytes per pixel instead of 24.
 #[derive(Clone, Debug)]
 pub struct Frame {
     pub width: usize,
     pub height: usize,
     /// Linear sRGB radiance, before exposure, bloom and tone mapping.
     pub rgb: Vec<[f32; 3]>,
-    /// Observed bolometric intensity (thin disk: g⁴F/π in Page–Thorne units).
+    /// Observed bolometric intensity (thin disk: g⁴F/π in Page–Thorne units); empty
+    /// unless kept.
     pub bolometric: Vec<f32>,
-    /// Emission-weighted redshift factor g (0 where nothing emitted).
+    /// Emission-weighted redshift factor g (0 where nothing emitted); empty unless kept.
     pub redshift: Vec<f32>,
-    /// Emission-weighted disk radius hit (0 where none).
+    /// Emission-weighted disk radius hit (0 where none); empty unless kept.
     pub radius: Vec<f32>,
     pub stats: Stats,
+}
+
+/// Which film channels a render keeps besides the colour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Channels {
+    /// Colour, bolometric, redshift and radius (EXR output, tests).
+    All,
+    /// Colour and bolometric intensity (a PNG of the bolometric channel).
+    ColorAndBolometric,
+    /// Colour only (a PNG of the colours).
+    ColorOnly,
+}
+
+impl Frame {
+    /// A black film of `width × height` with the given channels allocated.
+    pub fn empty(width: usize, height: usize, spp: u32, channels: Channels) -> Frame {
+        let n = width * height;
+        let sized = |keep: bool| if keep { vec![0.0; n] } else { Vec::new() };
+        Frame {
+            width,
+            height,
+            rgb: vec![[0.0; 3]; n],
+            bolometric: sized(channels != Channels::ColorOnly),
+            redshift: sized(channels == Channels::All),
+            radius: sized(channels == Channels::All),
+            stats: Stats {
+                spp,
+                ..Default::default()
+            },
+        }
+    }
+
+    /// Stores one rendered row (`Renderer::render_row`'s colour and channels) in the
+    /// channels this film keeps.
+    pub fn put_row(&mut self, y: usize, rgb: &[[f32; 3]], channels: &[[f32; 3]]) {
+        let o = y * self.width;
+        let w = self.width;
+        self.rgb[o..o + w].copy_from_slice(rgb);
+        let planes = [&mut self.bolometric, &mut self.redshift, &mut self.radius];
+        for (k, plane) in planes.into_iter().enumerate() {
+            if !plane.is_empty() {
+                for (x, c) in channels.iter().enumerate() {
+                    plane[o + x] = c[k];
+                }
+            }
+        }
+    }
 }
 
 /// Counts for `--stats`.
@@ -236,26 +287,9 @@ impl Renderer {
     /// Renders the whole frame.
     pub fn render(&self, progress: &(dyn Fn(usize) + Sync)) -> Frame {
         let rows = self.render_rows(0..self.height, progress);
-        let mut frame = Frame {
-            width: self.width,
-            height: self.height,
-            rgb: vec![[0.0; 3]; self.width * self.height],
-            bolometric: vec![0.0; self.width * self.height],
-            redshift: vec![0.0; self.width * self.height],
-            radius: vec![0.0; self.width * self.height],
-            stats: Stats {
-                spp: self.spp(),
-                ..Default::default()
-            },
-        };
+        let mut frame = Frame::empty(self.width, self.height, self.spp(), Channels::All);
         for (y, rgb, ch, st) in rows {
-            let o = y * self.width;
-            frame.rgb[o..o + self.width].copy_from_slice(&rgb);
-            for (x, c) in ch.iter().enumerate() {
-                frame.bolometric[o + x] = c[0];
-                frame.redshift[o + x] = c[1];
-                frame.radius[o + x] = c[2];
-            }
+            frame.put_row(y, &rgb, &ch);
             merge(&mut frame.stats, &st);
         }
         frame

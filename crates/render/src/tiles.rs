@@ -11,7 +11,7 @@
 //! is bit-identical to an uninterrupted one. The checkpoint is removed once the output
 //! has been written.
 
-use crate::renderer::{merge, Frame, Renderer, Stats};
+use crate::renderer::{merge, Channels, Frame, Renderer, Stats};
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
 use std::io::{BufReader, Read, Write};
@@ -67,21 +67,6 @@ fn header(scene_hash: u64, width: usize, height: usize) -> Vec<u8> {
     h
 }
 
-fn empty_frame(width: usize, height: usize, spp: u32) -> Frame {
-    Frame {
-        width,
-        height,
-        rgb: vec![[0.0; 3]; width * height],
-        bolometric: vec![0.0; width * height],
-        redshift: vec![0.0; width * height],
-        radius: vec![0.0; width * height],
-        stats: Stats {
-            spp,
-            ..Default::default()
-        },
-    }
-}
-
 fn counts(stats: &Stats) -> [u64; 9] {
     let mut c = [stats.rays, stats.steps, stats.nan_pixels, 0, 0, 0, 0, 0, 0];
     for (i, name) in FATES.iter().enumerate() {
@@ -106,9 +91,16 @@ fn stats_from(c: &[u64; 9], spp: u32) -> Stats {
     }
 }
 
-/// Reads the tiles of a checkpoint that match this render into `frame`; returns which
-/// tiles are done. A header that does not match is an error (another scene or size).
-fn load(path: &Path, head: &[u8], frame: &mut Frame, tiles: usize) -> Result<Vec<bool>, String> {
+/// Reads the tiles of a checkpoint that match this render into `frame` (the channels it
+/// keeps); returns which tiles are done and the length of the file's whole records, where
+/// appending resumes (a record torn by a kill is cut off there). A header that does not
+/// match is an error (another scene or size).
+fn load(
+    path: &Path,
+    head: &[u8],
+    frame: &mut Frame,
+    tiles: usize,
+) -> Result<(Vec<bool>, u64), String> {
     let file = File::open(path)
         .map_err(|e| format!("cannot read the checkpoint {}: {e}", path.display()))?;
     let mut r = BufReader::new(file);
@@ -121,6 +113,7 @@ fn load(path: &Path, head: &[u8], frame: &mut Frame, tiles: usize) -> Result<Vec
     }
     let w = frame.width;
     let mut done = vec![false; tiles];
+    let mut valid = head.len() as u64;
     loop {
         let mut fixed = [0u8; 8];
         if r.read_exact(&mut fixed).is_err() {
@@ -146,9 +139,18 @@ fn load(path: &Path, head: &[u8], frame: &mut Frame, tiles: usize) -> Result<Vec
         for p in 0..px {
             let o = y0 * w + p;
             frame.rgb[o] = [f(6 * p), f(6 * p + 1), f(6 * p + 2)];
-            frame.bolometric[o] = f(6 * p + 3);
-            frame.redshift[o] = f(6 * p + 4);
-            frame.radius[o] = f(6 * p + 5);
+            for (k, plane) in [
+                &mut frame.bolometric,
+                &mut frame.redshift,
+                &mut frame.radius,
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                if !plane.is_empty() {
+                    plane[o] = f(6 * p + 3 + k);
+                }
+            }
         }
         let mut c = [0u64; 9];
         for (k, v) in c.iter_mut().enumerate() {
@@ -160,13 +162,12 @@ fn load(path: &Path, head: &[u8], frame: &mut Frame, tiles: usize) -> Result<Vec
             merge(&mut frame.stats, &stats_from(&c, spp));
         }
         done[tile] = true;
+        valid += (8 + len + 9 * 8 + 8) as u64;
     }
-    Ok(done)
+    Ok((done, valid))
 }
 
-/// Renders in checkpointed tiles. With `resume`, tiles already in the checkpoint are
-/// kept; otherwise a new checkpoint is started. `stop` is polled between tiles.
-/// `progress(rows_done)` is called as tiles finish.
+/// Renders in checkpointed tiles, keeping every film channel. See [`render_tiled_with`].
 pub fn render_tiled(
     renderer: &Renderer,
     scene_hash: u64,
@@ -175,37 +176,67 @@ pub fn render_tiled(
     stop: &AtomicBool,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<Outcome, String> {
+    render_tiled_with(
+        renderer,
+        scene_hash,
+        checkpoint,
+        resume,
+        stop,
+        progress,
+        Channels::All,
+    )
+}
+
+/// Renders in checkpointed tiles. With `resume`, tiles already in the checkpoint are
+/// kept; otherwise a new checkpoint is started. `stop` is polled between tiles.
+/// `progress(rows_done)` is called as tiles finish. The film in memory keeps only
+/// `channels`; the checkpoint always holds all six, so it can be resumed whatever the
+/// output needs.
+pub fn render_tiled_with(
+    renderer: &Renderer,
+    scene_hash: u64,
+    checkpoint: &Path,
+    resume: bool,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(usize) + Sync),
+    channels: Channels,
+) -> Result<Outcome, String> {
     use rayon::prelude::*;
+    use std::io::{Seek, SeekFrom};
     let (w, h) = (renderer.width(), renderer.height());
     let tiles = h.div_ceil(TILE_ROWS);
     let head = header(scene_hash, w, h);
-    let mut frame = empty_frame(w, h, renderer.spp());
-    let done = if resume && checkpoint.exists() {
+    let mut frame = Frame::empty(w, h, renderer.spp(), channels);
+    let (done, valid) = if resume && checkpoint.exists() {
         load(checkpoint, &head, &mut frame, tiles)?
     } else {
-        vec![false; tiles]
+        (vec![false; tiles], 0)
     };
-    // Rewrite the checkpoint with the tiles kept (this also drops a torn tail), then append.
+    let io =
+        |e: std::io::Error| format!("cannot write the checkpoint {}: {e}", checkpoint.display());
+    // Resuming appends after the last whole record (a torn tail is cut off); otherwise a
+    // new checkpoint starts with its header.
     let mut file = OpenOptions::new()
         .create(true)
         .write(true)
-        .truncate(true)
+        .truncate(valid == 0)
         .open(checkpoint)
-        .map_err(|e| format!("cannot write the checkpoint {}: {e}", checkpoint.display()))?;
-    let record = |tile: usize, frame: &Frame, stats: &Stats| -> Vec<u8> {
-        let y0 = tile * TILE_ROWS;
-        let rows = TILE_ROWS.min(h - y0);
-        let mut payload = Vec::with_capacity(rows * w * 24 + 72);
-        for o in y0 * w..(y0 + rows) * w {
-            for v in [
-                frame.rgb[o][0],
-                frame.rgb[o][1],
-                frame.rgb[o][2],
-                frame.bolometric[o],
-                frame.redshift[o],
-                frame.radius[o],
-            ] {
-                payload.extend_from_slice(&v.to_le_bytes());
+        .map_err(io)?;
+    if valid == 0 {
+        file.write_all(&head).map_err(io)?;
+    } else {
+        file.set_len(valid).map_err(io)?;
+        file.seek(SeekFrom::Start(valid)).map_err(io)?;
+    }
+    file.sync_data().map_err(io)?;
+    // One record: the tile's rows with all six channels, its counts, and a checksum.
+    let record = |tile: usize, rows: &[(Vec<[f32; 3]>, Vec<[f32; 3]>, Stats)], stats: &Stats| {
+        let mut payload = Vec::with_capacity(rows.len() * w * 24 + 72);
+        for (rgb, ch, _) in rows {
+            for (c, e) in rgb.iter().zip(ch) {
+                for v in [c[0], c[1], c[2], e[0], e[1], e[2]] {
+                    payload.extend_from_slice(&v.to_le_bytes());
+                }
             }
         }
         let len = payload.len() as u32;
@@ -219,21 +250,7 @@ pub fn render_tiled(
         out.extend_from_slice(&fnv1a(&payload, FNV_OFFSET).to_le_bytes());
         out
     };
-    let io =
-        |e: std::io::Error| format!("cannot write the checkpoint {}: {e}", checkpoint.display());
-    file.write_all(&head).map_err(io)?;
-    // Kept tiles go back in with the counts they had: re-derive them per tile is not
-    // possible, so their merged counts are written once, with the first kept tile.
     let kept: Vec<usize> = (0..tiles).filter(|t| done[*t]).collect();
-    for (i, &t) in kept.iter().enumerate() {
-        let st = if i == 0 {
-            frame.stats.clone()
-        } else {
-            Stats::default()
-        };
-        file.write_all(&record(t, &frame, &st)).map_err(io)?;
-    }
-    file.sync_data().map_err(io)?;
     let rows_of = |t: usize| TILE_ROWS.min(h - t * TILE_ROWS);
     let rows_done = AtomicUsize::new(kept.iter().map(|&t| rows_of(t)).sum());
     let tiles_done = AtomicUsize::new(kept.len());
@@ -251,19 +268,15 @@ pub fn render_tiled(
             ..Default::default()
         };
         let results: Vec<_> = (y0..y0 + rows).map(|y| renderer.render_row(y)).collect();
+        for (_, _, st) in &results {
+            merge(&mut stats, st);
+        }
+        let bytes = record(tile, &results, &stats);
         let Ok(mut guard) = shared.lock() else { return };
         let (file, frame, failure) = &mut *guard;
-        for (dy, (rgb, ch, st)) in results.into_iter().enumerate() {
-            let o = (y0 + dy) * w;
-            frame.rgb[o..o + w].copy_from_slice(&rgb);
-            for (x, c) in ch.iter().enumerate() {
-                frame.bolometric[o + x] = c[0];
-                frame.redshift[o + x] = c[1];
-                frame.radius[o + x] = c[2];
-            }
-            merge(&mut stats, &st);
+        for (dy, (rgb, ch, _)) in results.iter().enumerate() {
+            frame.put_row(y0 + dy, rgb, ch);
         }
-        let bytes = record(tile, frame, &stats);
         if let Err(e) = file.write_all(&bytes).and_then(|_| file.flush()) {
             failure.get_or_insert_with(|| io(e));
             stop.store(true, Ordering::Relaxed);
