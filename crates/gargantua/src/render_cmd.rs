@@ -92,6 +92,11 @@ pub const PRESETS: &[(&str, &str)] = &[
         "hydrogen-3-2-1",
         include_str!("../../../scenes/hydrogen-3-2-1.toml"),
     ),
+    (
+        "kerr-orbiting-ship",
+        include_str!("../../../scenes/kerr-orbiting-ship.toml"),
+    ),
+    ("kerr-dive", include_str!("../../../scenes/kerr-dive.toml")),
 ];
 
 /// The scene `render` draws without arguments.

@@ -1,6 +1,9 @@
 //! The pinhole camera: pixel → initial state of a backward ray, built in the camera
-//! observer's local tetrad (static, or ZAMO inside an ergosphere; see
-//! `spacetime::observer`).
+//! observer's local tetrad (static, or ZAMO inside an ergosphere, or a moving observer
+//! whose frame is the boosted static/ZAMO one: `camera.observer`; see
+//! `spacetime::observer`). Pixel directions are directions in that frame, so aberration
+//! follows by itself, and the photon energy the camera measures, k·u, is what every
+//! redshift factor g = (p·u)_camera / (p·u)_emitter uses (sky included).
 //!
 //! Screen convention: the camera looks towards `camera.target` (default the centre),
 //! "up" is the direction of the +z (spin) axis projected on the screen, "right" is
@@ -12,7 +15,7 @@
 
 use spacetime::launch::{ray_from_tetrad, CameraPlacement};
 use spacetime::linalg::{self, Vec4};
-use spacetime::observer::Tetrad;
+use spacetime::observer::{local_tetrad, Tetrad};
 use spacetime::{RayState, Spacetime};
 
 /// A camera ready to launch rays.
@@ -20,7 +23,13 @@ use spacetime::{RayState, Spacetime};
 pub struct Camera {
     pub pos: Vec4,
     pub sheet: f64,
+    /// The camera observer's frame (boosted for a moving observer): e_0 = u is the
+    /// camera's 4-velocity. A GPU back end uploads exactly this.
     pub tetrad: Tetrad,
+    /// 4-velocity of the local static observer (the ZAMO in an ergosphere) at the camera,
+    /// the reference of the Doppler-only redshift (`effects.gravitational_redshift =
+    /// false`); the camera's own u where neither exists (inside a horizon).
+    pub reference_u: Vec4,
     /// Viewing axes in tetrad components (e_r, e_θ, e_φ).
     forward: [f64; 3],
     right: [f64; 3],
@@ -38,8 +47,18 @@ impl Camera {
         width: u32,
         height: u32,
     ) -> Result<Camera, String> {
-        let placement: CameraPlacement = scene.camera_placement();
-        let (pos, sheet, tetrad) = placement.tetrad(spacetime).map_err(|e| e.0)?;
+        let (placement, motion): (CameraPlacement, _) = scene
+            .camera_observer(spacetime)
+            .map_err(|e| e.to_string())?;
+        let (pos, sheet, tetrad) = placement.observer(spacetime, motion).map_err(|e| e.0)?;
+        let reference_u = local_tetrad(
+            spacetime,
+            &pos,
+            sheet,
+            placement.safe_inclination(),
+            placement.azimuth,
+        )
+        .map_or(tetrad.u, |t| t.u);
         // Direction to the target in flat spherical components at the camera (the camera
         // is far enough out that this is the direction one means by "look at").
         let theta = placement.safe_inclination();
@@ -85,6 +104,7 @@ impl Camera {
             pos,
             sheet,
             tetrad,
+            reference_u,
             forward,
             right,
             up,
@@ -119,6 +139,22 @@ impl Camera {
             u / self.scale + 0.5 * self.width,
             0.5 * self.height - v / self.scale,
         ))
+    }
+
+    /// The photon energy the camera measures for a backward ray state k (k·u; the ray
+    /// has k_t = 1, i.e. E = 1 at infinity, where k_t > 0).
+    pub fn energy(&self, k: &Vec4) -> f64 {
+        k.iter().zip(self.tetrad.u.iter()).map(|(a, b)| a * b).sum()
+    }
+
+    /// The camera's Doppler factor against the local static observer (ZAMO), k·u / k·u_ref.
+    pub fn doppler(&self, k: &Vec4) -> f64 {
+        let e_ref: f64 = k
+            .iter()
+            .zip(self.reference_u.iter())
+            .map(|(a, b)| a * b)
+            .sum();
+        self.energy(k) / e_ref
     }
 
     /// Angular size of one pixel at the centre, radians.

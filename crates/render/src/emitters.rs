@@ -79,6 +79,13 @@ pub struct VolumeDisk {
     profile: Profile,
     noise: Option<NoiseField>,
     crossfade: Crossfade,
+    /// Frame time, cross-fade rate and rotation switch (to rebuild the cross-fade at
+    /// the retarded time of each sample when `light_travel_time` is on).
+    time: f64,
+    crossfade_rate: f64,
+    rotate: bool,
+    /// Sample the pattern at t_camera + (t_sample − t_launch) instead of t_camera.
+    pub light_travel_time: bool,
     direction: Direction,
     /// `radial_exact` on RADIAL_CELLS + 1 radii.
     table: Vec<[f64; 2]>,
@@ -216,6 +223,10 @@ impl VolumeDisk {
                 gain: n.gain,
             }),
             crossfade: Crossfade::new(scene.time.t, d.crossfade_rate, d.rotate),
+            time: scene.time.t,
+            crossfade_rate: d.crossfade_rate,
+            rotate: d.rotate,
+            light_travel_time: scene.effects.light_travel_time,
             direction,
             table: Vec::new(),
         };
@@ -298,13 +309,13 @@ impl VolumeDisk {
 
     /// Noise factor exp(contrast · fBm) of the turbulence at (r, φ, z), cross-faded
     /// between the two copies, each rotated back by Ω(r)·t to where the gas was at t = 0.
-    fn turbulence(&self, r: f64, phi: f64, z: f64, omega: f64) -> f64 {
+    fn turbulence(&self, r: f64, phi: f64, z: f64, omega: f64, crossfade: &Crossfade) -> f64 {
         let Some(nf) = &self.noise else { return 1.0 };
         let h = self.height(r);
         let u_r = r.ln() * nf.scale_r;
         let u_z = z / h * nf.scale_z;
         let mut value = 0.0;
-        for (i, (w, t)) in self.crossfade.copies.iter().enumerate() {
+        for (i, (w, t)) in crossfade.copies.iter().enumerate() {
             if *w <= 1e-6 {
                 continue;
             }
@@ -601,6 +612,11 @@ pub struct PixelObserver<'a> {
     pub spacetime: &'a Spacetime,
     /// k·u of the camera observer for this ray (the photon's energy at the camera).
     pub camera_energy: f64,
+    /// The camera's Doppler factor against its local static observer (ZAMO), k·u/k·u_ref:
+    /// the camera's share of g when the gravitational part is dropped.
+    pub camera_doppler: f64,
+    /// Coordinate time t of the ray's start (the camera event), for light-travel time.
+    pub launch_time: f64,
     pub acc: Accumulated,
 }
 
@@ -610,6 +626,8 @@ impl<'a> PixelObserver<'a> {
             emitters,
             spacetime,
             camera_energy,
+            camera_doppler: 1.0,
+            launch_time: 0.0,
             acc: Accumulated {
                 transmittance: 1.0,
                 ..Default::default()
@@ -617,8 +635,22 @@ impl<'a> PixelObserver<'a> {
         }
     }
 
+    /// Sets the camera's Doppler factor against its local static observer (used when
+    /// `effects.gravitational_redshift` is off).
+    pub fn with_camera_doppler(mut self, doppler: f64) -> Self {
+        self.camera_doppler = doppler;
+        self
+    }
+
+    /// Sets the coordinate time of the camera event the ray starts from.
+    pub fn with_launch_time(mut self, t: f64) -> Self {
+        self.launch_time = t;
+        self
+    }
+
     /// Redshift factor g = (k·u)_cam / (k·u)_gas and E_gas at a point; with the
-    /// gravitational part dropped, g = (k·u)_local / (k·u)_gas (Doppler only).
+    /// gravitational part dropped, g = D_cam (k·u)_local / (k·u)_gas (Doppler only: the
+    /// gas against its local ZAMO, times the camera against its local static observer).
     fn redshift(&self, pos: &Vec4, k: &Vec4, sheet: f64, r: f64) -> Option<(f64, f64)> {
         let omega = self
             .spacetime
@@ -641,7 +673,7 @@ impl<'a> PixelObserver<'a> {
         let g = if self.emitters.effects.gravitational_redshift {
             self.camera_energy / e_gas
         } else {
-            e_local / e_gas
+            self.camera_doppler * e_local / e_gas
         };
         // The photon energy that converts affine parameter to path length in the gas
         // frame. The g⁴ of beaming includes this Doppler-boosted path length; with
@@ -699,7 +731,17 @@ impl<'a> PixelObserver<'a> {
             Spacetime::KerrNewman(kn) => pos[2].atan2(pos[1]) - kn.spin.atan2(r),
             _ => pos[2].atan2(pos[1]),
         };
-        let density = smooth * disk.turbulence(r, phi, z, omega);
+        // Light-travel time: the backward ray's coordinate time has run back from the
+        // camera's; the gas is seen as it was when the light left it.
+        let retarded;
+        let crossfade = if disk.light_travel_time {
+            let t = disk.time + (pos[0] - self.launch_time);
+            retarded = Crossfade::new(t, disk.crossfade_rate, disk.rotate);
+            &retarded
+        } else {
+            &disk.crossfade
+        };
+        let density = smooth * disk.turbulence(r, phi, z, omega, crossfade);
         Some(GasSample {
             density,
             temperature: disk.temperature * profile,

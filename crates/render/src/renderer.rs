@@ -46,6 +46,8 @@ pub struct Renderer {
     pub camera: Camera,
     pub emitters: Emitters,
     skies: [Sky; 2],
+    /// `effects.color_shift`, `effects.beaming`, `effects.gravitational_redshift` for the sky.
+    sky_effects: [bool; 3],
     options: TraceOptions,
     width: usize,
     height: usize,
@@ -84,12 +86,15 @@ impl Renderer {
             options.capture_inside_photon_orbit = !emitters.reaches_inside(rp);
         }
         let skies = [Sky::new(&scene.sky.home)?, Sky::new(&scene.sky.second)?];
+        let fx = &scene.effects;
+        let sky_effects = [fx.color_shift, fx.beaming, fx.gravitational_redshift];
         let strata = (scene.image.spp as f64).sqrt().ceil() as u32;
         Ok(Renderer {
             spacetime,
             camera,
             emitters,
             skies,
+            sky_effects,
             options,
             width: w as usize,
             height: h as usize,
@@ -114,6 +119,7 @@ impl Renderer {
         let spp = (n * n) as usize;
         let mut starts = Vec::with_capacity(self.width * spp);
         let mut energies = Vec::with_capacity(self.width * spp);
+        let mut dopplers = Vec::with_capacity(self.width * spp);
         let mut slots = Vec::with_capacity(self.width * spp);
         let mut stats = Stats {
             spp: n * n,
@@ -134,14 +140,9 @@ impl Renderer {
                     )
                 };
                 if let Some(ray) = self.camera.ray(&self.spacetime, px, py) {
-                    let e = ray
-                        .p
-                        .iter()
-                        .zip(self.camera.tetrad.u.iter())
-                        .map(|(k, u)| k * u)
-                        .sum::<f64>();
+                    energies.push(self.camera.energy(&ray.p));
+                    dopplers.push(self.camera.doppler(&ray.p));
                     starts.push(ray);
-                    energies.push(e);
                     slots.push(x);
                 } else {
                     *stats.fates.entry("error".into()).or_insert(0) += 1;
@@ -150,12 +151,23 @@ impl Renderer {
         }
         let mut observers: Vec<PixelObserver> = energies
             .iter()
-            .map(|&e| PixelObserver::new(&self.emitters, &self.spacetime, e))
+            .zip(&dopplers)
+            .zip(&starts)
+            .map(|((&e, &d), ray)| {
+                PixelObserver::new(&self.emitters, &self.spacetime, e)
+                    .with_camera_doppler(d)
+                    .with_launch_time(ray.pos[0])
+            })
             .collect();
         let results = trace_many(&self.spacetime, &starts, &self.options, &mut observers);
         let mut rgb = vec![[0.0f64; 3]; self.width];
         let mut extra = vec![[0.0f64; 4]; self.width]; // bolometric, g·w, r·w, w
-        for ((res, obs), &x) in results.iter().zip(&observers).zip(&slots) {
+        for (((res, obs), &x), (&e_cam, &doppler)) in results
+            .iter()
+            .zip(&observers)
+            .zip(&slots)
+            .zip(energies.iter().zip(&dopplers))
+        {
             stats.rays += 1;
             stats.steps += res.steps as u64;
             *stats.fates.entry(res.fate.name().into()).or_insert(0) += 1;
@@ -168,7 +180,20 @@ impl Renderer {
             {
                 if acc.transmittance > 0.0 {
                     let sky = &self.skies[usize::from(*universe < 0)];
-                    let s = sky.radiance(*direction);
+                    // g = k·u_camera / k_t: the sky is at rest at infinity, where the
+                    // photon's energy is k_t (1 for stationary metrics).
+                    let [color_shift, beaming, gravitational] = self.sky_effects;
+                    let g = if gravitational {
+                        e_cam / res.end.p[0]
+                    } else {
+                        doppler
+                    };
+                    let g = if g.is_finite() && g > 0.0 { g } else { 1.0 };
+                    let s = sky.radiance_shifted(
+                        *direction,
+                        if color_shift { g } else { 1.0 },
+                        if beaming { g } else { 1.0 },
+                    );
                     for k in 0..3 {
                         c[k] += acc.transmittance * s[k];
                     }

@@ -9,6 +9,18 @@
 //!   lensing stretches it into arcs and Einstein rings just as it would a real point.
 //! - `image`: an equirectangular map (longitude = azimuth φ across, latitude down),
 //!   bilinearly interpolated, in linear light.
+//!
+//! The sky is at rest at infinity. A camera that measures the photon energy k·u where a
+//! static observer at infinity measures E = k_t sees it shifted by g = k·u / k_t: the
+//! Doppler shift of its motion and the gravitational shift of its depth in the well
+//! together (a static camera at r sees g = (−g_tt)^{−1/2}, 1.0010 at 1000 M). With
+//! I_ν/ν³ invariant ([`Sky::radiance_shifted`]): a star, a blackbody at T, is seen as a
+//! blackbody at gT with bolometric intensity × g⁴ (its image, a Gaussian of fixed size on
+//! the sky at infinity, shrinks by the aberration, 1/g per axis, so its flux goes as g²,
+//! as it should for a point source). Image and uniform skies carry no spectrum; they are
+//! treated as grey bodies of a 6500 K colour: each pixel's linear RGB is multiplied by
+//! the ratio of the unit-luminance blackbody colours at 6500 g K and 6500 K (bluer
+//! ahead, redder behind) and by g⁴.
 
 use scene::{SkyKind, SkyLayer};
 
@@ -98,7 +110,10 @@ impl StarField {
         }
     }
 
-    fn sample(&self, d: [f64; 3]) -> [f64; 3] {
+    /// The stars' radiance towards `d`, colour temperatures × `g_color`, intensity ×
+    /// `g_bright`⁴.
+    fn sample(&self, d: [f64; 3], g_color: f64, g_bright: f64) -> [f64; 3] {
+        let boost = g_bright.powi(4);
         let (face, u, v) = cube_coords(d);
         let n = self.cells as f64;
         let ci = (((u + 1.0) * 0.5 * n).floor() as i64).clamp(0, self.cells as i64 - 1);
@@ -134,8 +149,12 @@ impl StarField {
                 let flux = (0.02 / (unit(h3) + 0.002)).min(10.0);
                 // Colour temperature 2500–30 000 K, more cool stars than hot ones.
                 let t = 2500.0 * (12.0f64).powf(unit(h4).powi(2));
-                let col = self.table.lookup(t);
-                let s = self.brightness * flux * profile;
+                let col = if g_color == 1.0 {
+                    self.table.lookup(t)
+                } else {
+                    self.table.lookup((t * g_color).max(1.0))
+                };
+                let s = self.brightness * flux * profile * boost;
                 for k in 0..3 {
                     out[k] += s * col[k] as f64;
                 }
@@ -227,13 +246,52 @@ impl Sky {
         })
     }
 
-    /// Radiance (linear sRGB) arriving from the sky direction `d` (unit vector).
+    /// Radiance (linear sRGB) arriving from the sky direction `d` (unit vector), as a
+    /// static observer at infinity sees it.
     pub fn radiance(&self, d: [f64; 3]) -> [f64; 3] {
+        self.radiance_shifted(d, 1.0, 1.0)
+    }
+
+    /// Radiance seen with the colour shifted by `g_color` and the intensity by
+    /// `g_bright`⁴ (both g = k·u_camera / k_t for the full effect, 1 for none; see the
+    /// module docs for what a shift means for each kind of sky).
+    pub fn radiance_shifted(&self, d: [f64; 3], g_color: f64, g_bright: f64) -> [f64; 3] {
+        let grey = |c: [f64; 3]| {
+            let boost = g_bright.powi(4);
+            let tint = grey_tint(g_color);
+            [
+                c[0] * tint[0] * boost,
+                c[1] * tint[1] * boost,
+                c[2] * tint[2] * boost,
+            ]
+        };
         match self {
             Sky::Black => [0.0; 3],
-            Sky::Uniform(b) => [*b; 3],
-            Sky::Stars(s) => s.sample(d),
-            Sky::Image(i) => i.sample(d),
+            Sky::Uniform(b) => grey([*b; 3]),
+            Sky::Stars(s) => s.sample(d, g_color, g_bright),
+            Sky::Image(i) => grey(i.sample(d)),
         }
     }
+}
+
+/// Reference colour temperature of grey skies.
+pub const GREY_SKY_KELVIN: f64 = 6500.0;
+
+/// Per-channel ratio of the unit-luminance blackbody colours at 6500 g K and 6500 K: the
+/// colour change of a grey sky seen with shift g (exactly 1 for g = 1).
+pub fn grey_tint(g: f64) -> [f64; 3] {
+    if g == 1.0 {
+        return [1.0; 3];
+    }
+    let table = color::BlackbodyTable::shared();
+    let base = table.lookup(GREY_SKY_KELVIN);
+    let shifted = table.lookup((GREY_SKY_KELVIN * g).max(1.0));
+    let ratio = |k: usize| {
+        if base[k] > 0.0 {
+            (shifted[k] / base[k]).max(0.0) as f64
+        } else {
+            1.0
+        }
+    };
+    [ratio(0), ratio(1), ratio(2)]
 }

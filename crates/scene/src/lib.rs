@@ -10,7 +10,9 @@
 //!
 //! Units: geometric (G = c = 1), lengths in units of M; angles in the file are degrees.
 
+mod observer_section;
 mod render_sections;
+pub use observer_section::*;
 pub use render_sections::*;
 
 use serde::{Deserialize, Serialize};
@@ -189,6 +191,24 @@ pub struct CameraSection {
     /// Rotation of the picture about the viewing direction, degrees. Default 0.
     #[serde(default)]
     pub roll: f64,
+    /// State of motion: static (default), zamo, orbit, free_fall, velocity.
+    #[serde(default)]
+    pub observer: ObserverChoice,
+    /// observer = "orbit": prograde (default) or retrograde.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orbit: Option<OrbitSense>,
+    /// observer = "free_fall": proper time (M) since the camera passed r = distance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub proper_time: Option<f64>,
+    /// observer = "velocity": 3-velocity (units of c) along (e_r, e_θ, e_φ) of `velocity_frame`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 3]>,
+    /// Frame `velocity` is measured in: static (default) or zamo.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_frame: Option<VelocityFrame>,
+    /// observer = "velocity": contravariant 4-velocity (t, x, y, z) in Kerr–Schild coordinates.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub four_velocity: Option<[f64; 4]>,
 }
 
 fn default_fov() -> f64 {
@@ -211,6 +231,12 @@ impl Default for CameraSection {
             fov: default_fov(),
             target: [0.0; 3],
             roll: 0.0,
+            observer: ObserverChoice::Static,
+            orbit: None,
+            proper_time: None,
+            velocity: None,
+            velocity_frame: None,
+            four_velocity: None,
         }
     }
 }
@@ -639,19 +665,9 @@ impl Scene {
             }
         }
 
-        // The camera must be outside the horizon.
+        // The camera's observer must exist there (outside the horizon unless falling).
         let spacetime = self.build_spacetime()?;
-        if let Some(&rh) = spacetime.horizons().first() {
-            if rh > 0.0 && cam.distance <= rh {
-                return Err(SceneError::new(
-                    "camera.distance",
-                    format!(
-                        "{} is inside the outer horizon at r = {rh:.6} M: no observer can stay there; use camera.distance > {rh:.6}",
-                        cam.distance
-                    ),
-                ));
-            }
-        }
+        self.camera_observer(&spacetime)?;
         Ok(())
     }
 

@@ -275,6 +275,8 @@ pub struct EffectsSection {
     pub color_shift: bool,
     /// Keep the gravitational part of g (false: only the Doppler shift seen by a local static observer).
     pub gravitational_redshift: bool,
+    /// Sample the disk at the time the light left it, t_camera + (t_ray − t_launch), not at t_camera.
+    pub light_travel_time: bool,
 }
 
 impl Default for EffectsSection {
@@ -283,6 +285,7 @@ impl Default for EffectsSection {
             beaming: true,
             color_shift: true,
             gravitational_redshift: true,
+            light_travel_time: false,
         }
     }
 }

@@ -270,6 +270,8 @@ struct Lane {
     result: RayResult,
     last_rejected: bool,
     escape_radius: f64,
+    /// Started inside the outer horizon and not out yet (see `Spacetime::termination_inside`).
+    inside: bool,
 }
 
 impl Context<'_> {
@@ -323,10 +325,21 @@ impl Context<'_> {
             return Err(result);
         }
         let r0 = self.spacetime.radius(&start.pos, sheet);
-        if let Some(t) =
+        let inside = self.spacetime.starts_inside(r0, &self.bounds);
+        let vel0 = [k1[0], k1[1], k1[2], k1[3]];
+        let ended = if inside {
+            match self
+                .spacetime
+                .termination_inside(&start.pos, &vel0, r0, &self.bounds)
+            {
+                crate::InsideFate::Ended(t) => Some(t),
+                _ => None,
+            }
+        } else {
             self.spacetime
-                .termination(&start.pos, &[k1[0], k1[1], k1[2], k1[3]], r0, &self.bounds)
-        {
+                .termination(&start.pos, &vel0, r0, &self.bounds)
+        };
+        if let Some(t) = ended {
             result.fate = self.terminated(t);
             return Err(result);
         }
@@ -342,6 +355,7 @@ impl Context<'_> {
             state: start,
             result,
             last_rejected: false,
+            inside,
             escape_radius: self
                 .options
                 .escape_radius
@@ -490,9 +504,18 @@ impl Context<'_> {
         lane.result.min_radius = lane.result.min_radius.min(r_now.abs());
 
         let vel = [lane.k1[0], lane.k1[1], lane.k1[2], lane.k1[3]];
-        if let Some(t) = self
-            .spacetime
-            .termination(&lane.state.pos, &vel, r_now, &self.bounds)
+        if lane.inside {
+            match self
+                .spacetime
+                .termination_inside(&lane.state.pos, &vel, r_now, &self.bounds)
+            {
+                crate::InsideFate::Ended(t) => return Some(self.terminated(t)),
+                crate::InsideFate::Left => lane.inside = false,
+                crate::InsideFate::Still => {}
+            }
+        } else if let Some(t) =
+            self.spacetime
+                .termination(&lane.state.pos, &vel, r_now, &self.bounds)
         {
             return Some(self.terminated(t));
         }

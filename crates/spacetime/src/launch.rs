@@ -17,7 +17,7 @@
 //!   (right = e_φ, up = −e_θ).
 
 use crate::linalg::{self, Vec4};
-use crate::observer::{local_tetrad, Tetrad};
+use crate::observer::{local_tetrad, observer_tetrad, Motion, Tetrad};
 use crate::{RayState, Spacetime};
 
 /// Camera placement: distance D (units of M; for the wormhole the proper distance from
@@ -92,6 +92,26 @@ impl CameraPlacement {
         .map_err(|e| LaunchError(e.reason))?;
         Ok((pos, sheet, tetrad))
     }
+
+    /// The local frame of a camera observer in the given state of motion (see
+    /// [`crate::observer::observer_tetrad`]).
+    pub fn observer(
+        &self,
+        spacetime: &Spacetime,
+        motion: Motion,
+    ) -> Result<(Vec4, f64, Tetrad), LaunchError> {
+        let (pos, sheet) = self.position(spacetime);
+        let tetrad = observer_tetrad(
+            spacetime,
+            &pos,
+            sheet,
+            self.safe_inclination(),
+            self.azimuth,
+            motion,
+        )
+        .map_err(|e| LaunchError(e.reason))?;
+        Ok((pos, sheet, tetrad))
+    }
 }
 
 /// Backward-ray state for a photon arriving at the camera along local direction `-n`
@@ -113,16 +133,16 @@ pub fn ray_from_tetrad(
     }
     let g = spacetime.g_cov(&pos, sheet);
     let mut k = linalg::mat_vec(&g, &k_con);
-    if spacetime.is_stationary() {
+    if spacetime.is_stationary() && k[0] > 1e-12 {
         // Rescale to E = k_t = 1, the normalisation of the Bardeen rays.
-        if !(k[0] > 0.0) {
-            return Err(LaunchError(
-                "the photon has no positive Killing energy at the camera (inside an ergoregion?)"
-                    .into(),
-            ));
-        }
         let s = 1.0 / k[0];
         k = [k[0] * s, k[1] * s, k[2] * s, k[3] * s];
+    }
+    // Otherwise (a camera in an ergoregion or inside a horizon sees photons of zero or
+    // negative Killing energy, which cannot have come from infinity) the photon keeps
+    // energy 1 in the camera's frame; the ray is traced all the same.
+    if k.iter().any(|v| !v.is_finite()) {
+        return Err(LaunchError("the camera's frame is not finite".into()));
     }
     Ok(RayState { pos, p: k, sheet })
 }

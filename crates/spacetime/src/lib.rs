@@ -36,5 +36,5 @@ pub use integrate::{
 pub use launch::{CameraPlacement, LaunchError};
 pub use orbits::Direction;
 pub use spacetime::{
-    Boundaries, Conserved, CustomSpacetime, Spacetime, SpacetimeError, Termination,
+    Boundaries, Conserved, CustomSpacetime, InsideFate, Spacetime, SpacetimeError, Termination,
 };

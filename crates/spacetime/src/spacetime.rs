@@ -58,6 +58,15 @@ pub enum Termination {
     Singularity,
 }
 
+/// A ray that started inside the outer horizon: still inside, out (an ordinary ray from
+/// now on), or ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum InsideFate {
+    Still,
+    Left,
+    Ended(Termination),
+}
+
 /// Where rays end in a spacetime (see [`Spacetime::termination`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Boundaries {
@@ -489,6 +498,61 @@ impl Spacetime {
                 }
             }
         }
+    }
+
+    /// Whether a ray starting at signed radius `r` starts inside the outer horizon's
+    /// capture radius (a camera falling through the horizon); such a ray is judged by
+    /// [`Spacetime::termination_inside`] until it is out.
+    pub fn starts_inside(&self, r: f64, bounds: &Boundaries) -> bool {
+        matches!(self, Spacetime::KerrNewman(_))
+            && bounds
+                .horizon
+                .is_some_and(|rh| rh > 0.0 && r > 0.0 && r < bounds.capture_radius)
+    }
+
+    /// Fate of a ray that started inside the outer horizon r+ (see
+    /// [`Spacetime::starts_inside`]).
+    ///
+    /// Between the horizons r is a time coordinate: every past-directed ray moves to
+    /// larger r. Those that came in from our exterior cross the future horizon (regular
+    /// in ingoing Kerr–Schild coordinates) at finite t with finite dt/dr, and from then on
+    /// are ordinary rays. The others came through the other branch of the past boundary
+    /// of the black-hole interior (from the white hole / the other exterior of the
+    /// eternal hole): they reach r+ only as t → −∞, with dt/dr ∝ 1/(r+ − r). Such a ray
+    /// ends as `Horizon` once it is within 5 % of M of r+ (either side: it approaches r+
+    /// without bound) and |dx/dλ| exceeds 1000 |dr/dλ| or 10⁶ (a crossing ray has
+    /// |dx/dλ|/|dr/dλ| and |dx/dλ| of order one there); nothing reaches the camera along
+    /// it (its light is redshifted to nothing).
+    pub fn termination_inside(
+        &self,
+        pos: &Vec4,
+        vel: &Vec4,
+        r: f64,
+        bounds: &Boundaries,
+    ) -> InsideFate {
+        let (Spacetime::KerrNewman(kn), Some(rh)) = (self, bounds.horizon) else {
+            return InsideFate::Left;
+        };
+        if !(r > 0.0) || r >= bounds.capture_radius {
+            return InsideFate::Left;
+        }
+        let a2 = kn.spin * kn.spin;
+        let sigma = r * r + a2 * (pos[3] / r) * (pos[3] / r);
+        if sigma < bounds.singular_sigma {
+            return InsideFate::Ended(Termination::Singularity);
+        }
+        if rh - r < 0.05 * self.scale() {
+            let rdot = kn.radial_velocity(pos, vel, r).abs();
+            let speed = vel[0]
+                .abs()
+                .max((vel[1] * vel[1] + vel[2] * vel[2] + vel[3] * vel[3]).sqrt());
+            // The second test catches a ray that the integrator has carried a hair past
+            // r+ (it approaches r+ without bound, so rounding may put it either side).
+            if speed > 1e3 * rdot || speed > 1e6 {
+                return InsideFate::Ended(Termination::Horizon);
+            }
+        }
+        InsideFate::Still
     }
 
     /// Distance outside the outer horizon at which rays count as captured.
