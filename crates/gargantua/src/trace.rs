@@ -91,22 +91,43 @@ pub fn run(scene: &Scene, alpha: f64, beta: f64, with_path: bool) -> Result<(), 
         )));
     }
     let spacetime = scene.build_spacetime()?;
-    let camera = scene.camera_placement();
-    let start =
-        image_plane_ray(&spacetime, &camera, alpha, beta).map_err(|e| Failure::input(e.0))?;
+    let (start, camera_energy) = if scene.camera.observer == scene::ObserverChoice::Static {
+        let camera = scene.camera_placement();
+        let start =
+            image_plane_ray(&spacetime, &camera, alpha, beta).map_err(|e| Failure::input(e.0))?;
+        // The photon's energy measured by the camera observer (k·u), for redshift factors.
+        let camera_energy = camera
+            .tetrad(&spacetime)
+            .map(|(_, _, t)| {
+                start
+                    .p
+                    .iter()
+                    .zip(t.u.iter())
+                    .map(|(k, u)| k * u)
+                    .sum::<f64>()
+            })
+            .unwrap_or(1.0);
+        (start, camera_energy)
+    } else {
+        // A moving camera: (α, β) are positions on a screen at the camera's distance in
+        // its own (boosted) frame, n ∝ −D e_r + α e_φ − β e_θ, as for `screen_ray`.
+        let (camera, motion) = scene.camera_observer(&spacetime)?;
+        let (pos, sheet, tetrad) = camera
+            .observer(&spacetime, motion)
+            .map_err(|e| Failure::input(e.0))?;
+        let d = camera.distance.abs();
+        let n = spacetime::linalg::normalize3(&[-d, -beta, alpha]);
+        let start = spacetime::launch::ray_from_tetrad(&spacetime, pos, sheet, &tetrad, n)
+            .map_err(|e| Failure::input(e.0))?;
+        let e: f64 = start
+            .p
+            .iter()
+            .zip(tetrad.u.iter())
+            .map(|(k, u)| k * u)
+            .sum();
+        (start, e)
+    };
     let options = scene.trace_options();
-    // The photon's energy measured by the camera observer (k·u), for redshift factors.
-    let camera_energy = camera
-        .tetrad(&spacetime)
-        .map(|(_, _, t)| {
-            start
-                .p
-                .iter()
-                .zip(t.u.iter())
-                .map(|(k, u)| k * u)
-                .sum::<f64>()
-        })
-        .unwrap_or(1.0);
     let direction = if scene.disk.prograde {
         Direction::Prograde
     } else {

@@ -186,3 +186,91 @@ fn resolved_scene_round_trips() {
     let again = load(&s.to_toml(), &[]).unwrap();
     assert_eq!(s, again);
 }
+
+#[test]
+fn observer_keys_are_checked_and_errors_name_the_key_and_the_allowed_range() {
+    let kerr = [
+        "spacetime.kind=kerr",
+        "spacetime.spin=0.9",
+        "camera.inclination=90",
+    ];
+    let with = |extra: &[&str]| {
+        let mut all: Vec<&str> = kerr.to_vec();
+        all.extend_from_slice(extra);
+        load("", &all)
+    };
+    // Inside the prograde photon orbit (1.557855): no circular orbit, and the message
+    // gives the allowed range.
+    let e = with(&["camera.observer=orbit", "camera.distance=1.5"]).unwrap_err();
+    assert_eq!(e.key, "camera.distance");
+    assert!(e.message.contains("1.557855"), "{}", e.message);
+    let e = with(&[
+        "camera.observer=orbit",
+        "camera.orbit=retrograde",
+        "camera.distance=3.5",
+    ])
+    .unwrap_err();
+    assert!(e.message.contains("3.910268"), "{}", e.message);
+    assert!(with(&["camera.observer=orbit", "camera.distance=10"]).is_ok());
+    let e = load("", &["camera.observer=orbit", "camera.inclination=60"]).unwrap_err();
+    assert_eq!(e.key, "camera.inclination");
+    // Keys of another observer.
+    let e = with(&["camera.orbit=prograde"]).unwrap_err();
+    assert_eq!(e.key, "camera.orbit");
+    let e = with(&["camera.proper_time=3"]).unwrap_err();
+    assert_eq!(e.key, "camera.proper_time");
+    // Static cameras may not be inside the horizon; falling ones may, down to r−.
+    let e = with(&["camera.distance=1.2"]).unwrap_err();
+    assert!(
+        e.message.contains("1.435890") && e.message.contains("free_fall"),
+        "{}",
+        e.message
+    );
+    assert!(with(&["camera.observer=free_fall", "camera.distance=1.2"]).is_ok());
+    let e = with(&["camera.observer=free_fall", "camera.distance=0.5"]).unwrap_err();
+    assert!(e.message.contains("inner"), "{}", e.message);
+    let e = with(&[
+        "camera.observer=free_fall",
+        "camera.distance=30",
+        "camera.proper_time=80",
+    ])
+    .unwrap_err();
+    assert_eq!(e.key, "camera.proper_time");
+    assert!(e.message.contains("allowed 0 ≤ τ <"), "{}", e.message);
+    // Velocities.
+    let e = with(&["camera.observer=velocity", "camera.velocity=[0.8, 0.7, 0]"]).unwrap_err();
+    assert_eq!(e.key, "camera.velocity");
+    let e = with(&["camera.observer=velocity"]).unwrap_err();
+    assert_eq!(e.key, "camera.velocity");
+    let e = with(&[
+        "camera.observer=velocity",
+        "camera.four_velocity=[1, 2, 0, 0]",
+    ])
+    .unwrap_err();
+    assert_eq!(e.key, "camera.four_velocity");
+    assert!(e.message.contains("timelike"), "{}", e.message);
+    let e = with(&[
+        "camera.observer=velocity",
+        "camera.velocity=[0, 0, 0.5]",
+        "camera.distance=1.8",
+    ])
+    .unwrap_err();
+    assert!(e.message.contains("ZAMO"), "{}", e.message);
+    assert!(with(&[
+        "camera.observer=velocity",
+        "camera.velocity=[0, 0, 0.5]",
+        "camera.velocity_frame=zamo",
+        "camera.distance=1.8"
+    ])
+    .is_ok());
+    let e = load("", &["camera.observer=drifting"]).unwrap_err();
+    assert!(e.message.contains("free_fall"), "{}", e.message);
+    // The resolved scene reads back identically.
+    let s = with(&[
+        "camera.observer=free_fall",
+        "camera.distance=30",
+        "camera.proper_time=10",
+    ])
+    .unwrap();
+    assert_eq!(load(&s.to_toml(), &[]).unwrap(), s);
+}
