@@ -121,6 +121,13 @@ impl Camera {
         ))
     }
 
+    /// The viewing axes (forward, right, up) in tetrad components (e_r, e_θ, e_φ) and the
+    /// screen scale s (radians per pixel at the centre): what another back end needs to
+    /// launch the same rays from the same tetrad.
+    pub fn screen_axes(&self) -> ([f64; 3], [f64; 3], [f64; 3], f64) {
+        (self.forward, self.right, self.up, self.scale)
+    }
+
     /// Angular size of one pixel at the centre, radians.
     pub fn pixel_angle(&self) -> f64 {
         self.scale

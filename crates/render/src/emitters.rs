@@ -890,3 +890,159 @@ impl StepObserver for PixelObserver<'_> {
         true
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Plain data for other back ends (the GPU crate uploads exactly these numbers and tables,
+// so both back ends work from one set of emitter parameters).
+
+/// The volumetric disk's parameters and its radial lookup table.
+#[derive(Clone, Debug)]
+pub struct VolumeDiskData {
+    pub r_in: f64,
+    /// Outer radius including the soft edge (where the table ends).
+    pub r_max: f64,
+    pub thickness: f64,
+    pub flare: f64,
+    pub kappa: f64,
+    pub brightness: f64,
+    pub temperature: f64,
+    /// exp(1.2 contrast): the largest noise factor (1 without noise).
+    pub max_turbulence: f64,
+    /// [radial density factor, temperature profile] on `table.len()` radii evenly from
+    /// r_in to r_max (the CPU's own interpolation table).
+    pub table: Vec<[f64; 2]>,
+    pub noise: Option<NoiseData>,
+    /// (weight, pattern time) of the two cross-faded noise copies.
+    pub copies: [(f64, f64); 2],
+}
+
+/// The disk's turbulence parameters.
+#[derive(Clone, Debug)]
+pub struct NoiseData {
+    /// The Perlin permutation, packed four entries per word ([`Perlin::permutation_packed_u32`]).
+    pub permutation: [u32; 64],
+    pub octaves: u32,
+    pub scale_r: f64,
+    pub cells_phi: u32,
+    pub scale_z: f64,
+    pub contrast: f64,
+    pub lacunarity: f64,
+    pub gain: f64,
+}
+
+/// The thin disk's parameters.
+#[derive(Clone, Copy, Debug)]
+pub struct ThinDiskData {
+    pub r_in: f64,
+    pub r_out: f64,
+    pub temperature: f64,
+    pub brightness: f64,
+    /// Page–Thorne flux (a Kerr hole) rather than the Shakura–Sunyaev shape.
+    pub page_thorne: bool,
+}
+
+/// The hydrogen orbital's parameters.
+#[derive(Clone, Copy, Debug)]
+pub struct OrbitalData {
+    pub n: u32,
+    pub l: u32,
+    pub m: i32,
+    pub real: bool,
+    /// Radial normalisation and angular normalisation of |Y|² ([`Orbital::normalisation`]).
+    pub radial_norm: f64,
+    pub angular_norm2: f64,
+    pub bohr: f64,
+    pub radius: f64,
+    pub inv_max: f64,
+    pub brightness: f64,
+    pub opacity: f64,
+    /// Unit-luminance colour of the orbital's temperature (from the blackbody table).
+    pub color: [f32; 3],
+}
+
+impl VolumeDisk {
+    /// The disk's parameters and tables, as the CPU uses them.
+    pub fn data(&self) -> VolumeDiskData {
+        VolumeDiskData {
+            r_in: self.r_in,
+            r_max: self.r_max(),
+            thickness: self.thickness,
+            flare: self.flare,
+            kappa: self.kappa,
+            brightness: self.brightness,
+            temperature: self.temperature,
+            max_turbulence: self.max_turbulence(),
+            table: self.table.clone(),
+            noise: self.noise.as_ref().map(|n| NoiseData {
+                permutation: n.perlin.permutation_packed_u32(),
+                octaves: n.octaves,
+                scale_r: n.scale_r,
+                cells_phi: n.cells_phi,
+                scale_z: n.scale_z,
+                contrast: n.contrast,
+                lacunarity: n.lacunarity,
+                gain: n.gain,
+            }),
+            copies: self.crossfade.copies,
+        }
+    }
+}
+
+impl ThinEmitter {
+    /// The disk's parameters.
+    pub fn data(&self) -> ThinDiskData {
+        ThinDiskData {
+            r_in: self.r_in,
+            r_out: self.r_out,
+            temperature: self.temperature,
+            brightness: self.brightness,
+            page_thorne: self.disk.is_some(),
+        }
+    }
+
+    /// [F/F_max, bolometric value] at `cells + 1` radii evenly from r_in to r_out: the
+    /// normalised flux that sets colour and brightness, and what the bolometric channel
+    /// records (F/π in Page–Thorne units, or F/F_max for the Shakura–Sunyaev shape).
+    pub fn flux_table(&self, cells: usize) -> Vec<[f64; 2]> {
+        (0..=cells)
+            .map(|i| {
+                let r = self.r_in + (self.r_out - self.r_in) * i as f64 / cells as f64;
+                let (f, _) = self.flux_and_temperature(r);
+                let bol = if self.disk.is_some() {
+                    self.physical_flux(r) / std::f64::consts::PI
+                } else {
+                    f
+                };
+                [f, bol]
+            })
+            .collect()
+    }
+}
+
+impl OrbitalEmitter {
+    /// The orbital's parameters.
+    pub fn data(&self, table: &color::BlackbodyTable) -> OrbitalData {
+        let (radial_norm, angular_norm2) = self.orbital.normalisation();
+        OrbitalData {
+            n: self.orbital.n(),
+            l: self.orbital.l(),
+            m: self.orbital.m(),
+            real: self.orbital.kind() == OrbitalKind::Real,
+            radial_norm,
+            angular_norm2,
+            bohr: self.bohr,
+            radius: self.radius,
+            inv_max: self.inv_max,
+            brightness: self.brightness,
+            opacity: self.opacity,
+            color: table.lookup(self.temperature),
+        }
+    }
+}
+
+impl Emitters {
+    /// The blackbody colour table every emitter reads.
+    pub fn table(&self) -> &'static color::BlackbodyTable {
+        self.table
+    }
+}

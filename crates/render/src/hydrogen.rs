@@ -148,6 +148,12 @@ impl Orbital {
         self.kind
     }
 
+    /// (radial normalisation √[(2/n)³ (n−l−1)!/(2n (n+l)!)], angular normalisation of
+    /// |Y|²): the constants [`Orbital::density`] multiplies by, for other back ends.
+    pub fn normalisation(&self) -> (f64, f64) {
+        (self.radial_norm, self.angular_norm2)
+    }
+
     /// The radial function R_nl(r) (a₀^{−3/2}), r in a₀. Zero for r = ∞.
     pub fn radial_wavefunction(&self, r: f64) -> f64 {
         let rho = 2.0 * r / self.n as f64;

@@ -41,20 +41,7 @@ impl Format {
 /// render holds one float film and the bloom's own buffer, never a second copy.
 pub fn post_process(frame: &mut Frame, post: &PostSection) {
     if post.channel == Channel::Bolometric {
-        // Grey from the bolometric channel, normalised so its 99.5th percentile is 1
-        // before exposure (the channel's absolute units depend on the emitter).
-        let mut v: Vec<f32> = frame
-            .bolometric
-            .iter()
-            .copied()
-            .filter(|b| *b > 0.0)
-            .collect();
-        v.sort_by(f32::total_cmp);
-        let scale = v
-            .get((v.len() as f64 * 0.995) as usize)
-            .copied()
-            .filter(|s| *s > 0.0)
-            .unwrap_or(1.0);
+        let scale = bolometric_grey_scale(&frame.bolometric);
         for (c, b) in frame.rgb.iter_mut().zip(&frame.bolometric) {
             *c = [b / scale; 3];
         }
@@ -73,6 +60,18 @@ pub fn post_process(frame: &mut Frame, post: &PostSection) {
         // failure would leave the image without bloom rather than abort the render.
         let _ = apply_bloom(&mut frame.rgb, frame.width, frame.height, &settings);
     }
+}
+
+/// The divisor that turns the bolometric channel into grey for `post.channel =
+/// "bolometric"`: its 99.5th percentile over the pixels that received light, so that
+/// value is 1 before exposure (the channel's absolute units depend on the emitter).
+pub fn bolometric_grey_scale(bolometric: &[f32]) -> f32 {
+    let mut v: Vec<f32> = bolometric.iter().copied().filter(|b| *b > 0.0).collect();
+    v.sort_by(f32::total_cmp);
+    v.get((v.len() as f64 * 0.995) as usize)
+        .copied()
+        .filter(|s| *s > 0.0)
+        .unwrap_or(1.0)
 }
 
 /// Tone maps and encodes to 8-bit sRGB with triangular-PDF dither (deterministic).
@@ -141,11 +140,28 @@ pub fn write_atomically(
 /// Writes the frame as PNG (display pipeline) or EXR (post-processed linear colour and
 /// the physical channels). Consumes the frame: post-processing happens in place.
 pub fn write_frame(mut frame: Frame, post: &PostSection, path: &Path) -> Result<(), String> {
-    let format = Format::from_path(path)?;
+    Format::from_path(path)?;
     post_process(&mut frame, post);
+    write_processed(&frame, None, post.tone_map, path)
+}
+
+/// Writes a frame whose colour is already post-processed (exposure, bloom): PNG from
+/// `display` when given (already tone-mapped into [0, 1], as the GPU back end delivers
+/// it), else from the frame's colour tone-mapped with `tone`; EXR from the frame.
+pub fn write_processed(
+    frame: &Frame,
+    display: Option<&[[f32; 3]]>,
+    tone: ToneMapKind,
+    path: &Path,
+) -> Result<(), String> {
+    let format = Format::from_path(path)?;
     write_atomically(path, |tmp| match format {
         Format::Png => {
-            let bytes = to_srgb8(&frame.rgb, post.tone_map);
+            let bytes = match display {
+                // ToneMap::None only clamps to [0, 1]: the identity on tone-mapped values.
+                Some(d) => to_srgb8(d, ToneMapKind::None),
+                None => to_srgb8(&frame.rgb, tone),
+            };
             image::save_buffer_with_format(
                 tmp,
                 &bytes,

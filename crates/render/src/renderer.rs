@@ -103,6 +103,19 @@ impl Renderer {
     pub fn height(&self) -> usize {
         self.height
     }
+    /// The integration settings of the picture (tolerance, escape radius, capture).
+    pub fn options(&self) -> &TraceOptions {
+        &self.options
+    }
+    /// The home and second skies.
+    pub fn skies(&self) -> &[Sky; 2] {
+        &self.skies
+    }
+    /// Strata per pixel side (spp = n²).
+    pub fn strata(&self) -> u32 {
+        self.strata
+    }
+
     /// Samples per pixel actually taken (n²).
     pub fn spp(&self) -> u32 {
         self.strata * self.strata

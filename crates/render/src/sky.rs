@@ -237,3 +237,47 @@ impl Sky {
         }
     }
 }
+
+/// A sky's parameters as plain data, for other back ends (the GPU crate), which must
+/// reproduce [`Sky::radiance`] from exactly these numbers.
+#[derive(Clone, Copy, Debug)]
+pub enum SkyData<'a> {
+    Black,
+    Uniform(f64),
+    Stars {
+        cells: u32,
+        probability: f64,
+        sigma: f64,
+        seed: u32,
+        brightness: f64,
+    },
+    Image {
+        width: usize,
+        height: usize,
+        pixels: &'a [[f32; 3]],
+        brightness: f64,
+    },
+}
+
+impl Sky {
+    /// The sky's parameters (see [`SkyData`]).
+    pub fn data(&self) -> SkyData<'_> {
+        match self {
+            Sky::Black => SkyData::Black,
+            Sky::Uniform(b) => SkyData::Uniform(*b),
+            Sky::Stars(s) => SkyData::Stars {
+                cells: s.cells,
+                probability: s.probability,
+                sigma: s.sigma,
+                seed: s.seed,
+                brightness: s.brightness,
+            },
+            Sky::Image(i) => SkyData::Image {
+                width: i.width,
+                height: i.height,
+                pixels: &i.pixels,
+                brightness: i.brightness,
+            },
+        }
+    }
+}

@@ -1,0 +1,581 @@
+//! The GPU renderer: buffers, pipelines, tiled dispatch, read-back, post-processing.
+
+use crate::context::{Gpu, GpuError};
+use crate::layout::{Params, PostParams, Tile};
+use crate::scene_data::{self, SceneData};
+use render::renderer::{Frame, Stats};
+use scene::{Channel, PostSection, ToneMapKind};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+use wgpu::util::DeviceExt;
+
+/// Wall time one dispatch should take: far below any driver watchdog (Windows resets a
+/// GPU that runs a command for 2 s), long enough that the per-band overhead is small.
+const TARGET_DISPATCH: Duration = Duration::from_millis(150);
+/// Rows of the first band, before the first timing is known.
+const FIRST_BAND_RAYS: usize = 4096;
+
+/// How a render ended.
+pub enum Outcome {
+    Complete(Frame),
+    /// Stopped between bands (the stop flag was raised).
+    Interrupted {
+        done: usize,
+        total: usize,
+    },
+}
+
+/// The post-processed film: linear colour after exposure and bloom (for EXR) and its
+/// tone-mapped display version in [0, 1] (for PNG).
+pub struct PostOutput {
+    pub rgb: Vec<[f32; 3]>,
+    pub display: Vec<[f32; 3]>,
+}
+
+/// Seconds spent, for benchmarks.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Timings {
+    pub trace: f64,
+    pub post: f64,
+}
+
+/// A scene ready to render on the GPU.
+pub struct GpuRenderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    width: usize,
+    height: usize,
+    spp: u32,
+    trace_pipeline: wgpu::ComputePipeline,
+    trace_bind: wgpu::BindGroup,
+    tile_buffer: wgpu::Buffer,
+    film_rgb: wgpu::Buffer,
+    film_aux: wgpu::Buffer,
+    counters: wgpu::Buffer,
+    counters_read: wgpu::Buffer,
+    post_layout: wgpu::BindGroupLayout,
+    post_pipelines: [wgpu::ComputePipeline; 4],
+    /// Rows per band that keep a dispatch near [`TARGET_DISPATCH`] (adapted as it runs).
+    band_rows: std::cell::Cell<usize>,
+}
+
+fn entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+const UNIFORM: wgpu::BufferBindingType = wgpu::BufferBindingType::Uniform;
+const READ: wgpu::BufferBindingType = wgpu::BufferBindingType::Storage { read_only: true };
+const WRITE: wgpu::BufferBindingType = wgpu::BufferBindingType::Storage { read_only: false };
+
+fn bind(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    buffers: &[&wgpu::Buffer],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = buffers
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout,
+        entries: &entries,
+    })
+}
+
+fn storage(device: &wgpu::Device, label: &str, data: &[[f32; 4]]) -> wgpu::Buffer {
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::cast_slice(data),
+        usage: wgpu::BufferUsages::STORAGE,
+    })
+}
+
+fn film_buffer(device: &wgpu::Device, label: &str, pixels: usize) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: (pixels.max(1) * 16) as u64,
+        usage: wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_SRC
+            | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+fn pipelines(
+    device: &wgpu::Device,
+    source: String,
+    layout: &wgpu::BindGroupLayout,
+    entries: &[&str],
+) -> Result<Vec<wgpu::ComputePipeline>, GpuError> {
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("gargantua"),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: None,
+        bind_group_layouts: &[Some(layout)],
+        immediate_size: 0,
+    });
+    let out = entries
+        .iter()
+        .map(|e| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(e),
+                layout: Some(&pl),
+                module: &module,
+                entry_point: Some(e),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        })
+        .collect();
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(GpuError::Device(format!("shader: {e}")));
+    }
+    Ok(out)
+}
+
+impl GpuRenderer {
+    /// Uploads a scene prepared by the CPU back end's [`render::Renderer`].
+    pub fn new(gpu: &Gpu, cpu: &render::Renderer) -> Result<GpuRenderer, GpuError> {
+        let data: SceneData = scene_data::build(cpu)?;
+        let device = gpu.device.clone();
+        let queue = gpu.queue.clone();
+        let (width, height) = (cpu.width(), cpu.height());
+        let pixels = width * height;
+        let limit = device.limits().max_storage_buffer_binding_size as usize;
+        if pixels * 16 > limit {
+            return Err(GpuError::Unsupported(format!(
+                "{width} × {height} needs {} MiB film buffers, more than this device's {} MiB",
+                pixels * 16 >> 20,
+                limit >> 20
+            )));
+        }
+        let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("params"),
+            contents: bytemuck::bytes_of(&data.params),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let tile_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("tile"),
+            size: std::mem::size_of::<Tile>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let tables = storage(&device, "tables", &data.tables);
+        let blackbody = storage(&device, "blackbody", &data.blackbody);
+        let sky = storage(&device, "sky", &data.sky_pixels);
+        let film_rgb = film_buffer(&device, "film rgb", pixels);
+        let film_aux = film_buffer(&device, "film aux", pixels);
+        let counters = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("counters"),
+            size: 32,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let counters_read = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("counters read"),
+            size: 32,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let trace_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("trace"),
+            entries: &[
+                entry(0, UNIFORM),
+                entry(1, UNIFORM),
+                entry(2, READ),
+                entry(3, READ),
+                entry(4, READ),
+                entry(5, WRITE),
+                entry(6, WRITE),
+                entry(7, WRITE),
+            ],
+        });
+        let trace_pipeline = pipelines(
+            &device,
+            crate::shaders::trace_source(),
+            &trace_layout,
+            &["render_tile"],
+        )?
+        .remove(0);
+        let trace_bind = bind(
+            &device,
+            &trace_layout,
+            &[
+                &params,
+                &tile_buffer,
+                &tables,
+                &blackbody,
+                &sky,
+                &film_rgb,
+                &film_aux,
+                &counters,
+            ],
+        );
+        let post_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("post"),
+            entries: &[
+                entry(0, UNIFORM),
+                entry(1, READ),
+                entry(2, READ),
+                entry(3, WRITE),
+                entry(4, WRITE),
+                entry(5, WRITE),
+                entry(6, WRITE),
+                entry(7, READ),
+            ],
+        });
+        let mut post = pipelines(
+            &device,
+            crate::shaders::post_source(),
+            &post_layout,
+            &["prepare", "blur_h", "blur_v", "combine"],
+        )?;
+        let post_pipelines = [
+            post.remove(0),
+            post.remove(0),
+            post.remove(0),
+            post.remove(0),
+        ];
+        let first = (FIRST_BAND_RAYS / (width * cpu.spp() as usize).max(1)).clamp(1, height.max(1));
+        Ok(GpuRenderer {
+            device,
+            queue,
+            width,
+            height,
+            spp: cpu.spp(),
+            trace_pipeline,
+            trace_bind,
+            tile_buffer,
+            film_rgb,
+            film_aux,
+            counters,
+            counters_read,
+            post_layout,
+            post_pipelines,
+            band_rows: std::cell::Cell::new(first),
+        })
+    }
+
+    pub fn width(&self) -> usize {
+        self.width
+    }
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| GpuError::Device(e.to_string()))
+    }
+
+    /// Traces one band of rows and waits for it; returns the band's counters.
+    fn trace_band(&self, y0: usize, rows: usize) -> Result<[u32; 8], GpuError> {
+        let tile = Tile {
+            y0: y0 as u32,
+            rows: rows as u32,
+            _pad0: 0,
+            _pad1: 0,
+        };
+        self.queue
+            .write_buffer(&self.tile_buffer, 0, bytemuck::bytes_of(&tile));
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        enc.clear_buffer(&self.counters, 0, None);
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("trace"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.trace_pipeline);
+            pass.set_bind_group(0, &self.trace_bind, &[]);
+            pass.dispatch_workgroups(
+                (self.width as u32).div_ceil(8),
+                (rows as u32).div_ceil(8),
+                1,
+            );
+        }
+        enc.copy_buffer_to_buffer(&self.counters, 0, &self.counters_read, 0, 32);
+        self.queue.submit([enc.finish()]);
+        let words = self.read(&self.counters_read, 32)?;
+        let mut out = [0u32; 8];
+        out.copy_from_slice(&words);
+        Ok(out)
+    }
+
+    /// Maps a MAP_READ buffer and returns its first `bytes` as u32 words.
+    fn read(&self, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<u32>, GpuError> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        buffer.map_async(wgpu::MapMode::Read, 0..bytes, move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        rx.recv()
+            .map_err(|e| GpuError::Device(e.to_string()))?
+            .map_err(|e| GpuError::Device(e.to_string()))?;
+        let words = {
+            let view = buffer
+                .get_mapped_range(0..bytes)
+                .map_err(|e| GpuError::Device(e.to_string()))?;
+            bytemuck::cast_slice::<u8, u32>(&view).to_vec()
+        };
+        buffer.unmap();
+        Ok(words)
+    }
+
+    /// Copies a device buffer of `pixels` vec4 texels back to the host.
+    fn read_texels(&self, src: &wgpu::Buffer) -> Result<Vec<[f32; 4]>, GpuError> {
+        let bytes = (self.width * self.height).max(1) as u64 * 16;
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("staging"),
+            size: bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        enc.copy_buffer_to_buffer(src, 0, &staging, 0, bytes);
+        self.queue.submit([enc.finish()]);
+        let words = self.read(&staging, bytes)?;
+        Ok(bytemuck::cast_slice::<u32, [f32; 4]>(&words).to_vec())
+    }
+
+    /// Traces every band into the film on the device, calling `progress(rows_done)` after
+    /// each; stops early (returning the rows done) when `stop` is raised.
+    pub fn trace(
+        &self,
+        stop: &AtomicBool,
+        progress: &dyn Fn(usize),
+    ) -> Result<(usize, Stats), GpuError> {
+        let mut stats = Stats {
+            spp: self.spp,
+            ..Default::default()
+        };
+        let names = [
+            "horizon",
+            "escaped",
+            "singularity",
+            "max_steps",
+            "absorbed",
+            "error",
+        ];
+        let mut y = 0;
+        while y < self.height {
+            if stop.load(Ordering::Relaxed) {
+                return Ok((y, stats));
+            }
+            let rows = self.band_rows.get().min(self.height - y);
+            let t0 = Instant::now();
+            let c = self.trace_band(y, rows)?;
+            let dt = t0.elapsed();
+            // Adapt the band to the device: aim at TARGET_DISPATCH per band, growing by at
+            // most 4× at a time (the next rows may be slower than these).
+            let per_row = dt.as_secs_f64() / rows as f64;
+            let ideal = (TARGET_DISPATCH.as_secs_f64() / per_row.max(1e-9)) as usize;
+            self.band_rows
+                .set(ideal.clamp(1, (4 * rows).max(1)).min(self.height.max(1)));
+            for (i, name) in names.iter().enumerate() {
+                if c[i] > 0 {
+                    *stats.fates.entry((*name).into()).or_insert(0) += c[i] as u64;
+                }
+            }
+            stats.rays += c[..6].iter().map(|&v| v as u64).sum::<u64>();
+            stats.steps += c[6] as u64;
+            stats.nan_pixels += c[7] as u64;
+            y += rows;
+            progress(y);
+        }
+        Ok((y, stats))
+    }
+
+    /// Renders the linear film (as the CPU's `Renderer::render`), tiled; the film also
+    /// stays on the device for [`GpuRenderer::post`].
+    pub fn render(&self, stop: &AtomicBool, progress: &dyn Fn(usize)) -> Result<Outcome, GpuError> {
+        let (done, stats) = self.trace(stop, progress)?;
+        if done < self.height {
+            return Ok(Outcome::Interrupted {
+                done,
+                total: self.height,
+            });
+        }
+        let rgb = self.read_texels(&self.film_rgb)?;
+        let aux = self.read_texels(&self.film_aux)?;
+        let n = self.width * self.height;
+        Ok(Outcome::Complete(Frame {
+            width: self.width,
+            height: self.height,
+            rgb: rgb[..n].iter().map(|c| [c[0], c[1], c[2]]).collect(),
+            bolometric: aux[..n].iter().map(|c| c[0]).collect(),
+            redshift: aux[..n].iter().map(|c| c[1]).collect(),
+            radius: aux[..n].iter().map(|c| c[2]).collect(),
+            stats,
+        }))
+    }
+
+    /// Runs the post-processing passes on the film held on the device and waits; with
+    /// `read_back` the result is copied to the host. `bolometric` is the film's
+    /// bolometric channel, needed only for `post.channel = "bolometric"` (its 99.5th
+    /// percentile sets the grey scale, as on the CPU).
+    pub fn post(
+        &self,
+        post: &PostSection,
+        bolometric: Option<&[f32]>,
+        read_back: bool,
+    ) -> Result<Option<PostOutput>, GpuError> {
+        let b = &post.bloom;
+        let bloom = b.enabled && b.strength > 0.0 && b.passes > 0;
+        let radius = (b.radius * self.height as f64).max(0.5) as f32;
+        let kernel = if bloom {
+            render::post::gaussian_kernel(
+                radius,
+                render::post::kernel_radius_cap(self.width, self.height),
+            )
+        } else {
+            vec![1.0]
+        };
+        let knee = b.knee as f32;
+        let grey_scale = match (post.channel, bolometric) {
+            (Channel::Bolometric, Some(bol)) => render::output::bolometric_grey_scale(bol),
+            (Channel::Bolometric, None) => {
+                let aux = self.read_texels(&self.film_aux)?;
+                let bol: Vec<f32> = aux.iter().map(|c| c[0]).collect();
+                render::output::bolometric_grey_scale(&bol[..self.width * self.height])
+            }
+            _ => 0.0,
+        };
+        let q = PostParams {
+            width: self.width as u32,
+            height: self.height as u32,
+            kernel_len: kernel.len() as u32,
+            tone: match post.tone_map {
+                ToneMapKind::Aces => 0,
+                ToneMapKind::Reinhard => 1,
+                ToneMapKind::None => 2,
+            },
+            exposure_scale: (post.exposure as f32).exp2(),
+            threshold: b.threshold as f32,
+            knee,
+            strength: if bloom { b.strength as f32 } else { 0.0 },
+            grey_scale,
+            int_knee: if knee.fract() == 0.0 && knee <= 64.0 {
+                knee as i32
+            } else {
+                -1
+            },
+            _pad0: 0,
+            _pad1: 0,
+        };
+        let pixels = self.width * self.height;
+        let uniform = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("post params"),
+                contents: bytemuck::bytes_of(&q),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+        let kernel_buf = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("kernel"),
+                contents: bytemuck::cast_slice(&kernel),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+        let base = film_buffer(&self.device, "base", pixels);
+        let bloom_a = film_buffer(&self.device, "bloom a", pixels);
+        let bloom_b = film_buffer(&self.device, "bloom b", pixels);
+        let display = film_buffer(&self.device, "display", pixels);
+        let group = bind(
+            &self.device,
+            &self.post_layout,
+            &[
+                &uniform,
+                &self.film_rgb,
+                &self.film_aux,
+                &base,
+                &bloom_a,
+                &bloom_b,
+                &display,
+                &kernel_buf,
+            ],
+        );
+        let (gx, gy) = (
+            (self.width as u32).div_ceil(8),
+            (self.height as u32).div_ceil(8),
+        );
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("post"),
+                timestamp_writes: None,
+            });
+            pass.set_bind_group(0, &group, &[]);
+            pass.set_pipeline(&self.post_pipelines[0]);
+            pass.dispatch_workgroups(gx, gy, 1);
+            if bloom && kernel.len() > 1 {
+                for _ in 0..b.passes {
+                    pass.set_pipeline(&self.post_pipelines[1]);
+                    pass.dispatch_workgroups(gx, gy, 1);
+                    pass.set_pipeline(&self.post_pipelines[2]);
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
+            }
+            pass.set_pipeline(&self.post_pipelines[3]);
+            pass.dispatch_workgroups(gx, gy, 1);
+        }
+        self.queue.submit([enc.finish()]);
+        if !read_back {
+            self.wait()?;
+            return Ok(None);
+        }
+        let rgb = self.read_texels(&base)?;
+        let disp = self.read_texels(&display)?;
+        Ok(Some(PostOutput {
+            rgb: rgb[..pixels].iter().map(|c| [c[0], c[1], c[2]]).collect(),
+            display: disp[..pixels].iter().map(|c| [c[0], c[1], c[2]]).collect(),
+        }))
+    }
+
+    /// One frame without read-back, for benchmarks: the trace (all bands) and the post
+    /// passes, each timed to completion.
+    pub fn time_frame(&self, post: &PostSection) -> Result<Timings, GpuError> {
+        let never = AtomicBool::new(false);
+        let t0 = Instant::now();
+        self.trace(&never, &|_| {})?;
+        let trace = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        self.post(post, None, false)?;
+        Ok(Timings {
+            trace,
+            post: t1.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+#[allow(dead_code)]
+fn _assert_params_is_uniform_sized() {
+    // Uniform buffers must be a multiple of 16 bytes.
+    const _: () = assert!(std::mem::size_of::<Params>() % 16 == 0);
+}

@@ -1,0 +1,271 @@
+//! Everything the shader reads, built on the CPU from the CPU back end's own objects
+//! (`render::Renderer`: its camera, emitters, skies and integration settings), so the
+//! two back ends start from the very same numbers.
+
+use crate::layout::Params;
+use crate::GpuError;
+use render::emitters::{VolumeDiskData, T_REF};
+use render::sky::SkyData;
+use render::Renderer;
+use spacetime::{Direction, Spacetime};
+
+/// Accepted steps per ray at most on the GPU. A picture's rays need a few hundred; the
+/// CPU default (200 000) only matters for rays that never end, and on a GPU one such
+/// ray holds up its whole workgroup.
+pub const GPU_MAX_STEPS: usize = 20_000;
+
+/// Smallest relative tolerance used in f32. The error estimate of a step is computed from
+/// stage differences whose rounding is ~10⁻⁷ of |k|; tolerances much below ~10⁻⁶ would
+/// reject steps on rounding noise alone. Pictures use 10⁻⁶ on the CPU by default.
+pub const F32_TOLERANCE_FLOOR: f64 = 2e-6;
+
+/// Rows of the thin disk's flux table (r_in to r_out).
+pub const THIN_CELLS: usize = 8192;
+
+/// Everything uploaded for one render.
+pub struct SceneData {
+    pub params: Params,
+    /// Radial tables, four floats per row: the volumetric disk's [density factor,
+    /// temperature profile, Ω, 0] then the thin disk's [F/F_max, bolometric, Ω, 0].
+    pub tables: Vec<[f32; 4]>,
+    /// The blackbody colour table (color::BlackbodyTable texels).
+    pub blackbody: Vec<[f32; 4]>,
+    /// Both sky images' linear pixels (at least one entry).
+    pub sky_pixels: Vec<[f32; 4]>,
+}
+
+fn v4(v: &[f64; 4]) -> [f32; 4] {
+    [v[0] as f32, v[1] as f32, v[2] as f32, v[3] as f32]
+}
+fn v3(v: &[f64; 3]) -> [f32; 4] {
+    [v[0] as f32, v[1] as f32, v[2] as f32, 0.0]
+}
+
+fn omega(spacetime: &Spacetime, r: f64, direction: Direction) -> f32 {
+    spacetime.keplerian_omega(r, direction).unwrap_or(0.0) as f32
+}
+
+/// Builds the upload for a renderer; `Unsupported` for a custom metric.
+pub fn build(renderer: &Renderer) -> Result<SceneData, GpuError> {
+    let st = &renderer.spacetime;
+    let mut p: Params = bytemuck::Zeroable::zeroed();
+    match st {
+        Spacetime::Flat => p.metric = 0,
+        Spacetime::KerrNewman(kn) => {
+            p.metric = 1;
+            p.mass = kn.mass as f32;
+            p.spin = kn.spin as f32;
+            p.charge = kn.charge as f32;
+        }
+        Spacetime::Ellis(e) => {
+            p.metric = 2;
+            p.throat = e.throat as f32;
+        }
+        Spacetime::Custom(_) => {
+            return Err(GpuError::Unsupported(
+                "a custom (user-typed) metric has no WGSL version; it renders on the CPU".into(),
+            ))
+        }
+    }
+    if !st.is_stationary() {
+        return Err(GpuError::Unsupported("a time-dependent metric".into()));
+    }
+
+    // Camera: position, tetrad and the metric there, all from the CPU camera.
+    let cam = &renderer.camera;
+    p.cam_pos = [cam.pos[1] as f32, cam.pos[2] as f32, cam.pos[3] as f32, 0.0];
+    p.cam_sheet = cam.sheet as f32;
+    p.tet_u = v4(&cam.tetrad.u);
+    p.tet_r = v4(&cam.tetrad.e_r);
+    p.tet_theta = v4(&cam.tetrad.e_theta);
+    p.tet_phi = v4(&cam.tetrad.e_phi);
+    let g = st.g_cov(&cam.pos, cam.sheet);
+    p.g_cam_t = v4(&g[0]);
+    p.g_cam_x = v4(&g[1]);
+    p.g_cam_y = v4(&g[2]);
+    p.g_cam_z = v4(&g[3]);
+    let (forward, right, up, scale) = cam.screen_axes();
+    p.forward = v3(&forward);
+    p.right = v3(&right);
+    p.up = v3(&up);
+    p.pixel_scale = scale as f32;
+    p.width = renderer.width() as u32;
+    p.height = renderer.height() as u32;
+    p.strata = renderer.strata();
+
+    // Integration settings and where rays end.
+    let o = renderer.options();
+    let max_steps = o.max_steps.min(GPU_MAX_STEPS);
+    p.max_steps = max_steps as u32;
+    p.max_rejected = (50 * max_steps.max(1000)).min(u32::MAX as usize) as u32;
+    p.length_scale = st.scale() as f32;
+    p.tolerance = o.tolerance.max(F32_TOLERANCE_FLOOR) as f32;
+    p.escape_radius = o
+        .escape_radius
+        .expect("the renderer always sets an escape radius") as f32;
+    p.max_step_fraction = o.max_step_fraction as f32;
+    let mut bounds = st.boundaries();
+    if !o.capture_inside_photon_orbit {
+        bounds.photon_capture = None;
+    }
+    if let Some(h) = bounds.horizon {
+        p.has_horizon = 1;
+        p.horizon = h as f32;
+    }
+    p.capture_radius = bounds.capture_radius as f32;
+    p.singular_sigma = bounds.singular_sigma as f32;
+    p.photon_capture = bounds.photon_capture.map_or(-1.0, |r| r as f32);
+    p.quasi_horizon = bounds.quasi_horizon.map_or(-1.0, |r| r as f32);
+
+    // Emitters.
+    let em = &renderer.emitters;
+    let table = em.table();
+    let blackbody: Vec<[f32; 4]> = table
+        .as_f32_slice()
+        .chunks_exact(4)
+        .map(|c| [c[0], c[1], c[2], c[3]])
+        .collect();
+    p.bb_len = blackbody.len() as u32;
+    p.bb_ln_t_min = table.ln_t_min() as f32;
+    p.bb_ln_step = table.ln_step() as f32;
+    p.bb_t_max = table.t_max() as f32;
+    p.t_ref = T_REF as f32;
+    let mut flags = 0u32;
+    if em.effects.beaming {
+        flags |= 8;
+    }
+    if em.effects.color_shift {
+        flags |= 16;
+    }
+    if em.effects.gravitational_redshift {
+        flags |= 32;
+    }
+    let mut tables: Vec<[f32; 4]> = Vec::new();
+    if let Some(vol) = &em.volume {
+        flags |= 1;
+        let d: VolumeDiskData = vol.data();
+        let cells = d.table.len() - 1;
+        p.vol_cells = cells as u32;
+        for (i, row) in d.table.iter().enumerate() {
+            let r = d.r_in + (d.r_max - d.r_in) * i as f64 / cells as f64;
+            tables.push([
+                row[0] as f32,
+                row[1] as f32,
+                omega(st, r, em.direction),
+                0.0,
+            ]);
+        }
+        p.vol_r_in = d.r_in as f32;
+        p.vol_r_max = d.r_max as f32;
+        p.vol_thickness = d.thickness as f32;
+        p.vol_flare = d.flare as f32;
+        p.vol_kappa = d.kappa as f32;
+        p.vol_brightness = d.brightness as f32;
+        p.vol_temperature = d.temperature as f32;
+        p.vol_max_turbulence = d.max_turbulence as f32;
+        p.copy1_weight = d.copies[0].0 as f32;
+        p.copy1_time = d.copies[0].1 as f32;
+        p.copy2_weight = d.copies[1].0 as f32;
+        p.copy2_time = d.copies[1].1 as f32;
+        if let Some(n) = &d.noise {
+            flags |= 64;
+            p.noise_octaves = n.octaves;
+            p.noise_cells_phi = n.cells_phi;
+            p.noise_scale_r = n.scale_r as f32;
+            p.noise_scale_z = n.scale_z as f32;
+            p.noise_contrast = n.contrast as f32;
+            p.noise_lacunarity = n.lacunarity as f32;
+            p.noise_gain = n.gain as f32;
+            for (i, w) in n.permutation.iter().enumerate() {
+                p.perm[i / 4][i % 4] = *w;
+            }
+        }
+    }
+    if let Some(thin) = &em.thin {
+        flags |= 2;
+        let d = thin.data();
+        p.thin_offset = tables.len() as u32;
+        p.thin_cells = THIN_CELLS as u32;
+        for (i, row) in thin.flux_table(THIN_CELLS).iter().enumerate() {
+            let r = d.r_in + (d.r_out - d.r_in) * i as f64 / THIN_CELLS as f64;
+            tables.push([
+                row[0] as f32,
+                row[1] as f32,
+                omega(st, r, em.direction),
+                0.0,
+            ]);
+        }
+        p.thin_r_in = d.r_in as f32;
+        p.thin_r_out = d.r_out as f32;
+        p.thin_temperature = d.temperature as f32;
+        p.thin_brightness = d.brightness as f32;
+    }
+    if let Some(orb) = &em.orbital {
+        flags |= 4;
+        let d = orb.data(table);
+        p.orb_n = d.n;
+        p.orb_l = d.l;
+        p.orb_m = d.m;
+        p.orb_real = d.real as u32;
+        p.orb_radial_norm = d.radial_norm as f32;
+        p.orb_angular_norm2 = d.angular_norm2 as f32;
+        p.orb_bohr = d.bohr as f32;
+        p.orb_radius = d.radius as f32;
+        p.orb_inv_max = d.inv_max as f32;
+        p.orb_brightness = d.brightness as f32;
+        p.orb_opacity = d.opacity as f32;
+        p.orb_color = [d.color[0], d.color[1], d.color[2], 0.0];
+    }
+    p.flags = flags;
+    if tables.is_empty() {
+        tables.push([0.0; 4]);
+    }
+
+    // Skies.
+    let mut sky_pixels: Vec<[f32; 4]> = Vec::new();
+    for (k, sky) in renderer.skies().iter().enumerate() {
+        match sky.data() {
+            SkyData::Black => p.sky_kind[k] = 0,
+            SkyData::Uniform(b) => {
+                p.sky_kind[k] = 1;
+                p.sky_brightness[k] = b as f32;
+            }
+            SkyData::Stars {
+                cells,
+                probability,
+                sigma,
+                seed,
+                brightness,
+            } => {
+                p.sky_kind[k] = 2;
+                p.sky_cells[k] = cells;
+                p.sky_probability[k] = probability as f32;
+                p.sky_sigma[k] = sigma as f32;
+                p.sky_seed[k] = seed;
+                p.sky_brightness[k] = brightness as f32;
+            }
+            SkyData::Image {
+                width,
+                height,
+                pixels,
+                brightness,
+            } => {
+                p.sky_kind[k] = 3;
+                p.sky_width[k] = width as u32;
+                p.sky_height[k] = height as u32;
+                p.sky_offset[k] = sky_pixels.len() as u32;
+                p.sky_brightness[k] = brightness as f32;
+                sky_pixels.extend(pixels.iter().map(|c| [c[0], c[1], c[2], 0.0]));
+            }
+        }
+    }
+    if sky_pixels.is_empty() {
+        sky_pixels.push([0.0; 4]);
+    }
+    Ok(SceneData {
+        params: p,
+        tables,
+        blackbody,
+        sky_pixels,
+    })
+}

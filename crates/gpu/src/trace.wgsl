@@ -1,0 +1,1105 @@
+// The renderer on the GPU: one invocation per pixel traces its samples' backward rays
+// through the spacetime with the Dormand–Prince 5(4) integrator of
+// crates/spacetime/src/integrate.rs (same tableau, error norm, step controller and
+// fates), accumulating the emitters of crates/render/src/emitters.rs along each accepted
+// step, and writes the same linear film as render::Renderer::render_row.
+//
+// Everything is f32. The state is x^i and k_i (i = x, y, z); k_t = 1 is constant (every
+// built-in spacetime is stationary), and the coordinate time is not integrated (it never
+// feeds back). The camera's tetrad, the metric at the camera and every table come seg_from
+// the CPU objects (see crates/gpu/src/scene_data.rs).
+
+@group(0) @binding(0) var<uniform> P: Params;
+@group(0) @binding(1) var<uniform> T: Tile;
+@group(0) @binding(2) var<storage, read> tables: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> blackbody: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read> sky_pixels: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read_write> film_rgb: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read_write> film_aux: array<vec4<f32>>;
+@group(0) @binding(7) var<storage, read_write> counters: array<atomic<u32>, 8>;
+
+const METRIC_FLAT: u32 = 0u;
+const METRIC_KERR_NEWMAN: u32 = 1u;
+const METRIC_ELLIS: u32 = 2u;
+
+const FLAG_VOLUME: u32 = 1u;
+const FLAG_THIN: u32 = 2u;
+const FLAG_ORBITAL: u32 = 4u;
+const FLAG_BEAMING: u32 = 8u;
+const FLAG_COLOR_SHIFT: u32 = 16u;
+const FLAG_GRAV_REDSHIFT: u32 = 32u;
+const FLAG_NOISE: u32 = 64u;
+
+const FATE_HORIZON: u32 = 0u;
+const FATE_ESCAPED: u32 = 1u;
+const FATE_SINGULARITY: u32 = 2u;
+const FATE_MAX_STEPS: u32 = 3u;
+const FATE_ABSORBED: u32 = 4u;
+const FATE_ERROR: u32 = 5u;
+const FATE_NONE: u32 = 99u;
+const COUNTER_STEPS: u32 = 6u;
+const COUNTER_NAN: u32 = 7u;
+
+const MIN_TRANSMITTANCE: f32 = 1e-4;
+const PI: f32 = 3.14159265358979;
+const TAU: f32 = 6.28318530717959;
+const BIG: f32 = 3.0e38;
+
+fn finite(v: f32) -> bool {
+    return abs(v) <= 3.4e38;
+}
+fn finite3(v: vec3<f32>) -> bool {
+    return finite(v.x) && finite(v.y) && finite(v.z);
+}
+fn has(flag: u32) -> bool {
+    return (P.flags & flag) != 0u;
+}
+
+// ---------------------------------------------------------------------------------------
+// Metrics (crates/spacetime/src/kerr_newman.rs, ellis.rs)
+
+struct Deriv {
+    dx: vec3<f32>,
+    dp: vec3<f32>,
+}
+
+// Signed Boyer–Lindquist radius, cancellation-free for R² < a² (KerrNewman::radius).
+fn kn_radius(x: vec3<f32>, sheet: f32) -> f32 {
+    let a2 = P.spin * P.spin;
+    let w = dot(x, x) - a2;
+    let d = sqrt(w * w + 4.0 * a2 * x.z * x.z);
+    var r2: f32;
+    if (w >= 0.0) {
+        r2 = 0.5 * (w + d);
+    } else {
+        r2 = 2.0 * a2 * x.z * x.z / (d - w);
+    }
+    return sheet * sqrt(r2);
+}
+
+// Hamilton's equations of H = ½(η^{μν}k_μk_ν − f L²) in Kerr–Schild form
+// (KerrNewman::hamilton, whose comments derive every term).
+fn kn_rhs(x: vec3<f32>, p: vec3<f32>, pt: f32, sheet: f32) -> Deriv {
+    let m = P.mass;
+    let a = P.spin;
+    let q = P.charge;
+    let a2 = a * a;
+    let q2 = q * q;
+    let w = dot(x, x) - a2;
+    let d = sqrt(w * w + 4.0 * a2 * x.z * x.z);
+    var r2: f32;
+    if (w >= 0.0) {
+        r2 = 0.5 * (w + d);
+    } else {
+        r2 = 2.0 * a2 * x.z * x.z / (d - w);
+    }
+    let r = sheet * sqrt(r2);
+    let ra = r2 + a2;
+    let den = r2 * r2 + a2 * x.z * x.z;
+    let inv_rd = 1.0 / (r * d);
+    let inv_ra_den = 1.0 / (ra * den);
+    let inv_r = inv_rd * d;
+    let inv_d = inv_rd * r;
+    let inv_ra = inv_ra_den * den;
+    let inv_den = inv_ra_den * ra;
+    let num = r2 * (2.0 * m * r - q2);
+    let f = num * inv_den;
+    let f_r = ((6.0 * m * r2 - 2.0 * q2 * r) - f * 4.0 * r2 * r) * inv_den;
+    let f_z = -f * 2.0 * a2 * x.z * inv_den;
+    let r_x = x.x * r * inv_d;
+    let r_y = x.y * r * inv_d;
+    let r_z = x.z * ra * inv_r * inv_d;
+    let lx = (r * x.x + a * x.y) * inv_ra;
+    let ly = (r * x.y - a * x.x) * inv_ra;
+    let lz = x.z * inv_r;
+    let big_l = -pt + lx * p.x + ly * p.y + lz * p.z;
+    let fl = f * big_l;
+    var out: Deriv;
+    out.dx = vec3<f32>(p.x - fl * lx, p.y - fl * ly, p.z - fl * lz);
+    let c = (p.x * (x.x - 2.0 * r * lx) + p.y * (x.y - 2.0 * r * ly)) * inv_ra - p.z * lz * inv_r;
+    let half_l2 = 0.5 * big_l * big_l;
+    let common_term = half_l2 * f_r + fl * c;
+    out.dp = vec3<f32>(
+        r_x * common_term + fl * (p.x * r - p.y * a) * inv_ra,
+        r_y * common_term + fl * (p.x * a + p.y * r) * inv_ra,
+        r_z * common_term + half_l2 * f_z + fl * p.z * inv_r);
+    return out;
+}
+
+// f and the spatial l of the Kerr–Schild form (KerrNewman::f_and_l); w = f.
+fn kn_f_and_l(x: vec3<f32>, sheet: f32) -> vec4<f32> {
+    let a = P.spin;
+    let r = kn_radius(x, sheet);
+    let r2 = r * r;
+    let den = r2 * r2 + a * a * x.z * x.z;
+    var f = 0.0;
+    if (den > 0.0) {
+        f = r2 * (2.0 * P.mass * r - P.charge * P.charge) / den;
+    }
+    let ra = r2 + a * a;
+    var lz = 0.0;
+    if (r != 0.0) {
+        lz = x.z / r;
+    }
+    return vec4<f32>((r * x.x + a * x.y) / ra, (r * x.y - a * x.x) / ra, lz, f);
+}
+
+fn ellis_phi(x: vec3<f32>) -> f32 {
+    let s = 1.0 + P.throat * P.throat / dot(x, x);
+    return 0.25 * s * s;
+}
+
+// H = ½(−k_t² + |k|²/Φ): dx = k/Φ, dk = ½|k|² ∂Φ/Φ² (EllisWormhole::hamilton).
+fn ellis_rhs(x: vec3<f32>, p: vec3<f32>) -> Deriv {
+    let b2 = P.throat * P.throat;
+    let r2 = dot(x, x);
+    let s = 1.0 + b2 / r2;
+    let phi = 0.25 * s * s;
+    let inv_phi = 1.0 / phi;
+    let p2 = dot(p, p);
+    let dphi_coeff = -s * b2 / (r2 * r2);
+    let c = 0.5 * p2 * inv_phi * inv_phi * dphi_coeff;
+    var out: Deriv;
+    out.dx = p * inv_phi;
+    out.dp = c * x;
+    return out;
+}
+
+fn hamilton(x: vec3<f32>, p: vec3<f32>, pt: f32, sheet: f32) -> Deriv {
+    if (P.metric == METRIC_KERR_NEWMAN) {
+        return kn_rhs(x, p, pt, sheet);
+    }
+    if (P.metric == METRIC_ELLIS) {
+        return ellis_rhs(x, p);
+    }
+    var out: Deriv;
+    out.dx = p;
+    out.dp = vec3<f32>(0.0);
+    return out;
+}
+
+// Spacetime::sheet_after: a straight segment through z = 0 inside the ring changes sheet.
+fn sheet_after(seg_from: vec3<f32>, seg_to: vec3<f32>, sheet: f32) -> f32 {
+    if (P.metric == METRIC_KERR_NEWMAN && P.spin != 0.0 && seg_from.z * seg_to.z < 0.0) {
+        let s = seg_from.z / (seg_from.z - seg_to.z);
+        let x = seg_from.x + s * (seg_to.x - seg_from.x);
+        let y = seg_from.y + s * (seg_to.y - seg_from.y);
+        if (x * x + y * y < P.spin * P.spin) {
+            return -sheet;
+        }
+    }
+    return sheet;
+}
+
+fn rhs(x: vec3<f32>, p: vec3<f32>, pt: f32, start: vec3<f32>, sheet: f32) -> Deriv {
+    return hamilton(x, p, pt, sheet_after(start, x, sheet));
+}
+
+// Spacetime::radius: BL r (signed), wormhole proper distance, or |x|.
+fn radius(x: vec3<f32>, sheet: f32) -> f32 {
+    if (P.metric == METRIC_KERR_NEWMAN) {
+        return kn_radius(x, sheet);
+    }
+    let r = length(x);
+    if (P.metric == METRIC_ELLIS) {
+        return 0.5 * (r - P.throat * P.throat / r);
+    }
+    return r;
+}
+
+// Spacetime::termination: FATE_NONE, FATE_HORIZON or FATE_SINGULARITY.
+fn termination(x: vec3<f32>, vel: vec3<f32>, r: f32) -> u32 {
+    if (P.metric != METRIC_KERR_NEWMAN) {
+        return FATE_NONE;
+    }
+    if (P.has_horizon != 0u && r * P.horizon > 0.0 && abs(r) < P.capture_radius) {
+        return FATE_HORIZON;
+    }
+    let rc = max(P.photon_capture, P.quasi_horizon);
+    if (rc > 0.0 && r > 0.0 && r < rc) {
+        // KerrNewman::radial_velocity
+        let a2 = P.spin * P.spin;
+        let w = dot(x, x) - a2;
+        let d = sqrt(w * w + 4.0 * a2 * x.z * x.z);
+        let rdot = (x.x * r * vel.x + x.y * r * vel.y + x.z * (r * r + a2) / r * vel.z) / d;
+        if (rdot < 0.0) {
+            return FATE_HORIZON;
+        }
+    }
+    let a2 = P.spin * P.spin;
+    var sigma: f32;
+    if (r != 0.0) {
+        sigma = r * r + a2 * (x.z / r) * (x.z / r);
+    } else {
+        sigma = max(a2 - x.x * x.x - x.y * x.y, 0.0);
+    }
+    if (sigma < P.singular_sigma) {
+        return FATE_SINGULARITY;
+    }
+    return FATE_NONE;
+}
+
+// Spacetime::escaping: 0 (not yet), +1 home sky, −1 second sky.
+fn escaping(x: vec3<f32>, vel: vec3<f32>, sheet: f32) -> i32 {
+    let rdot = dot(x, vel);
+    if (P.metric == METRIC_ELLIS) {
+        let r = length(x);
+        let ell = 0.5 * (r - P.throat * P.throat / r);
+        if (ell > P.escape_radius && rdot > 0.0) {
+            return 1;
+        }
+        if (ell < -P.escape_radius && rdot < 0.0) {
+            return -1;
+        }
+        return 0;
+    }
+    if (dot(x, x) > P.escape_radius * P.escape_radius && rdot > 0.0) {
+        if (sheet < 0.0) {
+            return -1;
+        }
+        return 1;
+    }
+    return 0;
+}
+
+// integrate::asymptotic_direction: the bending (2M/b)(1 − cos ψ) still ahead.
+fn asymptotic_direction(x: vec3<f32>, d_in: vec3<f32>, mass: f32) -> vec3<f32> {
+    let d = normalize(d_in);
+    let xd = dot(x, d);
+    let bvec = x - xd * d;
+    let b = length(bvec);
+    let r = length(x);
+    if (mass == 0.0 || b == 0.0 || r == 0.0) {
+        return d;
+    }
+    let cos_psi = clamp(xd / r, -1.0, 1.0);
+    let one_minus = (b / r) * (b / r) / (1.0 + cos_psi);
+    let delta = 2.0 * mass / b * one_minus;
+    return normalize(d * cos(delta) - bvec / b * sin(delta));
+}
+
+// Spacetime::sky_direction. For Kerr–Schild, γ_ij − δ_ij = c l_i l_j with c = f/(1 − f)
+// (g_ij = δ_ij + f l_i l_j, g_ti = f l_i, g_tt = f − 1, |l| = 1), so
+// √γ v ≈ v + (c/2 − c²/8) l (l·v); the monopole mass is R(1 + g_tt)/2 = R f/2.
+fn sky_direction(x_in: vec3<f32>, v_in: vec3<f32>, sheet: f32, universe: i32) -> vec3<f32> {
+    var x = x_in;
+    var v = v_in;
+    if (P.metric == METRIC_ELLIS) {
+        if (universe < 0) {
+            let r = length(x);
+            let n = x / r;
+            v = v - 2.0 * n * dot(n, v);
+            x = x * (P.throat * P.throat / (r * r));
+        }
+        return normalize(v);
+    }
+    if (P.metric == METRIC_FLAT) {
+        return normalize(v);
+    }
+    let fl = kn_f_and_l(x, sheet);
+    let l = fl.xyz;
+    let f = fl.w;
+    let c = f / (1.0 - f);
+    let w = v + (0.5 * c - 0.125 * c * c) * dot(l, v) * l;
+    return asymptotic_direction(x, w, 0.5 * length(x) * f);
+}
+
+// ---------------------------------------------------------------------------------------
+// Colour (color::BlackbodyTable::lookup)
+
+fn blackbody_rgb(t: f32) -> vec3<f32> {
+    let last = f32(P.bb_len - 1u);
+    var s: f32;
+    if (t >= P.bb_t_max) {
+        s = last;
+    } else {
+        s = (log(t) - P.bb_ln_t_min) / P.bb_ln_step;
+        if (!(s == s)) {
+            s = 0.0;
+        }
+        s = clamp(s, 0.0, last);
+    }
+    let i = min(u32(floor(s)), P.bb_len - 2u);
+    let f = s - f32(i);
+    let a = blackbody[i].xyz;
+    let b = blackbody[i + 1u].xyz;
+    return a + f * (b - a);
+}
+
+// ---------------------------------------------------------------------------------------
+// Skies (crates/render/src/sky.rs)
+
+fn hash(x_in: u32) -> u32 {
+    var x = x_in;
+    x = x ^ (x >> 16u);
+    x = x * 0x7feb352du;
+    x = x ^ (x >> 15u);
+    x = x * 0x846ca68bu;
+    x = x ^ (x >> 16u);
+    return x;
+}
+
+fn unit(h: u32) -> f32 {
+    return f32(h >> 8u) / 16777216.0;
+}
+
+fn cube_direction(face: u32, u: f32, v: f32) -> vec3<f32> {
+    var d: vec3<f32>;
+    switch face {
+        case 0u: { d = vec3<f32>(1.0, u, v); }
+        case 1u: { d = vec3<f32>(-1.0, u, v); }
+        case 2u: { d = vec3<f32>(u, 1.0, v); }
+        case 3u: { d = vec3<f32>(u, -1.0, v); }
+        case 4u: { d = vec3<f32>(u, v, 1.0); }
+        default: { d = vec3<f32>(u, v, -1.0); }
+    }
+    return normalize(d);
+}
+
+fn stars(d: vec3<f32>, k: u32) -> vec3<f32> {
+    let ad = abs(d);
+    var face: u32;
+    var u: f32;
+    var v: f32;
+    if (ad.x >= ad.y && ad.x >= ad.z) {
+        face = select(1u, 0u, d.x > 0.0);
+        u = d.y / ad.x;
+        v = d.z / ad.x;
+    } else if (ad.y >= ad.z) {
+        face = select(3u, 2u, d.y > 0.0);
+        u = d.x / ad.y;
+        v = d.z / ad.y;
+    } else {
+        face = select(5u, 4u, d.z > 0.0);
+        u = d.x / ad.z;
+        v = d.y / ad.z;
+    }
+    let cells = P.sky_cells[k];
+    let n = f32(cells);
+    let ci = clamp(i32(floor((u + 1.0) * 0.5 * n)), 0, i32(cells) - 1);
+    let cj = clamp(i32(floor((v + 1.0) * 0.5 * n)), 0, i32(cells) - 1);
+    let sigma = P.sky_sigma[k];
+    let inv_two_sigma2 = 0.5 / (sigma * sigma);
+    let seed_hash = hash(P.sky_seed[k] * 0x9e3779b9u);
+    var out = vec3<f32>(0.0);
+    for (var dj = -1; dj <= 1; dj = dj + 1) {
+        for (var di = -1; di <= 1; di = di + 1) {
+            let i = ci + di;
+            let j = cj + dj;
+            if (i < 0 || j < 0 || i >= i32(cells) || j >= i32(cells)) {
+                continue;
+            }
+            let id = (face * cells + u32(i)) * cells + u32(j);
+            let h0 = hash(id ^ seed_hash);
+            if (unit(h0) >= P.sky_probability[k]) {
+                continue;
+            }
+            let h1 = hash(h0);
+            let h2 = hash(h1);
+            let h3 = hash(h2);
+            let h4 = hash(h3);
+            let su = -1.0 + 2.0 * (f32(i) + unit(h1)) / n;
+            let sv = -1.0 + 2.0 * (f32(j) + unit(h2)) / n;
+            let sd = cube_direction(face, su, sv);
+            // |d − s|² = 2(1 − cos): the same quantity as the CPU's, without the
+            // cancellation of 1 − cos in f32.
+            let diff = d - sd;
+            let ang2 = dot(diff, diff);
+            let profile = exp(-ang2 * inv_two_sigma2);
+            if (profile < 1e-6) {
+                continue;
+            }
+            let flux = min(0.02 / (unit(h3) + 0.002), 10.0);
+            let uh4 = unit(h4);
+            let t = 2500.0 * pow(12.0, uh4 * uh4);
+            out = out + P.sky_brightness[k] * flux * profile * blackbody_rgb(t);
+        }
+    }
+    return out;
+}
+
+fn sky_pixel(k: u32, xi: f32, yi: f32) -> vec3<f32> {
+    let w = i32(P.sky_width[k]);
+    let h = i32(P.sky_height[k]);
+    var x = i32(xi) % w;
+    if (x < 0) {
+        x = x + w;
+    }
+    let y = clamp(i32(yi), 0, h - 1);
+    return sky_pixels[P.sky_offset[k] + u32(y * w + x)].xyz;
+}
+
+fn sky_image(d: vec3<f32>, k: u32) -> vec3<f32> {
+    let phi = atan2(d.y, d.x);
+    let theta = acos(clamp(d.z, -1.0, 1.0));
+    let turns = phi / TAU;
+    let x = (turns - floor(turns)) * f32(P.sky_width[k]) - 0.5;
+    let y = (theta / PI) * f32(P.sky_height[k]) - 0.5;
+    let x0 = floor(x);
+    let y0 = floor(y);
+    let fx = x - x0;
+    let fy = y - y0;
+    let a = sky_pixel(k, x0, y0);
+    let b = sky_pixel(k, x0 + 1.0, y0);
+    let c = sky_pixel(k, x0, y0 + 1.0);
+    let e = sky_pixel(k, x0 + 1.0, y0 + 1.0);
+    let top = a * (1.0 - fx) + b * fx;
+    let bottom = c * (1.0 - fx) + e * fx;
+    return P.sky_brightness[k] * (top * (1.0 - fy) + bottom * fy);
+}
+
+fn sky_radiance(d: vec3<f32>, k: u32) -> vec3<f32> {
+    switch P.sky_kind[k] {
+        case 1u: { return vec3<f32>(P.sky_brightness[k]); }
+        case 2u: { return stars(d, k); }
+        case 3u: { return sky_image(d, k); }
+        default: { return vec3<f32>(0.0); }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Emitters (crates/render/src/emitters.rs)
+
+struct Acc {
+    rgb: vec3<f32>,
+    transmittance: f32,
+    bolometric: f32,
+    g_sum: f32,
+    r_sum: f32,
+    weight: f32,
+}
+
+// Per-ray constant: k·u of the camera observer (the photon's energy at the camera).
+var<private> camera_energy: f32;
+
+// Linear interpolation in a table of cells + 1 rows seg_from r0 seg_to r1 at `offset`.
+fn table_at(offset: u32, cells: u32, r0: f32, r1: f32, r: f32) -> vec4<f32> {
+    let x = (r - r0) / (r1 - r0) * f32(cells);
+    let i = min(u32(max(floor(x), 0.0)), cells - 1u);
+    let f = x - f32(i);
+    let a = tables[offset + i];
+    let b = tables[offset + i + 1u];
+    return a + f * (b - a);
+}
+
+// (E_gas, E_local, ok) for gas circling the z axis at Ω (emitters::photon_energies).
+fn photon_energies(x: vec3<f32>, k: vec4<f32>, sheet: f32, omega: f32) -> vec3<f32> {
+    var g_tt = -1.0;
+    var g_tp = 0.0;
+    var g_pp = x.x * x.x + x.y * x.y;
+    if (P.metric == METRIC_KERR_NEWMAN) {
+        let fl = kn_f_and_l(x, sheet);
+        g_tt = -1.0 + fl.w;
+        g_tp = fl.w * (-x.y * fl.x + x.x * fl.y);
+        let c = x.y * fl.x - x.x * fl.y;
+        g_pp = g_pp + fl.w * c * c;
+    } else if (P.metric == METRIC_ELLIS) {
+        g_pp = g_pp * ellis_phi(x);
+    }
+    let k_phi = x.x * k.z - x.y * k.y;
+    var omega_zamo = 0.0;
+    if (g_pp > 1e-30) {
+        omega_zamo = -g_tp / g_pp;
+    }
+    let n2_local = -(g_tt + 2.0 * omega_zamo * g_tp + omega_zamo * omega_zamo * g_pp);
+    if (!(n2_local > 0.0)) {
+        return vec3<f32>(0.0, 0.0, 0.0);
+    }
+    let e_local = (k.x + omega_zamo * k_phi) / sqrt(n2_local);
+    let n2_gas = -(g_tt + 2.0 * omega * g_tp + omega * omega * g_pp);
+    var e_gas = e_local;
+    if (n2_gas > 0.0) {
+        e_gas = (k.x + omega * k_phi) / sqrt(n2_gas);
+    }
+    return vec3<f32>(e_gas, e_local, 1.0);
+}
+
+// (g, E_path, ok): PixelObserver::redshift_with_omega.
+fn redshift(x: vec3<f32>, k: vec4<f32>, sheet: f32, omega: f32) -> vec3<f32> {
+    let e = photon_energies(x, k, sheet, omega);
+    if (e.z == 0.0 || !(e.x > 0.0)) {
+        return vec3<f32>(0.0);
+    }
+    var g: f32;
+    if (has(FLAG_GRAV_REDSHIFT)) {
+        g = camera_energy / e.x;
+    } else {
+        g = e.y / e.x;
+    }
+    var e_path = e.y;
+    if (has(FLAG_BEAMING)) {
+        e_path = e.x;
+    }
+    if (!finite(g)) {
+        return vec3<f32>(0.0);
+    }
+    return vec3<f32>(g, e_path, 1.0);
+}
+
+fn disk_height(r: f32) -> f32 {
+    if (P.vol_flare == 0.0) {
+        return P.vol_thickness * r;
+    }
+    return P.vol_thickness * r * pow(r / P.vol_r_in, P.vol_flare);
+}
+
+fn turbulence(r: f32, phi: f32, z: f32, omega: f32) -> f32 {
+    if (!has(FLAG_NOISE)) {
+        return 1.0;
+    }
+    let h = disk_height(r);
+    let u_r = log(r) * P.noise_scale_r;
+    let u_z = z / h * P.noise_scale_z;
+    var value = 0.0;
+    for (var i = 0u; i < 2u; i = i + 1u) {
+        var w = P.copy1_weight;
+        var t = P.copy1_time;
+        if (i == 1u) {
+            w = P.copy2_weight;
+            t = P.copy2_time;
+        }
+        if (w <= 1e-6) {
+            continue;
+        }
+        let phi0 = phi - omega * t;
+        let turns = phi0 / TAU;
+        let u_phi = (turns - floor(turns)) * f32(P.noise_cells_phi);
+        let offset = 37.0 * f32(i);
+        let n = fbm_periodic_x(vec3<f32>(u_phi, u_r + offset, u_z), i32(P.noise_cells_phi),
+            P.noise_octaves, P.noise_lacunarity, P.noise_gain);
+        value = value + w * n;
+    }
+    return exp(P.noise_contrast * value);
+}
+
+// (1 − e^{−Δτ}) of the step's source, through what is in front (PixelObserver::add).
+fn add_emission(acc: ptr<function, Acc>, rgb: vec3<f32>, bright: f32, dtau: f32, g: f32, r: f32) {
+    var absorbed = dtau;
+    if (dtau > 1e-8) {
+        absorbed = 1.0 - exp(-dtau);
+    }
+    let w = (*acc).transmittance * absorbed;
+    (*acc).rgb = (*acc).rgb + w * rgb;
+    (*acc).bolometric = (*acc).bolometric + w * bright;
+    (*acc).g_sum = (*acc).g_sum + w * bright * g;
+    (*acc).r_sum = (*acc).r_sum + w * bright * r;
+    (*acc).weight = (*acc).weight + w * bright;
+    (*acc).transmittance = (*acc).transmittance - w;
+}
+
+// One gas sample of the volumetric disk; false when the ray must stop (opaque).
+fn volume_sample(acc: ptr<function, Acc>, x: vec3<f32>, k: vec4<f32>, sheet: f32, dl: f32) -> bool {
+    let r = radius(x, sheet);
+    if (r < P.vol_r_in || r > P.vol_r_max) {
+        return true;
+    }
+    let row = table_at(0u, P.vol_cells, P.vol_r_in, P.vol_r_max, r);
+    let radial = row.x;
+    if (radial == 0.0) {
+        return true;
+    }
+    let h = disk_height(r);
+    let smooth_density = radial * exp(-0.5 * (x.z / h) * (x.z / h));
+    if (smooth_density * P.vol_max_turbulence < 1e-7) {
+        return true;
+    }
+    let omega = row.z;
+    let red = redshift(x, k, sheet, omega);
+    if (red.z == 0.0) {
+        return true;
+    }
+    var phi = atan2(x.y, x.x);
+    if (P.metric == METRIC_KERR_NEWMAN) {
+        phi = phi - atan2(P.spin, r);
+    }
+    let density = smooth_density * turbulence(r, phi, x.z, omega);
+    let temperature = P.vol_temperature * row.y;
+    let g = red.x;
+    let dtau = P.vol_kappa * density * red.y * dl;
+    var t_color = temperature;
+    if (has(FLAG_COLOR_SHIFT)) {
+        t_color = g * temperature;
+    }
+    var t_bright = temperature;
+    if (has(FLAG_BEAMING)) {
+        t_bright = g * temperature;
+    }
+    let tb = t_bright / P.t_ref;
+    let bright = tb * tb * tb * tb;
+    let rgb = blackbody_rgb(max(t_color, 1.0)) * bright * P.vol_brightness;
+    add_emission(acc, rgb, bright * P.vol_brightness, dtau, g, r);
+    return (*acc).transmittance >= MIN_TRANSMITTANCE;
+}
+
+// PixelObserver::max_step
+fn max_step(x: vec3<f32>, p: vec3<f32>, sheet: f32) -> f32 {
+    var cap = BIG;
+    let speed = max(length(p), 1e-12);
+    let r = length(x);
+    let far_side = sheet < 0.0 || (P.metric == METRIC_ELLIS && r < P.throat);
+    if (has(FLAG_VOLUME) && !far_side) {
+        if (r > 0.5 * P.vol_r_in && r < 1.2 * P.vol_r_max + 1.0) {
+            let h = disk_height(clamp(r, P.vol_r_in, P.vol_r_max));
+            let dz = abs(x.z) - 4.0 * h;
+            var step = 2.0 * h;
+            if (dz > 0.0) {
+                step = dz + 2.0 * h;
+            }
+            cap = min(cap, step / speed);
+        }
+    }
+    if (has(FLAG_THIN) && !far_side) {
+        if (r < 1.5 * P.thin_r_out + 2.0) {
+            let step = max(abs(x.z), 0.05 * max(r, P.thin_r_in));
+            cap = min(cap, step / speed);
+        }
+    }
+    if (has(FLAG_ORBITAL)) {
+        var step = P.orb_radius / 80.0;
+        if (r >= P.orb_radius) {
+            step = max(r - P.orb_radius, P.orb_radius / 80.0);
+        }
+        cap = min(cap, step / speed);
+    }
+    return cap;
+}
+
+// ---- hydrogen orbital (crates/render/src/hydrogen.rs) ----
+
+fn laguerre(k: u32, alpha: f32, x: f32) -> f32 {
+    if (k == 0u) {
+        return 1.0;
+    }
+    var previous = 1.0;
+    var current = 1.0 + alpha - x;
+    for (var j = 1u; j < k; j = j + 1u) {
+        let jf = f32(j);
+        let next = ((2.0 * jf + 1.0 + alpha - x) * current - (jf + alpha) * previous) / (jf + 1.0);
+        previous = current;
+        current = next;
+    }
+    return current;
+}
+
+fn legendre(l: u32, m: u32, c: f32, s: f32) -> f32 {
+    if (m > l) {
+        return 0.0;
+    }
+    var p_mm = 1.0;
+    for (var i = 1u; i <= m; i = i + 1u) {
+        p_mm = p_mm * (-f32(2u * i - 1u) * s);
+    }
+    if (l == m) {
+        return p_mm;
+    }
+    var p_prev = p_mm;
+    var p_cur = f32(2u * m + 1u) * c * p_mm;
+    for (var degree = m + 2u; degree <= l; degree = degree + 1u) {
+        let p_next = (f32(2u * degree - 1u) * c * p_cur - f32(degree + m - 1u) * p_prev) / f32(degree - m);
+        p_prev = p_cur;
+        p_cur = p_next;
+    }
+    return p_cur;
+}
+
+fn orbital_density(x: vec3<f32>) -> f32 {
+    let n = P.orb_n;
+    let l = P.orb_l;
+    let r = length(x);
+    let rho = 2.0 * r / f32(n);
+    let decay = exp(-0.5 * rho);
+    if (decay == 0.0) {
+        return 0.0;
+    }
+    var rho_l = 1.0;
+    for (var i = 0u; i < l; i = i + 1u) {
+        rho_l = rho_l * rho;
+    }
+    let radial = P.orb_radial_norm * decay * rho_l * laguerre(n - l - 1u, f32(2u * l + 1u), rho);
+    if (radial == 0.0) {
+        return 0.0;
+    }
+    let s2 = x.x * x.x + x.y * x.y;
+    var cos_t = 1.0;
+    var sin_t = 0.0;
+    if (r > 0.0) {
+        cos_t = x.z / r;
+        sin_t = sqrt(s2) / r;
+    }
+    let mu = u32(abs(P.orb_m));
+    var y = legendre(l, mu, cos_t, sin_t);
+    if (P.orb_real != 0u && P.orb_m != 0) {
+        let s = sqrt(s2);
+        var cp = 1.0;
+        var sp = 0.0;
+        if (s > 0.0) {
+            cp = x.x / s;
+            sp = x.y / s;
+        }
+        var c = 1.0;
+        var sn = 0.0;
+        for (var i = 0u; i < mu; i = i + 1u) {
+            let c2 = c * cp - sn * sp;
+            sn = c * sp + sn * cp;
+            c = c2;
+        }
+        if (P.orb_m > 0) {
+            y = y * c;
+        } else {
+            y = y * sn;
+        }
+    }
+    return radial * radial * y * y * P.orb_angular_norm2;
+}
+
+// PixelObserver::accept: emission along the accepted step seg_from (x0, p0) seg_to (x1, p1).
+// Returns false when the ray stops (the thin disk, or an opaque volume).
+fn accept(acc: ptr<function, Acc>, x0: vec3<f32>, p0: vec3<f32>, s0: f32, x1: vec3<f32>,
+    p1: vec3<f32>, s1: f32, pt: f32, dlambda: f32) -> bool {
+    if (has(FLAG_THIN)) {
+        let z0 = x0.z;
+        let z1 = x1.z;
+        if (s0 > 0.0 && s1 > 0.0 && z0 * z1 <= 0.0 && z0 != z1) {
+            let s = z0 / (z0 - z1);
+            let pos = x0 + s * (x1 - x0);
+            let k = vec4<f32>(pt, p0 + s * (p1 - p0));
+            let r = radius(pos, 1.0);
+            if (r >= P.thin_r_in && r <= P.thin_r_out) {
+                let row = table_at(P.thin_offset, P.thin_cells, P.thin_r_in, P.thin_r_out, r);
+                let red = redshift(pos, k, 1.0, row.z);
+                if (red.z == 0.0) {
+                    return true;
+                }
+                let g = red.x;
+                let f = row.x;
+                let t = P.thin_temperature * pow(max(f, 0.0), 0.25);
+                var t_color = t;
+                if (has(FLAG_COLOR_SHIFT)) {
+                    t_color = g * t;
+                }
+                var gb = 1.0;
+                if (has(FLAG_BEAMING)) {
+                    gb = g * g * g * g;
+                }
+                let bright = P.thin_brightness * f * gb;
+                let c = blackbody_rgb(max(t_color, 1.0));
+                let tr = (*acc).transmittance;
+                (*acc).rgb = (*acc).rgb + tr * c * bright;
+                (*acc).bolometric = (*acc).bolometric + tr * gb * row.y;
+                (*acc).g_sum = (*acc).g_sum + g;
+                (*acc).r_sum = (*acc).r_sum + r;
+                (*acc).weight = (*acc).weight + 1.0;
+                (*acc).transmittance = 0.0;
+                return false;
+            }
+        }
+    }
+    if (has(FLAG_VOLUME)) {
+        let m = 0.5 * (x0 + x1);
+        let r_mid = length(m);
+        let r_far = r_mid + 0.5 * (dlambda * length(p1));
+        let h_far = disk_height(clamp(r_far, P.vol_r_in, P.vol_r_max));
+        let outside = z_same_side(x0.z, x1.z) && min(abs(x0.z), abs(x1.z)) > 5.0 * h_far;
+        if (!outside && r_mid > 0.5 * P.vol_r_in && r_mid < P.vol_r_max * 1.2 + 1.0) {
+            let dx = x1 - x0;
+            let len = length(dx);
+            let h = disk_height(clamp(r_mid, P.vol_r_in, P.vol_r_max));
+            let sin_gamma = max(abs(dx.z) / max(len, 1e-30), 1e-3);
+            let spacing = min(0.25 * h / sin_gamma, 0.03 * max(r_mid, P.vol_r_in));
+            let n = u32(clamp(ceil(len / spacing), 1.0, 256.0));
+            let dl = dlambda / f32(n);
+            for (var i = 0u; i < n; i = i + 1u) {
+                let s = (f32(i) + 0.5) / f32(n);
+                let pos = x0 + s * (x1 - x0);
+                let k = vec4<f32>(pt, p0 + s * (p1 - p0));
+                var sheet = s1;
+                if (s < 0.5) {
+                    sheet = s0;
+                }
+                if (!volume_sample(acc, pos, k, sheet, dl)) {
+                    return false;
+                }
+            }
+        }
+    }
+    if (has(FLAG_ORBITAL)) {
+        let dx = x1 - x0;
+        let len = length(dx);
+        let r_mid = length(0.5 * (x0 + x1));
+        if (r_mid < P.orb_radius + len) {
+            let n = u32(clamp(ceil(len / (P.orb_radius / 160.0)), 1.0, 64.0));
+            let dl = len / f32(n);
+            for (var i = 0u; i < n; i = i + 1u) {
+                let s = (f32(i) + 0.5) / f32(n);
+                let pos = (x0 + s * dx) / P.orb_bohr;
+                let rho = orbital_density(pos) * P.orb_inv_max;
+                if (rho > 1e-9) {
+                    let dtau = P.orb_opacity * rho * dl / P.orb_bohr;
+                    let emit = P.orb_brightness * rho * dl / P.orb_bohr;
+                    let tr = (*acc).transmittance;
+                    var transmitted = 1.0;
+                    if (dtau > 1e-8) {
+                        transmitted = (1.0 - exp(-dtau)) / dtau;
+                    }
+                    (*acc).rgb = (*acc).rgb + tr * emit * transmitted * P.orb_color.xyz;
+                    (*acc).bolometric = (*acc).bolometric + tr * emit * transmitted;
+                    (*acc).transmittance = (*acc).transmittance * exp(-dtau);
+                    if ((*acc).transmittance < MIN_TRANSMITTANCE) {
+                        return false;
+                    }
+                }
+            }
+        }
+    }
+    return true;
+}
+
+fn z_same_side(a: f32, b: f32) -> bool {
+    return a * b > 0.0;
+}
+
+// ---------------------------------------------------------------------------------------
+// The integrator (integrate.rs: Dormand & Prince 1980; Hairer, Nørsett & Wanner table 5.2)
+
+const A21: f32 = 1.0 / 5.0;
+const A31: f32 = 3.0 / 40.0;
+const A32: f32 = 9.0 / 40.0;
+const A41: f32 = 44.0 / 45.0;
+const A42: f32 = -56.0 / 15.0;
+const A43: f32 = 32.0 / 9.0;
+const A51: f32 = 19372.0 / 6561.0;
+const A52: f32 = -25360.0 / 2187.0;
+const A53: f32 = 64448.0 / 6561.0;
+const A54: f32 = -212.0 / 729.0;
+const A61: f32 = 9017.0 / 3168.0;
+const A62: f32 = -355.0 / 33.0;
+const A63: f32 = 46732.0 / 5247.0;
+const A64: f32 = 49.0 / 176.0;
+const A65: f32 = -5103.0 / 18656.0;
+const B1: f32 = 35.0 / 384.0;
+const B3: f32 = 500.0 / 1113.0;
+const B4: f32 = 125.0 / 192.0;
+const B5: f32 = -2187.0 / 6784.0;
+const B6: f32 = 11.0 / 84.0;
+const E1: f32 = 71.0 / 57600.0;
+const E3: f32 = -71.0 / 16695.0;
+const E4: f32 = 71.0 / 1920.0;
+const E5: f32 = -17253.0 / 339200.0;
+const E6: f32 = 22.0 / 525.0;
+const E7: f32 = -1.0 / 40.0;
+
+struct RayOut {
+    fate: u32,
+    steps: u32,
+    universe: i32,
+    direction: vec3<f32>,
+}
+
+fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
+    acc: ptr<function, Acc>) -> RayOut {
+    var out: RayOut;
+    out.fate = FATE_MAX_STEPS;
+    out.steps = 0u;
+    out.universe = 0;
+    out.direction = vec3<f32>(0.0);
+    var x = x_start;
+    var p = p_start;
+    var sheet = sheet_start;
+    var k1 = rhs(x, p, pt, x, sheet);
+    if (!(finite3(x) && finite3(p) && finite3(k1.dx) && finite3(k1.dp))) {
+        out.fate = FATE_ERROR;
+        return out;
+    }
+    let t0 = termination(x, k1.dx, radius(x, sheet));
+    if (t0 != FATE_NONE) {
+        out.fate = t0;
+        return out;
+    }
+    let scale = P.length_scale;
+    let tol = P.tolerance;
+    let frac = P.max_step_fraction;
+    var h = 1e-2 * max(length(x), scale) / max(length(k1.dx), 1e-30);
+    var rejected = 0u;
+    var last_rejected = false;
+    loop {
+        if (out.steps >= P.max_steps) {
+            out.fate = FATE_MAX_STEPS;
+            break;
+        }
+        // Step cap h ≤ fraction · r/|v|, and the emitters' limits.
+        let r2_here = max(dot(x, x), scale * scale);
+        let v2 = dot(k1.dx, k1.dx);
+        if (h * h * v2 > frac * frac * r2_here) {
+            h = frac * sqrt(r2_here) / max(sqrt(v2), 1e-30);
+        }
+        h = min(h, max_step(x, p, sheet));
+        // f32: a step below one ulp of the position would make no progress.
+        if (!(h > 1e-15 * scale) || h * sqrt(v2) < 1e-7 * sqrt(r2_here)) {
+            out.fate = FATE_ERROR;
+            break;
+        }
+        let k2 = rhs(x + h * A21 * k1.dx, p + h * A21 * k1.dp, pt, x, sheet);
+        let k3 = rhs(x + h * (A31 * k1.dx + A32 * k2.dx), p + h * (A31 * k1.dp + A32 * k2.dp), pt, x, sheet);
+        let k4 = rhs(x + h * (A41 * k1.dx + A42 * k2.dx + A43 * k3.dx),
+            p + h * (A41 * k1.dp + A42 * k2.dp + A43 * k3.dp), pt, x, sheet);
+        let k5 = rhs(x + h * (A51 * k1.dx + A52 * k2.dx + A53 * k3.dx + A54 * k4.dx),
+            p + h * (A51 * k1.dp + A52 * k2.dp + A53 * k3.dp + A54 * k4.dp), pt, x, sheet);
+        let k6 = rhs(x + h * (A61 * k1.dx + A62 * k2.dx + A63 * k3.dx + A64 * k4.dx + A65 * k5.dx),
+            p + h * (A61 * k1.dp + A62 * k2.dp + A63 * k3.dp + A64 * k4.dp + A65 * k5.dp), pt, x, sheet);
+        let x_new = x + h * (B1 * k1.dx + B3 * k3.dx + B4 * k4.dx + B5 * k5.dx + B6 * k6.dx);
+        let p_new = p + h * (B1 * k1.dp + B3 * k3.dp + B4 * k4.dp + B5 * k5.dp + B6 * k6.dp);
+        let k7 = rhs(x_new, p_new, pt, x, sheet);
+        let err_x = h * (E1 * k1.dx + E3 * k3.dx + E4 * k4.dx + E5 * k5.dx + E6 * k6.dx + E7 * k7.dx);
+        let err_p = h * (E1 * k1.dp + E3 * k3.dp + E4 * k4.dp + E5 * k5.dp + E6 * k6.dp + E7 * k7.dp);
+        let pos_scale = tol * max(max(length(x), length(x_new)), scale);
+        let mom_scale = tol * max(max(length(p), length(p_new)), 1e-30);
+        let ex = abs(err_x) / pos_scale;
+        let ep = abs(err_p) / mom_scale;
+        let e = max(max(max(ex.x, ex.y), ex.z), max(max(ep.x, ep.y), ep.z));
+        let ok = finite(e) && finite3(x_new) && finite3(p_new) && finite3(k7.dx) && finite3(k7.dp);
+        if (!ok || e > 1.0) {
+            rejected = rejected + 1u;
+            if (ok) {
+                h = h * clamp(0.9 * pow(e, -0.2), 0.1, 0.9);
+            } else {
+                h = h * 0.25;
+            }
+            last_rejected = true;
+            if (rejected > P.max_rejected) {
+                out.fate = FATE_ERROR;
+                break;
+            }
+            continue;
+        }
+        // Accept.
+        let new_sheet = sheet_after(x, x_new, sheet);
+        out.steps = out.steps + 1u;
+        let keep_going = accept(acc, x, p, sheet, x_new, p_new, new_sheet, pt, h);
+        let flipped = new_sheet != sheet;
+        let r_old = max(length(x), scale);
+        let r_new = max(length(x_new), scale);
+        x = x_new;
+        p = p_new;
+        sheet = new_sheet;
+        if (flipped) {
+            k1 = rhs(x, p, pt, x, sheet);
+        } else {
+            k1 = k7;
+        }
+        let r_now = radius(x, sheet);
+        let t = termination(x, k1.dx, r_now);
+        if (t != FATE_NONE) {
+            out.fate = t;
+            break;
+        }
+        let universe = escaping(x, k1.dx, sheet);
+        if (universe != 0) {
+            out.fate = FATE_ESCAPED;
+            out.universe = universe;
+            out.direction = sky_direction(x, k1.dx, sheet, universe);
+            break;
+        }
+        if (!keep_going) {
+            out.fate = FATE_ABSORBED;
+            break;
+        }
+        var fac = 5.0;
+        if (e > 0.0) {
+            fac = 0.9 * pow(e, -0.2);
+        }
+        if (last_rejected) {
+            fac = min(fac, 1.0);
+        } else {
+            fac = min(fac, 5.0);
+        }
+        h = h * max(fac, 0.2) * (r_new / r_old);
+        last_rejected = false;
+    }
+    return out;
+}
+
+// ---------------------------------------------------------------------------------------
+// Camera (render::camera::Camera::ray, spacetime::launch::ray_from_tetrad) and the pixel
+
+fn hash2(a: u32, b: u32) -> u32 {
+    var x = (a * 0x9e3779b9u) ^ (b * 0x85ebca6bu);
+    x = x ^ (x >> 16u);
+    x = x * 0x7feb352du;
+    x = x ^ (x >> 15u);
+    x = x * 0x846ca68bu;
+    return x ^ (x >> 16u);
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let px = gid.x;
+    let py = T.y0 + gid.y;
+    if (px >= P.width || gid.y >= T.rows || py >= P.height) {
+        return;
+    }
+    let n = P.strata;
+    let spp = n * n;
+    var rgb_sum = vec3<f32>(0.0);
+    var extra = vec4<f32>(0.0); // bolometric, g·w, r·w, w
+    for (var s = 0u; s < spp; s = s + 1u) {
+        var fx = f32(px) + 0.5;
+        var fy = f32(py) + 0.5;
+        if (spp > 1u) {
+            let h = hash2(py * P.width + px, s);
+            let jx = f32(h & 0xffffu) / 65536.0;
+            let jy = f32(h >> 16u) / 65536.0;
+            fx = f32(px) + (f32(s % n) + jx) / f32(n);
+            fy = f32(py) + (f32(s / n) + jy) / f32(n);
+        }
+        let u = (fx - 0.5 * f32(P.width)) * P.pixel_scale;
+        let v = (0.5 * f32(P.height) - fy) * P.pixel_scale;
+        let dir = normalize(P.forward.xyz + u * P.right.xyz + v * P.up.xyz);
+        // k^μ = −u^μ + n^a e_a^μ, lowered with g at the camera, scaled seg_to k_t = 1.
+        let k_con = -P.tet_u + dir.x * P.tet_r + dir.y * P.tet_theta + dir.z * P.tet_phi;
+        var k = vec4<f32>(dot(P.g_cam_t, k_con), dot(P.g_cam_x, k_con), dot(P.g_cam_y, k_con),
+            dot(P.g_cam_z, k_con));
+        if (!(k.x > 0.0)) {
+            atomicAdd(&counters[FATE_ERROR], 1u);
+            continue;
+        }
+        k = k / k.x;
+        camera_energy = dot(k, P.tet_u);
+        var acc: Acc;
+        acc.rgb = vec3<f32>(0.0);
+        acc.transmittance = 1.0;
+        acc.bolometric = 0.0;
+        acc.g_sum = 0.0;
+        acc.r_sum = 0.0;
+        acc.weight = 0.0;
+        let res = trace_ray(P.cam_pos.xyz, k.yzw, k.x, P.cam_sheet, &acc);
+        atomicAdd(&counters[res.fate], 1u);
+        atomicAdd(&counters[COUNTER_STEPS], res.steps);
+        var c = acc.rgb;
+        if (res.fate == FATE_ESCAPED && acc.transmittance > 0.0) {
+            var sky = 0u;
+            if (res.universe < 0) {
+                sky = 1u;
+            }
+            c = c + acc.transmittance * sky_radiance(res.direction, sky);
+        }
+        rgb_sum = rgb_sum + c;
+        extra = extra + vec4<f32>(acc.bolometric, acc.g_sum, acc.r_sum, acc.weight);
+    }
+    let inv = 1.0 / f32(spp);
+    var pixel = rgb_sum * inv;
+    if (!finite3(pixel)) {
+        atomicAdd(&counters[COUNTER_NAN], 1u);
+        pixel = vec3<f32>(0.0);
+    }
+    var ch = vec3<f32>(extra.x * inv, 0.0, 0.0);
+    if (extra.w > 0.0) {
+        ch.y = extra.y / extra.w;
+        ch.z = extra.z / extra.w;
+    }
+    if (!finite(ch.x)) { ch.x = 0.0; }
+    if (!finite(ch.y)) { ch.y = 0.0; }
+    if (!finite(ch.z)) { ch.z = 0.0; }
+    let idx = py * P.width + px;
+    film_rgb[idx] = vec4<f32>(pixel, 0.0);
+    film_aux[idx] = vec4<f32>(ch, 0.0);
+}

@@ -1,0 +1,252 @@
+//! GPU against CPU on every preset (scenes/*.toml) at 96 × 54, 1 sample per pixel:
+//! - linear RGB film: mean |GPU − CPU| below 1 % of the CPU's mean brightness, and the
+//!   99th percentile of the per-pixel difference below 5 % of it;
+//! - the shadow: the same scene with a uniform white sky and no emitters, the dark
+//!   centre's four edges (along the centre row and column) within one pixel;
+//! - post-processing (exposure, bloom, tone map) of the same film within 1 %.
+//!
+//! Without an adapter the tests print that they were skipped, unless
+//! GARGANTUA_REQUIRE_GPU=1, where they fail. With GARGANTUA_CROSSCHECK_DIR=DIR the
+//! pictures are written there (cpu-NAME.png, gpu-NAME.png) to look at side by side.
+
+use gpu::{Gpu, GpuError, GpuRenderer, Outcome};
+use render::renderer::Frame;
+use render::Renderer;
+use scene::Scene;
+use std::sync::atomic::AtomicBool;
+
+const W: u32 = 96;
+const H: u32 = 54;
+
+fn gpu() -> Option<Gpu> {
+    match Gpu::new() {
+        Ok(g) => {
+            eprintln!("GPU: {}", g.describe());
+            Some(g)
+        }
+        Err(e) => {
+            if std::env::var("GARGANTUA_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("GARGANTUA_REQUIRE_GPU=1 but {e}");
+            }
+            eprintln!("SKIPPED (no GPU adapter): {e}");
+            None
+        }
+    }
+}
+
+fn presets() -> Vec<(String, String)> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes");
+    let mut out: Vec<(String, String)> = std::fs::read_dir(dir)
+        .expect("scenes directory")
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            (p.extension()? == "toml").then(|| {
+                (
+                    p.file_stem().unwrap().to_string_lossy().into_owned(),
+                    std::fs::read_to_string(&p).unwrap(),
+                )
+            })
+        })
+        .collect();
+    out.sort();
+    assert!(out.len() >= 20, "presets found: {}", out.len());
+    out
+}
+
+fn scene(text: &str, extra: &[&str]) -> Scene {
+    let mut o: Vec<String> = vec![
+        format!("image.width={W}"),
+        format!("image.height={H}"),
+        "image.spp=1".into(),
+    ];
+    o.extend(extra.iter().map(|s| s.to_string()));
+    Scene::from_toml_with_overrides(text, "preset", &o).expect("scene")
+}
+
+fn gpu_frame(gpu: &Gpu, cpu: &Renderer) -> Result<Frame, GpuError> {
+    let r = GpuRenderer::new(gpu, cpu)?;
+    match r.render(&AtomicBool::new(false), &|_| {})? {
+        Outcome::Complete(f) => Ok(f),
+        Outcome::Interrupted { .. } => unreachable!("never stopped"),
+    }
+}
+
+fn luminance(c: [f32; 3]) -> f64 {
+    (c[0] as f64 + c[1] as f64 + c[2] as f64) / 3.0
+}
+
+struct Comparison {
+    mean_rel: f64,
+    p99_rel: f64,
+}
+
+fn compare(cpu: &[[f32; 3]], gpu: &[[f32; 3]]) -> Comparison {
+    let mean = cpu.iter().map(|&c| luminance(c)).sum::<f64>() / cpu.len() as f64;
+    let mut diffs: Vec<f64> = cpu
+        .iter()
+        .zip(gpu)
+        .map(|(a, b)| {
+            (0..3)
+                .map(|k| (a[k] as f64 - b[k] as f64).abs())
+                .sum::<f64>()
+                / 3.0
+        })
+        .collect();
+    let mean_diff = diffs.iter().sum::<f64>() / diffs.len() as f64;
+    diffs.sort_by(f64::total_cmp);
+    let p99 = diffs[(diffs.len() as f64 * 0.99) as usize];
+    let m = mean.max(1e-30);
+    Comparison {
+        mean_rel: mean_diff / m,
+        p99_rel: p99 / m,
+    }
+}
+
+/// Edges of the dark run through the centre: (left, right, top, bottom) pixel indices of
+/// the first bright pixel outward, or None when the centre is bright.
+fn shadow_edges(img: &[[f32; 3]]) -> Option<[i64; 4]> {
+    let (w, h) = (W as i64, H as i64);
+    let dark = |x: i64, y: i64| img[(y * w + x) as usize][1] < 0.5;
+    let (cx, cy) = (w / 2, h / 2);
+    if !dark(cx, cy) {
+        return None;
+    }
+    let walk = |dx: i64, dy: i64| {
+        let (mut x, mut y) = (cx, cy);
+        while x >= 0 && y >= 0 && x < w && y < h && dark(x, y) {
+            x += dx;
+            y += dy;
+        }
+        if dx != 0 {
+            x
+        } else {
+            y
+        }
+    };
+    Some([walk(-1, 0), walk(1, 0), walk(0, -1), walk(0, 1)])
+}
+
+fn save(dir: &str, name: &str, frame: &Frame, post: &scene::PostSection) {
+    let path = std::path::Path::new(dir).join(format!("{name}.png"));
+    render::output::write_frame(frame.clone(), post, &path).expect("png");
+}
+
+#[test]
+fn every_preset_matches_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    let dir = std::env::var("GARGANTUA_CROSSCHECK_DIR").ok();
+    let mut failures = Vec::new();
+    for (name, text) in presets() {
+        let s = scene(&text, &[]);
+        let cpu = Renderer::new(&s).expect("cpu renderer");
+        let g = match gpu_frame(&gpu, &cpu) {
+            Ok(f) => f,
+            Err(GpuError::Unsupported(why)) => {
+                assert!(
+                    matches!(cpu.spacetime, spacetime::Spacetime::Custom(_)),
+                    "{name}: only custom metrics may be unsupported, got: {why}"
+                );
+                eprintln!("{name:28} custom metric: CPU only ({why})");
+                continue;
+            }
+            Err(e) => panic!("{name}: {e}"),
+        };
+        let c = cpu.render(&|_| {});
+        assert_eq!(g.stats.nan_pixels, 0, "{name}: NaN pixels on the GPU");
+        assert!(g.rgb.iter().flatten().all(|v| v.is_finite()));
+        let cmp = compare(&c.rgb, &g.rgb);
+        // The shadow under a uniform sky, without emitters.
+        let bare = scene(
+            &text,
+            &[
+                "sky.kind=uniform",
+                "sky.brightness=1",
+                "disk.enabled=false",
+                "orbital.enabled=false",
+            ],
+        );
+        let cpu_bare = Renderer::new(&bare).expect("cpu renderer");
+        let edges_cpu = shadow_edges(&cpu_bare.render(&|_| {}).rgb);
+        let edges_gpu = shadow_edges(&gpu_frame(&gpu, &cpu_bare).expect("gpu").rgb);
+        let edge_error = match (edges_cpu, edges_gpu) {
+            (Some(a), Some(b)) => (0..4).map(|i| (a[i] - b[i]).abs()).max().unwrap(),
+            (None, None) => 0,
+            _ => 99,
+        };
+        eprintln!(
+            "{name:28} mean |Δ| {:6.3} %  p99 {:6.3} %  shadow edges {:?} vs {:?}  steps/ray cpu {:.0} gpu {:.0}",
+            100.0 * cmp.mean_rel,
+            100.0 * cmp.p99_rel,
+            edges_cpu,
+            edges_gpu,
+            c.stats.steps as f64 / c.stats.rays.max(1) as f64,
+            g.stats.steps as f64 / g.stats.rays.max(1) as f64,
+        );
+        if let Some(d) = &dir {
+            save(d, &format!("cpu-{name}"), &c, &s.post);
+            save(d, &format!("gpu-{name}"), &g, &s.post);
+        }
+        if cmp.mean_rel >= 0.01 || cmp.p99_rel >= 0.05 || edge_error > 1 {
+            failures.push(format!(
+                "{name}: mean {:.3} %, p99 {:.3} %, edge error {edge_error} px",
+                100.0 * cmp.mean_rel,
+                100.0 * cmp.p99_rel
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "GPU differs from CPU:\n{}",
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn post_processing_matches_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    for (name, text) in presets() {
+        if !["interstellar", "schwarzschild-orange-bloom", "luminet"].contains(&name.as_str()) {
+            continue;
+        }
+        let s = scene(&text, &[]);
+        let cpu = Renderer::new(&s).unwrap();
+        let r = GpuRenderer::new(&gpu, &cpu).unwrap();
+        let Outcome::Complete(film) = r.render(&AtomicBool::new(false), &|_| {}).unwrap() else {
+            unreachable!()
+        };
+        let out = r
+            .post(&s.post, Some(&film.bolometric), true)
+            .unwrap()
+            .unwrap();
+        let mut expected = film.clone();
+        render::output::post_process(&mut expected, &s.post);
+        let lin = compare(&expected.rgb, &out.rgb);
+        let curve = match s.post.tone_map {
+            scene::ToneMapKind::Aces => color::ToneMap::Aces,
+            scene::ToneMapKind::Reinhard => color::ToneMap::Reinhard,
+            scene::ToneMapKind::None => color::ToneMap::None,
+        };
+        let display: Vec<[f32; 3]> = expected
+            .rgb
+            .iter()
+            .map(|c| {
+                curve
+                    .apply([c[0] as f64, c[1] as f64, c[2] as f64], 1.0)
+                    .map(|v| v as f32)
+            })
+            .collect();
+        let disp = compare(&display, &out.display);
+        eprintln!(
+            "{name}: post linear mean {:.4} % p99 {:.4} %, display mean {:.4} % p99 {:.4} %",
+            100.0 * lin.mean_rel,
+            100.0 * lin.p99_rel,
+            100.0 * disp.mean_rel,
+            100.0 * disp.p99_rel
+        );
+        assert!(lin.mean_rel < 1e-3 && lin.p99_rel < 1e-2, "{name} linear");
+        assert!(
+            disp.mean_rel < 1e-3 && disp.p99_rel < 1e-2,
+            "{name} display"
+        );
+    }
+}
