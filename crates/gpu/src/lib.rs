@@ -22,6 +22,7 @@
 //!   [`GpuError::Unsupported`], and the caller renders on the CPU.
 
 pub mod layout;
+pub mod probe;
 pub mod scene_data;
 pub mod shaders;
 

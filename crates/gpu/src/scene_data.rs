@@ -17,7 +17,7 @@ pub const GPU_MAX_STEPS: usize = 20_000;
 /// Smallest relative tolerance used in f32. The error estimate of a step is computed from
 /// stage differences whose rounding is ~10⁻⁷ of |k|; tolerances much below ~10⁻⁶ would
 /// reject steps on rounding noise alone. Pictures use 10⁻⁶ on the CPU by default.
-pub const F32_TOLERANCE_FLOOR: f64 = 2e-6;
+pub const F32_TOLERANCE_FLOOR: f64 = 1e-6;
 
 /// Rows of the thin disk's flux table (r_in to r_out).
 pub const THIN_CELLS: usize = 8192;

@@ -921,6 +921,8 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
     var h = 1e-2 * max(length(x), scale) / max(length(k1.dx), 1e-30);
     var rejected = 0u;
     var last_rejected = false;
+    var x_lo = vec3<f32>(0.0);
+    var p_lo = vec3<f32>(0.0);
     loop {
         if (out.steps >= P.max_steps) {
             out.fate = FATE_MAX_STEPS;
@@ -946,8 +948,13 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
             p + h * (A51 * k1.dp + A52 * k2.dp + A53 * k3.dp + A54 * k4.dp), pt, x, sheet);
         let k6 = rhs(x + h * (A61 * k1.dx + A62 * k2.dx + A63 * k3.dx + A64 * k4.dx + A65 * k5.dx),
             p + h * (A61 * k1.dp + A62 * k2.dp + A63 * k3.dp + A64 * k4.dp + A65 * k5.dp), pt, x, sheet);
-        let x_new = x + h * (B1 * k1.dx + B3 * k3.dx + B4 * k4.dx + B5 * k5.dx + B6 * k6.dx);
-        let p_new = p + h * (B1 * k1.dp + B3 * k3.dp + B4 * k4.dp + B5 * k5.dp + B6 * k6.dp);
+        // The update is added with compensated (Fast2Sum) arithmetic: x + x_lo carries
+        // the state to ~10⁻¹⁴, so the rounding of many small steps onto a large |x| (a
+        // camera at 160 M) does not accumulate into a drift the CPU's f64 does not have.
+        let inc_x = h * (B1 * k1.dx + B3 * k3.dx + B4 * k4.dx + B5 * k5.dx + B6 * k6.dx) + x_lo;
+        let inc_p = h * (B1 * k1.dp + B3 * k3.dp + B4 * k4.dp + B5 * k5.dp + B6 * k6.dp) + p_lo;
+        let x_new = x + inc_x;
+        let p_new = p + inc_p;
         let k7 = rhs(x_new, p_new, pt, x, sheet);
         let err_x = h * (E1 * k1.dx + E3 * k3.dx + E4 * k4.dx + E5 * k5.dx + E6 * k6.dx + E7 * k7.dx);
         let err_p = h * (E1 * k1.dp + E3 * k3.dp + E4 * k4.dp + E5 * k5.dp + E6 * k6.dp + E7 * k7.dp);
@@ -978,6 +985,8 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
         let flipped = new_sheet != sheet;
         let r_old = max(length(x), scale);
         let r_new = max(length(x_new), scale);
+        x_lo = inc_x - (x_new - x);
+        p_lo = inc_p - (p_new - p);
         x = x_new;
         p = p_new;
         sheet = new_sheet;
