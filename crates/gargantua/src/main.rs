@@ -70,9 +70,16 @@ struct RenderArgs {
     #[arg(long, short)]
     quiet: bool,
     /// Continue an interrupted render from its checkpoint (OUTPUT.checkpoint), e.g. after
-    /// Ctrl-C or a crash; the result is bit-identical to an uninterrupted render.
+    /// Ctrl-C or a crash; the result is bit-identical to an uninterrupted render. CPU back
+    /// end only: the GPU renders the whole picture in one go and keeps no checkpoint.
     #[arg(long)]
     resume: bool,
+    /// Where to render: `cpu` (f64, all cores, checkpointed tiles), `gpu` (wgpu compute
+    /// shaders in f32, any adapter including software ones such as lavapipe; an error if
+    /// there is none or the scene has a custom metric) or `auto` (the GPU if a hardware
+    /// adapter exists and the scene is supported, else the CPU; says which and why).
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: render_cmd::Backend,
 }
 
 #[derive(Args)]
@@ -208,6 +215,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     stats: args.stats.as_deref(),
                     quiet: args.quiet,
                     resume: args.resume,
+                    backend: args.backend,
                 },
             )
         }

@@ -146,8 +146,17 @@ pub fn print_scene(scene: &Scene) {
     print!("{}", scene.resolved().to_toml());
 }
 
+/// Which back end renders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    Cpu,
+    Gpu,
+    Auto,
+}
+
 /// Options of `render` beyond the scene.
 pub struct RenderRequest<'a> {
+    pub backend: Backend,
     pub output: &'a Path,
     pub stats: Option<&'a Path>,
     pub quiet: bool,
@@ -178,8 +187,7 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
             req.output.display()
         )));
     }
-    let scene_hash =
-        render::tiles::fnv1a(scene.resolved().to_toml().as_bytes(), 0xcbf2_9ce4_8422_2325);
+    let gpu_renderer = choose_backend(&renderer, req)?;
     let height = renderer.height();
     let show = !req.quiet && std::io::stderr().is_terminal();
     let bar = if show {
@@ -200,6 +208,11 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
     static STOP: AtomicBool = AtomicBool::new(false);
     let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
     let start = Instant::now();
+    if let Some((gpu_renderer, device)) = gpu_renderer {
+        return render_on_gpu(&gpu_renderer, &device, scene, req, bar, &STOP, start);
+    }
+    let scene_hash =
+        render::tiles::fnv1a(scene.resolved().to_toml().as_bytes(), 0xcbf2_9ce4_8422_2325);
     let outcome = render::tiles::render_tiled(
         &renderer,
         scene_hash,
@@ -236,9 +249,136 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
     write_frame(frame, &scene.post, req.output).map_err(Failure::runtime)?;
     // The picture is safely in place: the checkpoint has done its job.
     let _ = std::fs::remove_file(&checkpoint);
-    let st = &st;
+    report(req, width, height, &st, seconds, "cpu", None)
+}
+
+/// Decides the back end; `Some` with a ready GPU renderer when it is the GPU.
+fn choose_backend(
+    renderer: &Renderer,
+    req: &RenderRequest,
+) -> Result<Option<(gpu::GpuRenderer, String)>, Failure> {
+    let say = |m: String| {
+        if !req.quiet {
+            eprintln!("{m}");
+        }
+    };
+    match req.backend {
+        Backend::Cpu => Ok(None),
+        Backend::Gpu => {
+            if req.resume {
+                return Err(Failure::input(
+                    "--resume continues a checkpointed CPU render; the GPU back end keeps no checkpoints (use --backend cpu)",
+                ));
+            }
+            let device = gpu::Gpu::new().map_err(|e| {
+                Failure::runtime(format!("--backend gpu: {e}; use --backend cpu or auto"))
+            })?;
+            let r = gpu::GpuRenderer::new(&device, renderer).map_err(|e| match e {
+                gpu::GpuError::Unsupported(_) => {
+                    Failure::input(format!("--backend gpu: {e}; use --backend cpu or auto"))
+                }
+                _ => Failure::runtime(format!("--backend gpu: {e}")),
+            })?;
+            say(format!("rendering on the GPU: {}", device.describe()));
+            Ok(Some((r, device.describe())))
+        }
+        Backend::Auto => {
+            if req.resume {
+                say("backend auto: the CPU (--resume continues a CPU checkpoint)".into());
+                return Ok(None);
+            }
+            let device = match gpu::Gpu::new() {
+                Ok(d) => d,
+                Err(e) => {
+                    say(format!("backend auto: the CPU ({e})"));
+                    return Ok(None);
+                }
+            };
+            if device.info.device_type == gpu::wgpu::DeviceType::Cpu {
+                say(format!(
+                    "backend auto: the CPU (the only adapter, {}, is a software renderer; --backend gpu uses it anyway)",
+                    device.describe()
+                ));
+                return Ok(None);
+            }
+            match gpu::GpuRenderer::new(&device, renderer) {
+                Ok(r) => {
+                    say(format!("backend auto: the GPU, {}", device.describe()));
+                    Ok(Some((r, device.describe())))
+                }
+                Err(e) => {
+                    say(format!("backend auto: the CPU ({e})"));
+                    Ok(None)
+                }
+            }
+        }
+    }
+}
+
+fn render_on_gpu(
+    r: &gpu::GpuRenderer,
+    device: &str,
+    scene: &Scene,
+    req: &RenderRequest,
+    bar: Option<indicatif::ProgressBar>,
+    stop: &AtomicBool,
+    start: Instant,
+) -> Result<(), Failure> {
+    let gpu_failure = |e: gpu::GpuError| Failure::runtime(format!("GPU render failed: {e}"));
+    let outcome = r
+        .render(stop, &|done| {
+            if let Some(b) = &bar {
+                b.set_position(done as u64);
+            }
+        })
+        .map_err(gpu_failure)?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let mut frame = match outcome {
+        gpu::Outcome::Complete(frame) => frame,
+        gpu::Outcome::Interrupted { done, total } => {
+            return Err(Failure {
+                code: 130,
+                message: format!(
+                    "interrupted after {done} of {total} rows; the GPU back end keeps no checkpoint, nothing was written"
+                ),
+            });
+        }
+    };
+    // Exposure, bloom and tone mapping on the device, on the film it still holds.
+    let post = r
+        .post(&scene.post, Some(&frame.bolometric), true)
+        .map_err(gpu_failure)?
+        .expect("read back");
+    let seconds = start.elapsed().as_secs_f64();
+    frame.rgb = post.rgb;
+    render::output::write_processed(&frame, Some(&post.display), scene.post.tone_map, req.output)
+        .map_err(Failure::runtime)?;
+    report(
+        req,
+        frame.width,
+        frame.height,
+        &frame.stats,
+        seconds,
+        "gpu",
+        Some(device),
+    )
+}
+
+/// The --stats file and the summary line.
+fn report(
+    req: &RenderRequest,
+    width: usize,
+    height: usize,
+    st: &render::Stats,
+    seconds: f64,
+    backend: &str,
+    device: Option<&str>,
+) -> Result<(), Failure> {
     if let Some(path) = req.stats {
         let json = serde_json::json!({
+            "backend": backend, "device": device,
             "width": width, "height": height, "spp": st.spp,
             "rays": st.rays, "steps_total": st.steps,
             "steps_mean": if st.rays > 0 { st.steps as f64 / st.rays as f64 } else { 0.0 },
@@ -254,7 +394,7 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
     }
     if !req.quiet {
         eprintln!(
-            "wrote {} ({} × {}, {} spp) in {:.1} s: {} rays, {:.0} rays/s, {:.1} steps/ray",
+            "wrote {} ({} × {}, {} spp) in {:.1} s on the {backend}: {} rays, {:.0} rays/s, {:.1} steps/ray",
             req.output.display(),
             width,
             height,

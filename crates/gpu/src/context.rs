@@ -35,8 +35,13 @@ impl Gpu {
     /// Opens the first adapter wgpu finds (high-performance preference; software
     /// adapters such as lavapipe count). `WGPU_BACKEND` etc. are honoured.
     pub fn new() -> Result<Gpu, GpuError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        if std::env::var_os("WGPU_BACKEND").is_none() {
+            // Vulkan, Metal, DX12: compute needs no GL, and probing EGL without a display
+            // prints errors (WGPU_BACKEND=gl still selects it).
+            desc.backends = wgpu::Backends::PRIMARY;
+        }
+        let instance = wgpu::Instance::new(desc);
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             force_fallback_adapter: false,

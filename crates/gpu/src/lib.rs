@@ -31,3 +31,4 @@ mod renderer;
 
 pub use context::{Gpu, GpuError};
 pub use renderer::{GpuRenderer, Outcome, PostOutput, Timings};
+pub use wgpu;
