@@ -1,0 +1,171 @@
+//! `gargantua render --backend cpu|gpu|auto`: the GPU picture against the CPU's, and the
+//! messages and exit codes when there is no adapter or the scene needs the CPU.
+
+use std::process::{Command, Output};
+
+fn gargantua(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_gargantua"));
+    c.args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run gargantua")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Whether a GPU adapter exists (fails instead when GARGANTUA_REQUIRE_GPU=1).
+fn have_gpu() -> bool {
+    match gpu::Gpu::new() {
+        Ok(_) => true,
+        Err(e) => {
+            if std::env::var("GARGANTUA_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("GARGANTUA_REQUIRE_GPU=1 but {e}");
+            }
+            eprintln!("SKIPPED (no GPU adapter): {e}");
+            false
+        }
+    }
+}
+
+fn tmp(name: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("gargantua-backend-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name).to_string_lossy().into_owned()
+}
+
+/// Without any Vulkan driver: `gpu` is an error naming the cause, `auto` renders on the CPU.
+#[test]
+fn without_an_adapter_gpu_fails_and_auto_falls_back() {
+    let no_driver = [
+        ("VK_ICD_FILENAMES", "/nonexistent.json"),
+        ("VK_DRIVER_FILES", "/nonexistent.json"),
+    ];
+    let out = tmp("none.png");
+    let o = gargantua(
+        &[
+            "render",
+            "--backend",
+            "gpu",
+            "--width",
+            "32",
+            "--height",
+            "18",
+            "-o",
+            &out,
+        ],
+        &no_driver,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no GPU available"), "{}", stderr(&o));
+    assert!(!std::path::Path::new(&out).exists(), "no output on failure");
+    let o = gargantua(
+        &[
+            "render",
+            "--backend",
+            "auto",
+            "--width",
+            "32",
+            "--height",
+            "18",
+            "-o",
+            &out,
+        ],
+        &no_driver,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("backend auto: the CPU"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(std::path::Path::new(&out).exists());
+}
+
+#[test]
+fn gpu_render_matches_the_cpu_render() {
+    if !have_gpu() {
+        return;
+    }
+    let (cpu, gpu_png, stats) = (tmp("cpu.png"), tmp("gpu.png"), tmp("gpu.json"));
+    let common = [
+        "render",
+        "kerr-6000k",
+        "--width",
+        "64",
+        "--height",
+        "36",
+        "--spp",
+        "4",
+    ];
+    let o = gargantua(
+        &[&common[..], &["--backend", "cpu", "-o", &cpu]].concat(),
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = gargantua(
+        &[
+            &common[..],
+            &["--backend", "gpu", "-o", &gpu_png, "--stats", &stats],
+        ]
+        .concat(),
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("rendering on the GPU"),
+        "{}",
+        stderr(&o)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+    assert_eq!(v["backend"], "gpu");
+    assert_eq!(v["nan_pixels"], 0);
+    let a = image::open(&cpu).unwrap().to_rgb8();
+    let b = image::open(&gpu_png).unwrap().to_rgb8();
+    assert_eq!(a.dimensions(), b.dimensions());
+    let diff: f64 = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(x, y)| (*x as f64 - *y as f64).abs())
+        .sum::<f64>()
+        / a.as_raw().len() as f64;
+    let mean: f64 = a.as_raw().iter().map(|&x| x as f64).sum::<f64>() / a.as_raw().len() as f64;
+    eprintln!("PNG mean |GPU − CPU| = {diff:.3} levels (mean level {mean:.1})");
+    assert!(
+        diff < 0.01 * mean.max(1.0),
+        "PNGs differ by {diff} levels on average"
+    );
+}
+
+#[test]
+fn gpu_refuses_what_only_the_cpu_does() {
+    if !have_gpu() {
+        return;
+    }
+    let out = tmp("custom.png");
+    let o = gargantua(
+        &[
+            "render",
+            "scenes/custom-schwarzschild.toml",
+            "--backend",
+            "gpu",
+            "--width",
+            "32",
+            "--height",
+            "18",
+            "-o",
+            &out,
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("custom"), "{}", stderr(&o));
+    let o = gargantua(&["render", "--backend", "gpu", "--resume", "-o", &out], &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--resume"), "{}", stderr(&o));
+}
