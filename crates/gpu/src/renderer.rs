@@ -152,7 +152,10 @@ fn pipelines(
 impl GpuRenderer {
     /// Uploads a scene prepared by the CPU back end's [`render::Renderer`].
     pub fn new(gpu: &Gpu, cpu: &render::Renderer) -> Result<GpuRenderer, GpuError> {
-        let data: SceneData = scene_data::build(cpu)?;
+        let software =
+            gpu.info.device_type == wgpu::DeviceType::Cpu || gpu.info.name.contains("llvmpipe");
+        let data: SceneData =
+            scene_data::build(cpu, software.then_some(scene_data::LLVMPIPE_ITERATIONS))?;
         let device = gpu.device.clone();
         let queue = gpu.queue.clone();
         let (width, height) = (cpu.width(), cpu.height());
@@ -400,7 +403,14 @@ impl GpuRenderer {
                     *stats.fates.entry((*name).into()).or_insert(0) += c[i] as u64;
                 }
             }
-            stats.rays += c[..6].iter().map(|&v| v as u64).sum::<u64>();
+            let counted = c[..6].iter().map(|&v| v as u64).sum::<u64>();
+            // A ray that never reached its fate (a driver cut its loop short) counts as
+            // an error, so the statistics show it.
+            let expected = (rows * self.width) as u64 * self.spp as u64;
+            if counted < expected {
+                *stats.fates.entry("error".into()).or_insert(0) += expected - counted;
+            }
+            stats.rays += counted.max(expected);
             stats.steps += c[6] as u64;
             stats.nan_pixels += c[7] as u64;
             y += rows;
@@ -429,6 +439,7 @@ impl GpuRenderer {
             bolometric: aux[..n].iter().map(|c| c[0]).collect(),
             redshift: aux[..n].iter().map(|c| c[1]).collect(),
             radius: aux[..n].iter().map(|c| c[2]).collect(),
+
             stats,
         }))
     }

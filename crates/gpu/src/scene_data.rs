@@ -45,8 +45,17 @@ fn omega(spacetime: &Spacetime, r: f64, direction: Direction) -> f32 {
     spacetime.keplerian_omega(r, direction).unwrap_or(0.0) as f32
 }
 
-/// Builds the upload for a renderer; `Unsupported` for a custom metric.
-pub fn build(renderer: &Renderer) -> Result<SceneData, GpuError> {
+/// Loop iterations (accepted plus rejected steps, over all the rays of a pixel) that one
+/// shader invocation may run on llvmpipe (lavapipe). Its code generator ends long loops
+/// (a guard against hangs, nominally after 65 535 iterations), and a ray cut off that way
+/// vanishes without a fate: measured on the naked-singularity preset, 8 of 20 736 rays
+/// vanished with a budget of 30 000 per pixel and none with 20 000.
+pub const LLVMPIPE_ITERATIONS: usize = 20000;
+
+/// Builds the upload for a renderer; `Unsupported` for a custom metric. With
+/// `iteration_budget` (software rasterisers, see [`LLVMPIPE_ITERATIONS`]) the accepted and
+/// rejected steps of each of a pixel's rays are capped so the pixel stays within it.
+pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<SceneData, GpuError> {
     let st = &renderer.spacetime;
     let mut p: Params = bytemuck::Zeroable::zeroed();
     match st {
@@ -95,9 +104,16 @@ pub fn build(renderer: &Renderer) -> Result<SceneData, GpuError> {
 
     // Integration settings and where rays end.
     let o = renderer.options();
-    let max_steps = o.max_steps.min(GPU_MAX_STEPS);
+    let mut max_steps = o.max_steps.min(GPU_MAX_STEPS);
+    let mut max_rejected = max_steps;
+    if let Some(budget) = iteration_budget {
+        // Two thirds for accepted steps, one third for rejections, per ray.
+        let per_ray = budget / renderer.spp().max(1) as usize;
+        max_steps = max_steps.min((2 * per_ray / 3).max(100));
+        max_rejected = max_rejected.min((per_ray / 3).max(50));
+    }
     p.max_steps = max_steps as u32;
-    p.max_rejected = (50 * max_steps.max(1000)).min(u32::MAX as usize) as u32;
+    p.max_rejected = max_rejected as u32;
     p.length_scale = st.scale() as f32;
     p.tolerance = o.tolerance.max(F32_TOLERANCE_FLOOR) as f32;
     p.escape_radius = o

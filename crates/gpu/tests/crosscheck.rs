@@ -140,11 +140,6 @@ const KNOWN_DEVIATIONS: &[(&str, &str)] = &[
          (per-pixel differences of 1–2 % over the whole disk: the f32 integration's sample \
          positions differ from the f64 ones by ~10⁻⁴ M, which the finest octaves resolve)",
     ),
-    (
-        "naked-singularity",
-        "with a uniform sky, a 2 × 2 pixel dark spot at the centre on the GPU only (rays that \
-         graze the ring singularity end there in f32; they escape in f64)",
-    ),
 ];
 
 #[test]
