@@ -133,14 +133,13 @@ fn save(dir: &str, name: &str, frame: &Frame, post: &scene::PostSection) {
 
 /// Presets that do not yet meet every threshold, with what differs; they run in the
 /// ignored test [`known_deviations`] (`cargo test -p gpu -- --ignored`).
-const KNOWN_DEVIATIONS: &[(&str, &str)] = &[
-    (
-        "kerr-noise-fine",
-        "8 octaves of noise at the pixel scale: mean 0.40 %, but the 99th percentile is 5.8 % \
-         (per-pixel differences of 1–2 % over the whole disk: the f32 integration's sample \
-         positions differ from the f64 ones by ~10⁻⁴ M, which the finest octaves resolve)",
-    ),
-];
+const KNOWN_DEVIATIONS: &[(&str, &str)] = &[(
+    "kerr-noise-fine",
+    "8 octaves of noise at the pixel scale: mean 0.40 %, but the 99th percentile is 5.8 % \
+         (per-pixel differences of 1–2 % over the whole disk: the sample positions differ \
+         by ~10⁻⁴ M, which the finest octaves resolve). The CPU against itself at half the \
+         tolerance differs more (p99 7.7 %); see fine_noise_within_the_cpus_own_spread",
+)];
 
 #[test]
 fn every_preset_matches_the_cpu() {
@@ -298,4 +297,35 @@ fn post_processing_matches_the_cpu() {
             "{name} display"
         );
     }
+}
+
+/// The preset that misses the 99th-percentile threshold (`KNOWN_DEVIATIONS`) still differs
+/// from the CPU less than the CPU differs from itself when its tolerance is halved: the
+/// deviation is the sampling of pixel-scale noise, not a GPU error.
+#[test]
+fn fine_noise_within_the_cpus_own_spread() {
+    let Some(gpu) = gpu() else { return };
+    let text = presets()
+        .into_iter()
+        .find(|(n, _)| n == "kerr-noise-fine")
+        .expect("preset")
+        .1;
+    let reference = Renderer::new(&scene(&text, &[])).unwrap();
+    let cpu = reference.render(&|_| {});
+    let gpu_film = gpu_frame(&gpu, &reference).unwrap();
+    let tighter = Renderer::new(&scene(&text, &["image.tolerance=5e-7"]))
+        .unwrap()
+        .render(&|_| {});
+    let gpu_vs_cpu = compare(&cpu.rgb, &gpu_film.rgb);
+    let cpu_vs_cpu = compare(&cpu.rgb, &tighter.rgb);
+    eprintln!(
+        "kerr-noise-fine: GPU vs CPU mean {:.3} % p99 {:.3} %; CPU vs CPU at half the tolerance mean {:.3} % p99 {:.3} %",
+        100.0 * gpu_vs_cpu.mean_rel,
+        100.0 * gpu_vs_cpu.p99_rel,
+        100.0 * cpu_vs_cpu.mean_rel,
+        100.0 * cpu_vs_cpu.p99_rel
+    );
+    assert!(gpu_vs_cpu.mean_rel < 0.01);
+    assert!(gpu_vs_cpu.mean_rel <= cpu_vs_cpu.mean_rel);
+    assert!(gpu_vs_cpu.p99_rel <= cpu_vs_cpu.p99_rel);
 }
