@@ -164,7 +164,7 @@ impl GpuRenderer {
         if pixels * 16 > limit {
             return Err(GpuError::Unsupported(format!(
                 "{width} × {height} needs {} MiB film buffers, more than this device's {} MiB",
-                pixels * 16 >> 20,
+                (pixels * 16) >> 20,
                 limit >> 20
             )));
         }
@@ -588,5 +588,5 @@ impl GpuRenderer {
 #[allow(dead_code)]
 fn _assert_params_is_uniform_sized() {
     // Uniform buffers must be a multiple of 16 bytes.
-    const _: () = assert!(std::mem::size_of::<Params>() % 16 == 0);
+    const _: () = assert!(std::mem::size_of::<Params>().is_multiple_of(16));
 }
