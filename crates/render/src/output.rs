@@ -48,16 +48,7 @@ pub fn post_process(frame: &mut Frame, post: &PostSection) {
         for (c, b) in frame.rgb.iter_mut().zip(&frame.bolometric) {
             c[0] = *b;
         }
-        let mut v = std::mem::take(&mut frame.bolometric);
-        v.retain(|b| *b > 0.0);
-        let k = (v.len() as f64 * 0.995) as usize;
-        let scale = if k < v.len() {
-            *v.select_nth_unstable_by(k, f32::total_cmp).1
-        } else {
-            1.0
-        };
-        let scale = if scale > 0.0 { scale } else { 1.0 };
-        drop(v);
+        let scale = grey_scale_of(std::mem::take(&mut frame.bolometric));
         frame.bolometric = frame.rgb.iter().map(|c| c[0]).collect();
         for c in frame.rgb.iter_mut() {
             *c = [c[0] / scale; 3];
@@ -76,6 +67,29 @@ pub fn post_process(frame: &mut Frame, post: &PostSection) {
         // The scene was validated against the same ranges, so this cannot fail; a
         // failure would leave the image without bloom rather than abort the render.
         let _ = apply_bloom(&mut frame.rgb, frame.width, frame.height, &settings);
+    }
+}
+
+/// The divisor that turns the bolometric channel into grey for `post.channel =
+/// "bolometric"`: its 99.5th percentile over the pixels that received light, so that
+/// value is 1 before exposure (the channel's absolute units depend on the emitter).
+pub fn bolometric_grey_scale(bolometric: &[f32]) -> f32 {
+    grey_scale_of(bolometric.to_vec())
+}
+
+/// [`bolometric_grey_scale`] using `v` itself as the scratch space.
+fn grey_scale_of(mut v: Vec<f32>) -> f32 {
+    v.retain(|b| *b > 0.0);
+    let k = (v.len() as f64 * 0.995) as usize;
+    let scale = if k < v.len() {
+        *v.select_nth_unstable_by(k, f32::total_cmp).1
+    } else {
+        1.0
+    };
+    if scale > 0.0 {
+        scale
+    } else {
+        1.0
     }
 }
 
@@ -191,11 +205,30 @@ pub fn write_atomically(
 /// Writes the frame as PNG (display pipeline) or EXR (post-processed linear colour and
 /// the physical channels). Consumes the frame: post-processing happens in place.
 pub fn write_frame(mut frame: Frame, post: &PostSection, path: &Path) -> Result<(), String> {
-    let format = Format::from_path(path)?;
+    Format::from_path(path)?;
     post_process(&mut frame, post);
+    write_processed(&frame, None, post.tone_map, path)
+}
+
+/// Writes a frame whose colour is already post-processed (exposure, bloom): PNG from
+/// `display` when given (already tone-mapped into [0, 1], as the GPU back end delivers
+/// it), else from the frame's colour tone-mapped with `tone`; EXR from the frame.
+pub fn write_processed(
+    frame: &Frame,
+    display: Option<&[[f32; 3]]>,
+    tone: ToneMapKind,
+    path: &Path,
+) -> Result<(), String> {
+    let format = Format::from_path(path)?;
     write_atomically(path, |tmp| match format {
-        Format::Png => write_png(&frame.rgb, frame.width, frame.height, post.tone_map, tmp)
-            .map_err(|e| e.replace(&tmp.display().to_string(), &path.display().to_string())),
+        Format::Png => {
+            let written = match display {
+                // ToneMap::None only clamps to [0, 1]: the identity on tone-mapped values.
+                Some(d) => write_png(d, frame.width, frame.height, ToneMapKind::None, tmp),
+                None => write_png(&frame.rgb, frame.width, frame.height, tone, tmp),
+            };
+            written.map_err(|e| e.replace(&tmp.display().to_string(), &path.display().to_string()))
+        }
         Format::Exr => {
             if frame.redshift.len() != frame.rgb.len() || frame.bolometric.len() != frame.rgb.len()
             {
