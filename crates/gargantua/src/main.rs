@@ -3,6 +3,7 @@
 //! Exit codes: 0 success, 1 a run-time failure (e.g. an output that cannot be written),
 //! 2 bad input (scene file, `--set`, arguments) with a message naming the problem.
 
+mod animate;
 mod geodesics;
 mod render_cmd;
 mod trace;
@@ -41,6 +42,9 @@ enum Command {
     Scene(ScenePrintArgs),
     /// List the built-in presets.
     Presets,
+    /// Render a scene's [animation] (time and keyframed keys) to a frame sequence, GIF,
+    /// APNG or video; resumable, shardable over a render farm.
+    Animate(animate::AnimateArgs),
 }
 
 #[derive(Args)]
@@ -82,6 +86,10 @@ struct ScenePrintArgs {
     /// Override a scene key (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     overrides: Vec<String>,
+    /// Print the still scene of frame K of the scene's [animation] instead (renders
+    /// exactly as that frame).
+    #[arg(long, value_name = "K")]
+    frame: Option<u32>,
 }
 
 /// Options shared by every command that reads a scene.
@@ -212,10 +220,14 @@ fn run(cli: Cli) -> Result<(), Failure> {
             )
         }
         Command::Scene(args) => {
-            let scene = render_cmd::load(args.scene.as_deref(), &args.overrides)?;
+            let mut scene = render_cmd::load(args.scene.as_deref(), &args.overrides)?;
+            if let Some(k) = args.frame {
+                scene = animate::frame_scene(&scene, k)?;
+            }
             render_cmd::print_scene(&scene);
             Ok(())
         }
+        Command::Animate(args) => animate::run(&args),
         Command::Presets => {
             render_cmd::presets();
             Ok(())

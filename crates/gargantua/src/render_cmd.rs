@@ -92,6 +92,12 @@ pub const PRESETS: &[(&str, &str)] = &[
         "hydrogen-3-2-1",
         include_str!("../../../scenes/hydrogen-3-2-1.toml"),
     ),
+    ("orbit", include_str!("../../../scenes/orbit.toml")),
+    ("fly-in", include_str!("../../../scenes/fly-in.toml")),
+    (
+        "disk-turning",
+        include_str!("../../../scenes/disk-turning.toml"),
+    ),
 ];
 
 /// The scene `render` draws without arguments.

@@ -73,9 +73,9 @@ pub struct VolumeDisk {
     flare: f64,
     density_power: f64,
     /// Absorption coefficient per unit density: the mid-plane optical depth at r_in is `opacity`.
-    kappa: f64,
-    brightness: f64,
-    temperature: f64,
+    pub(crate) kappa: f64,
+    pub(crate) brightness: f64,
+    pub(crate) temperature: f64,
     profile: Profile,
     noise: Option<NoiseField>,
     crossfade: Crossfade,
@@ -172,14 +172,27 @@ pub fn inner_radius(scene: &Scene, spacetime: &Spacetime) -> f64 {
     }
 }
 
-/// One sample of the gas.
-struct GasSample {
-    density: f64,
-    temperature: f64,
+/// One sample of the gas along a ray, before the time-dependent turbulence: everything
+/// here is fixed by the ray's path (and so can be cached for re-shading, `reshade`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct VolumeSample {
+    /// Radius, azimuth φ (Boyer–Lindquist-like, see `sample_volume`), height z.
+    pub r: f64,
+    pub phi: f64,
+    pub z: f64,
+    /// Keplerian angular velocity at r (rotates the noise pattern).
+    pub omega: f64,
+    /// Smooth density (no noise) and the temperature profile (peak 1).
+    pub smooth: f64,
+    pub profile: f64,
+    /// Temperature, disk.temperature × profile.
+    pub temperature: f64,
     /// Photon energy in the frame where path lengths are measured (the gas frame, or
     /// the local observer's with beaming off), for the camera-normalised photon; and g.
-    e_gas: f64,
-    g: f64,
+    pub e_gas: f64,
+    pub g: f64,
+    /// Affine-parameter length of the sub-step the sample stands for.
+    pub dl: f64,
 }
 
 impl VolumeDisk {
@@ -298,7 +311,7 @@ impl VolumeDisk {
 
     /// Noise factor exp(contrast · fBm) of the turbulence at (r, φ, z), cross-faded
     /// between the two copies, each rotated back by Ω(r)·t to where the gas was at t = 0.
-    fn turbulence(&self, r: f64, phi: f64, z: f64, omega: f64) -> f64 {
+    pub(crate) fn turbulence(&self, r: f64, phi: f64, z: f64, omega: f64) -> f64 {
         let Some(nf) = &self.noise else { return 1.0 };
         let h = self.height(r);
         let u_r = r.ln() * nf.scale_r;
@@ -325,7 +338,7 @@ impl VolumeDisk {
     }
 
     /// The largest noise factor (for skipping empty space cheaply).
-    fn max_turbulence(&self) -> f64 {
+    pub(crate) fn max_turbulence(&self) -> f64 {
         self.noise
             .as_ref()
             .map_or(1.0, |nf| (nf.contrast * 1.2).exp())
@@ -571,7 +584,7 @@ impl Emitters {
 
     /// Colour (linear sRGB, unit luminance × brightness scale) of thermal emission at
     /// temperature `t_emit` seen with redshift factor g, following the effect switches.
-    fn thermal(&self, t_emit: f64, g: f64) -> ([f64; 3], f64) {
+    pub(crate) fn thermal(&self, t_emit: f64, g: f64) -> ([f64; 3], f64) {
         let t_color = if self.effects.color_shift {
             g * t_emit
         } else {
@@ -654,25 +667,9 @@ impl<'a> PixelObserver<'a> {
         g.is_finite().then_some((g, e_path))
     }
 
-    fn add(&mut self, rgb: [f64; 3], bright: f64, dtau: f64, g: f64, r: f64) {
-        // (1 − e^{−Δτ}) of the step's source function, through what is in front.
-        let absorbed = if dtau > 1e-8 {
-            1.0 - (-dtau).exp()
-        } else {
-            dtau
-        };
-        let w = self.acc.transmittance * absorbed;
-        for (a, c) in self.acc.rgb.iter_mut().zip(rgb) {
-            *a += w * c;
-        }
-        self.acc.bolometric += w * bright;
-        self.acc.g_sum += w * bright * g;
-        self.acc.r_sum += w * bright * r;
-        self.acc.weight += w * bright;
-        self.acc.transmittance -= w;
-    }
-
-    /// The gas at `pos` (radius r there), or `None` where there is (almost) none.
+    /// The gas at `pos` (radius r there) without its turbulence, or `None` where there is
+    /// (almost) none; `dl` is the affine length the sample stands for.
+    #[allow(clippy::too_many_arguments)]
     fn sample_volume(
         &self,
         disk: &VolumeDisk,
@@ -680,7 +677,8 @@ impl<'a> PixelObserver<'a> {
         k: &Vec4,
         sheet: f64,
         r: f64,
-    ) -> Option<GasSample> {
+        dl: f64,
+    ) -> Option<VolumeSample> {
         if r < disk.r_in || r > disk.r_max() {
             return None;
         }
@@ -699,13 +697,90 @@ impl<'a> PixelObserver<'a> {
             Spacetime::KerrNewman(kn) => pos[2].atan2(pos[1]) - kn.spin.atan2(r),
             _ => pos[2].atan2(pos[1]),
         };
-        let density = smooth * disk.turbulence(r, phi, z, omega);
-        Some(GasSample {
-            density,
+        Some(VolumeSample {
+            r,
+            phi,
+            z,
+            omega,
+            smooth,
+            profile,
             temperature: disk.temperature * profile,
             e_gas,
             g,
+            dl,
         })
+    }
+
+    /// Calls `sample` for each gas sample on the chord of an accepted step (midpoints of
+    /// short sub-intervals), in order along the backward ray, until it returns false;
+    /// returns false if it did.
+    pub(crate) fn volume_chord(
+        &self,
+        disk: &VolumeDisk,
+        from: &RayState,
+        to: &RayState,
+        dlambda: f64,
+        mut sample: impl FnMut(&VolumeSample) -> bool,
+    ) -> bool {
+        let m = lerp4(&from.pos, &to.pos, 0.5);
+        let r_mid = (m[1] * m[1] + m[2] * m[2] + m[3] * m[3]).sqrt();
+        // A chord wholly on one side of the slab (|z| > 5H at both ends, H taken at the
+        // larger radius) carries no gas: steps are capped so that none jumps the slab.
+        let r_far = r_mid + 0.5 * (dlambda * (to.p[1].hypot(to.p[2]).hypot(to.p[3])));
+        let h_far = disk.height(r_far.clamp(disk.r_in, disk.r_max()));
+        let outside =
+            from.pos[3] * to.pos[3] > 0.0 && from.pos[3].abs().min(to.pos[3].abs()) > 5.0 * h_far;
+        if outside || r_mid <= 0.5 * disk.r_in || r_mid >= disk.r_max() * 1.2 + 1.0 {
+            return true;
+        }
+        let dx = [
+            to.pos[1] - from.pos[1],
+            to.pos[2] - from.pos[2],
+            to.pos[3] - from.pos[3],
+        ];
+        let len = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
+        // Sub-steps resolve H/4 in height (so along the chord H/(4 sin γ) for a
+        // path at angle γ to the plane) and 3 % of the radius across (the noise
+        // cells are several times larger).
+        let h = disk.height(r_mid.clamp(disk.r_in, disk.r_max()));
+        let sin_gamma = (dx[2].abs() / len.max(1e-300)).max(1e-3);
+        let spacing = (0.25 * h / sin_gamma).min(0.03 * r_mid.max(disk.r_in));
+        let n = ((len / spacing).ceil() as usize).clamp(1, 256);
+        let dl = dlambda / n as f64;
+        for i in 0..n {
+            let s = (i as f64 + 0.5) / n as f64;
+            let pos = lerp4(&from.pos, &to.pos, s);
+            let k = lerp4(&from.p, &to.p, s);
+            let sheet = if s < 0.5 { from.sheet } else { to.sheet };
+            let r = self.spacetime.radius(&pos, sheet);
+            if let Some(gas) = self.sample_volume(disk, &pos, &k, sheet, r, dl) {
+                if !sample(&gas) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+}
+
+impl Accumulated {
+    /// Adds one emitting and absorbing sample: (1 − e^{−Δτ}) of its source function,
+    /// through the transmittance of what is in front.
+    pub(crate) fn add(&mut self, rgb: [f64; 3], bright: f64, dtau: f64, g: f64, r: f64) {
+        let absorbed = if dtau > 1e-8 {
+            1.0 - (-dtau).exp()
+        } else {
+            dtau
+        };
+        let w = self.transmittance * absorbed;
+        for (a, c) in self.rgb.iter_mut().zip(rgb) {
+            *a += w * c;
+        }
+        self.bolometric += w * bright;
+        self.g_sum += w * bright * g;
+        self.r_sum += w * bright * r;
+        self.weight += w * bright;
+        self.transmittance -= w;
     }
 }
 
@@ -803,46 +878,19 @@ impl StepObserver for PixelObserver<'_> {
             }
         }
         if let Some(disk) = &self.emitters.volume {
-            // Sample the chord at the midpoints of short sub-intervals.
-            let m = lerp4(&from.pos, &to.pos, 0.5);
-            let r_mid = (m[1] * m[1] + m[2] * m[2] + m[3] * m[3]).sqrt();
-            // A chord wholly on one side of the slab (|z| > 5H at both ends, H taken at the
-            // larger radius) carries no gas: steps are capped so that none jumps the slab.
-            let r_far = r_mid + 0.5 * (dlambda * (to.p[1].hypot(to.p[2]).hypot(to.p[3])));
-            let h_far = disk.height(r_far.clamp(disk.r_in, disk.r_max()));
-            let outside = from.pos[3] * to.pos[3] > 0.0
-                && from.pos[3].abs().min(to.pos[3].abs()) > 5.0 * h_far;
-            if !outside && r_mid > 0.5 * disk.r_in && r_mid < disk.r_max() * 1.2 + 1.0 {
-                let dx = [
-                    to.pos[1] - from.pos[1],
-                    to.pos[2] - from.pos[2],
-                    to.pos[3] - from.pos[3],
-                ];
-                let len = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
-                // Sub-steps resolve H/4 in height (so along the chord H/(4 sin γ) for a
-                // path at angle γ to the plane) and 3 % of the radius across (the noise
-                // cells are several times larger).
-                let h = disk.height(r_mid.clamp(disk.r_in, disk.r_max()));
-                let sin_gamma = (dx[2].abs() / len.max(1e-300)).max(1e-3);
-                let spacing = (0.25 * h / sin_gamma).min(0.03 * r_mid.max(disk.r_in));
-                let n = ((len / spacing).ceil() as usize).clamp(1, 256);
-                let dl = dlambda / n as f64;
-                for i in 0..n {
-                    let s = (i as f64 + 0.5) / n as f64;
-                    let pos = lerp4(&from.pos, &to.pos, s);
-                    let k = lerp4(&from.p, &to.p, s);
-                    let sheet = if s < 0.5 { from.sheet } else { to.sheet };
-                    let r = self.spacetime.radius(&pos, sheet);
-                    if let Some(gas) = self.sample_volume(disk, &pos, &k, sheet, r) {
-                        let dtau = disk.kappa * gas.density * gas.e_gas * dl;
-                        let (rgb, bright) = self.emitters.thermal(gas.temperature, gas.g);
-                        let rgb = rgb.map(|c| c * disk.brightness);
-                        self.add(rgb, bright * disk.brightness, dtau, gas.g, r);
-                        if self.acc.transmittance < MIN_TRANSMITTANCE {
-                            return false;
-                        }
-                    }
-                }
+            let emitters = self.emitters;
+            let mut acc = self.acc;
+            let go_on = self.volume_chord(disk, from, to, dlambda, |gas| {
+                let density = gas.smooth * disk.turbulence(gas.r, gas.phi, gas.z, gas.omega);
+                let dtau = disk.kappa * density * gas.e_gas * gas.dl;
+                let (rgb, bright) = emitters.thermal(gas.temperature, gas.g);
+                let rgb = rgb.map(|c| c * disk.brightness);
+                acc.add(rgb, bright * disk.brightness, dtau, gas.g, gas.r);
+                !(acc.transmittance < MIN_TRANSMITTANCE)
+            });
+            self.acc = acc;
+            if !go_on {
+                return false;
             }
         }
         if let Some(orb) = &self.emitters.orbital {

@@ -17,6 +17,7 @@ pub mod noise;
 pub mod output;
 pub mod post;
 pub mod renderer;
+pub mod reshade;
 pub mod sky;
 pub mod thin_disk;
 pub mod tiles;

@@ -45,8 +45,8 @@ pub struct Renderer {
     pub spacetime: Spacetime,
     pub camera: Camera,
     pub emitters: Emitters,
-    skies: [Sky; 2],
-    options: TraceOptions,
+    pub(crate) skies: [Sky; 2],
+    pub(crate) options: TraceOptions,
     width: usize,
     height: usize,
     strata: u32,
@@ -108,6 +108,23 @@ impl Renderer {
         self.strata * self.strata
     }
 
+    /// Continuous image position of sample `s` of pixel (x, y): the centre with one
+    /// sample, else a jittered point in stratum (s mod n, s div n).
+    pub(crate) fn sample_point(&self, x: usize, y: usize, s: u32) -> (f64, f64) {
+        let n = self.strata;
+        if n == 1 {
+            return (x as f64 + 0.5, y as f64 + 0.5);
+        }
+        let h = hash2((y * self.width + x) as u32, s);
+        let jx = (h & 0xffff) as f64 / 65536.0;
+        let jy = (h >> 16) as f64 / 65536.0;
+        let (sx, sy) = (s % n, s / n);
+        (
+            x as f64 + (sx as f64 + jx) / n as f64,
+            y as f64 + (sy as f64 + jy) / n as f64,
+        )
+    }
+
     /// Renders one row: (rgb, bolometric, g, r) per pixel, and the row's counts.
     pub fn render_row(&self, y: usize) -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Stats) {
         let n = self.strata;
@@ -121,18 +138,7 @@ impl Renderer {
         };
         for x in 0..self.width {
             for s in 0..spp as u32 {
-                let (px, py) = if spp == 1 {
-                    (x as f64 + 0.5, y as f64 + 0.5)
-                } else {
-                    let h = hash2((y * self.width + x) as u32, s);
-                    let jx = (h & 0xffff) as f64 / 65536.0;
-                    let jy = (h >> 16) as f64 / 65536.0;
-                    let (sx, sy) = (s % n, s / n);
-                    (
-                        x as f64 + (sx as f64 + jx) / n as f64,
-                        y as f64 + (sy as f64 + jy) / n as f64,
-                    )
-                };
+                let (px, py) = self.sample_point(x, y, s);
                 if let Some(ray) = self.camera.ray(&self.spacetime, px, py) {
                     let e = ray
                         .p
@@ -182,36 +188,7 @@ impl Renderer {
             extra[x][2] += acc.r_sum;
             extra[x][3] += acc.weight;
         }
-        let inv = 1.0 / spp as f64;
-        let mut out = Vec::with_capacity(self.width);
-        let mut chans = Vec::with_capacity(self.width);
-        for x in 0..self.width {
-            let mut px = [
-                (rgb[x][0] * inv) as f32,
-                (rgb[x][1] * inv) as f32,
-                (rgb[x][2] * inv) as f32,
-            ];
-            if px.iter().any(|v| !v.is_finite()) {
-                stats.nan_pixels += 1;
-                px = [0.0; 3];
-            }
-            let w = extra[x][3];
-            let ch = [
-                (extra[x][0] * inv) as f32,
-                if w > 0.0 {
-                    (extra[x][1] / w) as f32
-                } else {
-                    0.0
-                },
-                if w > 0.0 {
-                    (extra[x][2] / w) as f32
-                } else {
-                    0.0
-                },
-            ];
-            out.push(px);
-            chans.push(ch.map(|v| if v.is_finite() { v } else { 0.0 }));
-        }
+        let (out, chans) = finish_row(&rgb, &extra, spp, &mut stats);
         (out, chans, stats)
     }
 
@@ -270,4 +247,46 @@ pub fn merge(into: &mut Stats, from: &Stats) {
     for (k, v) in &from.fates {
         *into.fates.entry(k.clone()).or_insert(0) += v;
     }
+}
+
+/// Averages a row's per-pixel sums over its samples: linear colour (non-finite pixels
+/// counted in `stats.nan_pixels` and set to 0) and (bolometric, mean g, mean r).
+pub(crate) fn finish_row(
+    rgb: &[[f64; 3]],
+    extra: &[[f64; 4]],
+    spp: usize,
+    stats: &mut Stats,
+) -> (Vec<[f32; 3]>, Vec<[f32; 3]>) {
+    let width = rgb.len();
+    let inv = 1.0 / spp as f64;
+    let mut out = Vec::with_capacity(width);
+    let mut chans = Vec::with_capacity(width);
+    for x in 0..width {
+        let mut px = [
+            (rgb[x][0] * inv) as f32,
+            (rgb[x][1] * inv) as f32,
+            (rgb[x][2] * inv) as f32,
+        ];
+        if px.iter().any(|v| !v.is_finite()) {
+            stats.nan_pixels += 1;
+            px = [0.0; 3];
+        }
+        let w = extra[x][3];
+        let ch = [
+            (extra[x][0] * inv) as f32,
+            if w > 0.0 {
+                (extra[x][1] / w) as f32
+            } else {
+                0.0
+            },
+            if w > 0.0 {
+                (extra[x][2] / w) as f32
+            } else {
+                0.0
+            },
+        ];
+        out.push(px);
+        chans.push(ch.map(|v| if v.is_finite() { v } else { 0.0 }));
+    }
+    (out, chans)
 }

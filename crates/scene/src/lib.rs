@@ -10,7 +10,9 @@
 //!
 //! Units: geometric (G = c = 1), lengths in units of M; angles in the file are degrees.
 
+mod animation;
 mod render_sections;
+pub use animation::*;
 pub use render_sections::*;
 
 use serde::{Deserialize, Serialize};
@@ -271,6 +273,9 @@ pub struct Scene {
     pub post: PostSection,
     #[serde(default)]
     pub time: TimeSection,
+    /// `[animation]`: frame rate, length and keyframes (`gargantua animate`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub animation: Option<AnimationSection>,
 }
 
 /// Parses TOML text into a table; the error carries line and column.
@@ -652,6 +657,7 @@ impl Scene {
                 ));
             }
         }
+        validate_animation(self)?;
         Ok(())
     }
 

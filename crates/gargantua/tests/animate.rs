@@ -1,0 +1,550 @@
+//! End-to-end tests of `gargantua animate`: frames equal stills, the ray cache equals
+//! the full render, shards and resume make exactly the frames of one plain run, bad
+//! keyframes are rejected, and the GIF/APNG/MP4 writers produce playable files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+fn gargantua_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_gargantua"));
+    c.args(args).current_dir(root());
+    for k in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_COUNT",
+        "SLURM_ARRAY_TASK_MIN",
+        "JOB_COMPLETION_INDEX",
+        "GARGANTUA_SHARD_COUNT",
+    ] {
+        c.env_remove(k);
+    }
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run gargantua")
+}
+
+fn gargantua(args: &[&str]) -> Output {
+    gargantua_env(args, &[])
+}
+
+fn ok(o: &Output) {
+    assert!(
+        o.status.success(),
+        "exit {:?}: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gargantua-animate-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> String {
+    p.display().to_string()
+}
+
+/// A small orbit: the camera moves (full render per frame) while the disk turns.
+const ORBIT: &str = r#"
+[spacetime]
+kind = "kerr"
+spin = 0.9
+[camera]
+distance = 40
+inclination = 80
+fov = 30
+[image]
+width = 48
+height = 27
+[disk.noise]
+octaves = 3
+[animation]
+fps = 4
+frames = 3
+speed = 8
+[[animation.keys]]
+key = "camera.azimuth"
+time = 0
+value = 0
+interpolation = "smooth"
+[[animation.keys]]
+key = "camera.azimuth"
+time = 6
+value = 90
+[[animation.keys]]
+key = "camera.inclination"
+time = 2
+value = 80
+[[animation.keys]]
+key = "camera.inclination"
+time = 4
+value = 70
+"#;
+
+/// A fixed camera with only shading-only keys changing: the cached path.
+const TURNING: &str = r#"
+[spacetime]
+kind = "kerr"
+spin = 0.9
+[camera]
+distance = 40
+inclination = 80
+fov = 30
+[image]
+width = 64
+height = 36
+[disk]
+opacity = 3
+[sky]
+kind = "stars"
+brightness = 5
+[animation]
+fps = 2
+frames = 3
+speed = 7
+[[animation.keys]]
+key = "disk.temperature"
+time = 0
+value = 6000
+[[animation.keys]]
+key = "disk.temperature"
+time = 7
+value = 8000
+"#;
+
+fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Linear RGB of an EXR frame.
+fn read_exr(path: &Path) -> Vec<[f32; 3]> {
+    use exr::prelude::*;
+    let img = read_all_flat_layers_from_file(path).expect("read exr");
+    let layer = &img.layer_data[0];
+    let (w, h) = (layer.size.0, layer.size.1);
+    let chan = |name: &str| -> Vec<f32> {
+        let c = layer
+            .channel_data
+            .list
+            .iter()
+            .find(|c| c.name.to_string() == name)
+            .unwrap_or_else(|| panic!("channel {name}"));
+        (0..w * h)
+            .map(|i| c.sample_data.value_by_flat_index(i).to_f32())
+            .collect()
+    };
+    let (r, g, b) = (chan("R"), chan("G"), chan("B"));
+    (0..w * h).map(|i| [r[i], g[i], b[i]]).collect()
+}
+
+#[test]
+fn frame_k_equals_a_still_render_at_the_same_time() {
+    let d = tmpdir("stills");
+    let scene = write_scene(&d, "orbit.toml", ORBIT);
+    let pattern = d.join("f/%02d.png");
+    ok(&gargantua(&[
+        "animate",
+        &s(&scene),
+        "-o",
+        &s(&pattern),
+        "--quiet",
+    ]));
+    for k in 0..3 {
+        let o = gargantua(&["scene", &s(&scene), "--frame", &k.to_string()]);
+        ok(&o);
+        let text = String::from_utf8(o.stdout).unwrap();
+        assert!(!text.contains("[animation]"), "a frame is a still");
+        let still_scene = write_scene(&d, &format!("still{k}.toml"), &text);
+        let still = d.join(format!("still{k}.png"));
+        ok(&gargantua(&[
+            "render",
+            &s(&still_scene),
+            "-o",
+            &s(&still),
+            "--quiet",
+        ]));
+        let a = std::fs::read(d.join(format!("f/{k:02}.png"))).unwrap();
+        let b = std::fs::read(&still).unwrap();
+        assert!(a == b, "frame {k} differs from the still render");
+    }
+    // The keyed values really are interpolated: frame 1 is at t = 2 M (azimuth 15°·smooth).
+    let o = gargantua(&["scene", &s(&scene), "--frame", "1"]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    let v: toml::Table = text.parse().unwrap();
+    assert_eq!(v["time"]["t"].as_float(), Some(2.0));
+    let az = v["camera"]["azimuth"].as_float().unwrap();
+    // Smooth (PCHIP, zero end slopes, two keys = smoothstep): 90·(3s² − 2s³), s = 1/3.
+    let s3 = 1.0 / 3.0f64;
+    assert!(
+        (az - 90.0 * (3.0 * s3 * s3 - 2.0 * s3 * s3 * s3)).abs() < 1e-12,
+        "{az}"
+    );
+    assert_eq!(v["camera"]["inclination"].as_float(), Some(80.0));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn cached_reshade_equals_the_full_render() {
+    let d = tmpdir("cache");
+    let scene = write_scene(&d, "turning.toml", TURNING);
+    let cached = d.join("c/%d.exr");
+    let full = d.join("u/%d.exr");
+    let o = gargantua(&["animate", &s(&scene), "-o", &s(&cached), "--cache", "on"]);
+    ok(&o);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("ray cache"));
+    ok(&gargantua(&[
+        "animate",
+        &s(&scene),
+        "-o",
+        &s(&full),
+        "--cache",
+        "off",
+        "--quiet",
+    ]));
+    let mut previous: Option<Vec<[f32; 3]>> = None;
+    for k in 0..3 {
+        let a = read_exr(&d.join(format!("c/{k}.exr")));
+        let b = read_exr(&d.join(format!("u/{k}.exr")));
+        assert_eq!(a.len(), 64 * 36);
+        let mean: f64 = b.iter().flatten().map(|v| *v as f64).sum::<f64>() / (3 * b.len()) as f64;
+        let diff: f64 = a
+            .iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .map(|(x, y)| (*x as f64 - *y as f64).abs())
+            .sum::<f64>()
+            / (3 * b.len()) as f64;
+        let max = a
+            .iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .map(|(x, y)| (*x as f64 - *y as f64).abs())
+            .fold(0.0, f64::max);
+        println!("frame {k}: mean {mean:.4e}, mean |diff| {diff:.3e} ({:.2e} of the mean), max {max:.3e}", diff / mean);
+        assert!(mean > 0.0);
+        assert!(
+            diff < 0.005 * mean,
+            "frame {k}: mean |diff| {diff} vs mean {mean}"
+        );
+        assert!(a.iter().flatten().all(|v| v.is_finite()));
+        // The disk does change between frames (turning and heating up).
+        if let Some(p) = &previous {
+            let change: f64 = p
+                .iter()
+                .flatten()
+                .zip(a.iter().flatten())
+                .map(|(x, y)| (*x as f64 - *y as f64).abs())
+                .sum::<f64>()
+                / (3 * a.len()) as f64;
+            assert!(
+                change > 0.02 * mean,
+                "frame {k} barely differs from frame {}",
+                k - 1
+            );
+        }
+        previous = Some(a);
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn sharded_runs_together_make_exactly_the_frames_of_one_run() {
+    let d = tmpdir("shards");
+    let mut scene_text = TURNING.replace("frames = 3", "frames = 5");
+    scene_text = scene_text.replace("width = 64\nheight = 36", "width = 32\nheight = 18");
+    let scene = write_scene(&d, "turning.toml", &scene_text);
+    let whole = d.join("whole/%03d.png");
+    ok(&gargantua(&[
+        "animate",
+        &s(&scene),
+        "-o",
+        &s(&whole),
+        "--quiet",
+    ]));
+    let parts = d.join("parts/%03d.png");
+    // Shard 0 of 3 from the flag, 1 from SLURM (array 1-3), 2 from a Kubernetes index.
+    ok(&gargantua(&[
+        "animate",
+        &s(&scene),
+        "-o",
+        &s(&parts),
+        "--quiet",
+        "--shard",
+        "0/3",
+    ]));
+    let mine: Vec<bool> = (0..5)
+        .map(|k| d.join(format!("parts/{k:03}.png")).exists())
+        .collect();
+    assert_eq!(
+        mine,
+        [true, false, false, true, false],
+        "shard 0/3 renders 0 and 3"
+    );
+    ok(&gargantua_env(
+        &["animate", &s(&scene), "-o", &s(&parts), "--quiet"],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+        ],
+    ));
+    assert!(d.join("parts/001.png").exists() && d.join("parts/004.png").exists());
+    assert!(!d.join("parts/002.png").exists());
+    ok(&gargantua_env(
+        &["animate", &s(&scene), "-o", &s(&parts), "--quiet"],
+        &[
+            ("JOB_COMPLETION_INDEX", "2"),
+            ("GARGANTUA_SHARD_COUNT", "3"),
+        ],
+    ));
+    for k in 0..5 {
+        let a = std::fs::read(d.join(format!("whole/{k:03}.png"))).unwrap();
+        let b = std::fs::read(d.join(format!("parts/{k:03}.png"))).unwrap();
+        assert!(a == b, "frame {k} of the shards differs");
+    }
+    // An index without a count, and a shard that does not exist, are input errors.
+    let o = gargantua_env(
+        &["animate", &s(&scene), "-o", &s(&parts)],
+        &[("JOB_COMPLETION_INDEX", "1")],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("GARGANTUA_SHARD_COUNT"));
+    let o = gargantua(&["animate", &s(&scene), "-o", &s(&parts), "--shard", "3/3"]);
+    assert_eq!(o.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_rerun_skips_complete_frames_and_redoes_missing_ones() {
+    let d = tmpdir("resume");
+    let scene = write_scene(&d, "orbit.toml", ORBIT);
+    let pattern = d.join("f/%d.png");
+    ok(&gargantua(&[
+        "animate",
+        &s(&scene),
+        "-o",
+        &s(&pattern),
+        "--quiet",
+    ]));
+    let frame2 = std::fs::read(d.join("f/2.png")).unwrap();
+    // A frame from an earlier run stays untouched: mark it and check the mark survives.
+    let f1 = d.join("f/1.png");
+    let mut marked = std::fs::read(&f1).unwrap();
+    let original1 = marked.clone();
+    marked.extend_from_slice(b"kept");
+    std::fs::write(&f1, &marked).unwrap();
+    std::fs::remove_file(d.join("f/2.png")).unwrap();
+    let o = gargantua(&["animate", &s(&scene), "-o", &s(&pattern)]);
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("rendered 1 frame(s) of 3 (2 already complete"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(&f1).unwrap(),
+        marked,
+        "complete frame 1 was rendered again"
+    );
+    assert_eq!(std::fs::read(d.join("f/2.png")).unwrap(), frame2);
+    std::fs::write(&f1, &original1).unwrap();
+    // Another scene into the same frames is refused instead of mixing frames.
+    let other = write_scene(
+        &d,
+        "other.toml",
+        &ORBIT.replace("distance = 40", "distance = 45"),
+    );
+    let o = gargantua(&["animate", &s(&other), "-o", &s(&pattern)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("another scene"));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn bad_keyframes_exit_with_code_2_and_name_the_key() {
+    let d = tmpdir("bad");
+    let key = |k: &str, t: &str, v: &str| {
+        format!("[[animation.keys]]\nkey = \"{k}\"\ntime = {t}\nvalue = {v}\n")
+    };
+    let head = "[image]\nwidth = 16\nheight = 9\n[animation]\nframes = 2\n";
+    for (body, needles) in [
+        (
+            key("camera.azimut", "0", "1"),
+            vec!["camera.azimut", "did you mean `camera.azimuth`"],
+        ),
+        (
+            key("spacetime.kind", "0", "1"),
+            vec!["spacetime.kind", "not a numeric key"],
+        ),
+        (
+            key("camera.azimuth", "1", "0") + &key("camera.azimuth", "1", "5"),
+            vec!["camera.azimuth", "increasing times"],
+        ),
+        (
+            key("camera.azimuth", "0", "nan"),
+            vec!["camera.azimuth", "finite"],
+        ),
+        (key("time.t", "0", "1"), vec!["time.t", "clock"]),
+        (
+            key("camera.inclination", "0", "90") + &key("camera.inclination", "0.02", "200"),
+            vec!["camera.inclination", "frame 1"],
+        ),
+        (
+            key("camera.azimuth", "0", "1")
+                .replace("value = 1", "value = 1\ninterpolation = \"smoth\""),
+            vec!["smooth"],
+        ),
+    ] {
+        let scene = write_scene(&d, "bad.toml", &format!("{head}{body}"));
+        let out = d.join("out/%d.png");
+        let o = gargantua(&["animate", &s(&scene), "-o", &s(&out)]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{body}: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{body}: `{n}` not in: {err}");
+        }
+        assert!(!d.join("out/0.png").exists(), "no frame is written");
+    }
+    let scene = write_scene(&d, "ok.toml", head);
+    for (args, needle) in [
+        (vec!["-o", "x.png"], ".apng"),
+        (vec!["-o", "x/%d%d.png"], "exactly one"),
+        (vec!["-o", "x.avi"], "unknown animation format"),
+        (vec!["-o", "x/%d.png", "--shard", "2"], "K/N"),
+    ] {
+        let scene_arg = s(&scene);
+        let mut a = vec!["animate", scene_arg.as_str()];
+        a.extend(args);
+        let o = gargantua(&a);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains(needle),
+            "{needle}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn gif_apng_and_video_outputs() {
+    let d = tmpdir("containers");
+    let text = TURNING.replace("width = 64\nheight = 36", "width = 33\nheight = 19");
+    let scene = write_scene(&d, "turning.toml", &text);
+    let gif_path = d.join("a.gif");
+    ok(&gargantua(&[
+        "animate",
+        &s(&scene),
+        "-o",
+        &s(&gif_path),
+        "--quiet",
+    ]));
+    assert!(
+        !d.join("a.gif.frames").exists(),
+        "the frame folder is removed"
+    );
+    let mut decoder = gif::DecodeOptions::new()
+        .read_info(std::fs::File::open(&gif_path).unwrap())
+        .unwrap();
+    let mut frames = 0;
+    while let Some(f) = decoder.read_next_frame().unwrap() {
+        assert_eq!((f.width, f.height), (33, 19));
+        assert_eq!(f.delay, 50, "2 fps = 50 centiseconds");
+        frames += 1;
+    }
+    assert_eq!(frames, 3);
+
+    let apng = d.join("a.apng");
+    ok(&gargantua(&[
+        "animate",
+        &s(&scene),
+        "-o",
+        &s(&apng),
+        "--quiet",
+    ]));
+    let reader = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&apng).unwrap()))
+        .read_info()
+        .unwrap();
+    let info = reader.info();
+    assert_eq!((info.width, info.height), (33, 19));
+    assert_eq!(info.animation_control.map(|a| a.num_frames), Some(3));
+
+    // Sharded into a video: frames wait in a.mp4.frames/ until --assemble.
+    let mp4 = d.join("a.mp4");
+    let have_ffmpeg = Command::new("ffmpeg").arg("-version").output().is_ok();
+    for k in 0..2 {
+        ok(&gargantua(&[
+            "animate",
+            &s(&scene),
+            "-o",
+            &s(&mp4),
+            "--quiet",
+            "--shard",
+            &format!("{k}/2"),
+        ]));
+    }
+    assert!(!mp4.exists());
+    assert!(d.join("a.mp4.frames/000002.png").exists());
+    // Without ffmpeg on the PATH the message says so and the frames stay.
+    let o = Command::new(env!("CARGO_BIN_EXE_gargantua"))
+        .args(["animate", &s(&scene), "-o", &s(&mp4), "--assemble"])
+        .env("PATH", d.join("no-such-dir"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("ffmpeg was not found"));
+    assert!(d.join("a.mp4.frames/000000.png").exists());
+    if !have_ffmpeg {
+        eprintln!("SKIPPED: the MP4 part of this test (ffmpeg is not on the PATH)");
+        return;
+    }
+    ok(&gargantua(&[
+        "animate",
+        &s(&scene),
+        "-o",
+        &s(&mp4),
+        "--assemble",
+        "--quiet",
+    ]));
+    let bytes = std::fs::read(&mp4).unwrap();
+    assert_eq!(&bytes[4..8], b"ftyp", "an MP4 file");
+    assert!(!d.join("a.mp4.frames").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn scene_prints_the_animation_and_it_round_trips() {
+    let o = gargantua(&["scene", "orbit"]);
+    ok(&o);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.contains("[animation]") && text.contains("[[animation.keys]]"));
+    let d = tmpdir("roundtrip");
+    let p = write_scene(&d, "resolved.toml", &text);
+    let o2 = gargantua(&["scene", &s(&p)]);
+    ok(&o2);
+    assert_eq!(String::from_utf8(o2.stdout).unwrap(), text);
+    // The presets render as stills too.
+    for preset in ["orbit", "fly-in", "disk-turning"] {
+        let out = d.join(format!("{preset}.png"));
+        ok(&gargantua(&[
+            "render",
+            preset,
+            "--width",
+            "32",
+            "--height",
+            "18",
+            "-o",
+            &s(&out),
+            "--quiet",
+        ]));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

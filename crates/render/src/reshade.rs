@@ -1,0 +1,489 @@
+//! Re-shading a fixed camera: trace every ray once, shade it for every frame.
+//!
+//! When only the disk turns (and shading-only keys change) the geodesics do not change,
+//! so neither do the points where a ray samples the gas, nor the redshift g, the path
+//! length per sample, the smooth density or the temperature profile there. The tracing
+//! pass ([`ShadingCache::build`]) follows each ray with the same step control and chord
+//! sub-sampling as the renderer ([`PixelObserver`]) and records, per gas sample,
+//! (r, φ, z, Ω, ρ_smooth·E_gas·Δλ, temperature profile, g) in f32 (28 bytes), and per
+//! ray its fate and sky radiance. A frame ([`ShadingCache::shade`]) then evaluates only
+//! the time-dependent turbulence exp(c·fBm(φ − Ω t, r, z)) and the emission–absorption
+//! sum
+//!   I = Σ_i S_i (1 − e^{−Δτ_i}) Π_{j<i} e^{−Δτ_j},  Δτ_i = κ ρ_i E_gas,i Δλ_i,
+//! in the same order as the renderer, stopping where the renderer stops (transmittance
+//! below 10⁻⁴), so a frame is the full render up to f32 rounding of the cached values.
+//!
+//! Shading-only keys (may differ between frames; everything else must be the same in
+//! every frame, or each frame is rendered in full): `time.t`, `disk.temperature`,
+//! `disk.brightness`, `disk.opacity`, `disk.crossfade_rate`, `disk.noise.*` except
+//! `enabled` and `contrast` (both decide which samples carry gas), every `sky.*` key
+//! (an escaped ray's direction is fixed; the radiance is looked up again when the sky
+//! changes) and every `post.*` key (applied to the film afterwards). Scenes with a thin
+//! disk or a hydrogen orbital are not cached (nothing in them changes with time).
+//!
+//! Memory: the tracing pass need not record a ray beyond the point where it is opaque in
+//! every frame. With |fBm| ≤ 1.04 < 1.2 the turbulence is at least e^{−1.2c}, so the
+//! optical depth so far is at least τ_min = Σ κ_min e^{−1.2c} ρ_smooth E Δλ (κ_min from
+//! the smallest opacity of any frame); once τ_min > ln 10⁴ + 1 every frame has stopped
+//! and the ray is cut there. Beyond that the cache is capped by a byte budget.
+
+use crate::emitters::{Accumulated, Emitters, PixelObserver, MIN_TRANSMITTANCE};
+use crate::renderer::{finish_row, merge, Frame, Renderer, Stats};
+use crate::sky::Sky;
+use scene::{Scene, SceneError};
+use spacetime::{trace_many, Fate, RayState, StepObserver};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// One gas sample of a ray, time-independent parts only (28 bytes).
+#[derive(Clone, Copy, Debug)]
+struct CachedSample {
+    r: f32,
+    phi: f32,
+    z: f32,
+    omega: f32,
+    /// ρ_smooth · E_gas · Δλ: Δτ = κ · turbulence · this.
+    column: f32,
+    profile: f32,
+    g: f32,
+}
+
+/// One ray: its samples are `samples[start..end]` of its row.
+#[derive(Clone, Copy, Debug)]
+struct CachedRay {
+    /// Pixel column.
+    x: u32,
+    end: u32,
+    /// Escaped (not cut as opaque): direction of the sky it sees and which sky.
+    sky: Option<([f32; 3], i8)>,
+    /// Radiance of that sky direction with the cache's own sky.
+    radiance: [f64; 3],
+}
+
+#[derive(Default)]
+struct RowCache {
+    rays: Vec<CachedRay>,
+    samples: Vec<CachedSample>,
+    stats: Stats,
+}
+
+/// The traced rays of one camera, ready to be shaded at any time.
+pub struct ShadingCache {
+    renderer: Renderer,
+    scene: Scene,
+    rows: Vec<RowCache>,
+    /// Bytes held by the rays and samples.
+    pub bytes: usize,
+    /// Gas samples held.
+    pub samples: usize,
+    /// Counts of the tracing pass.
+    pub stats: Stats,
+}
+
+/// Why a cache could not be used.
+#[derive(Debug, Clone)]
+pub enum CacheError {
+    /// The frames differ in a key that changes ray paths (named), or the scene has an
+    /// emitter that is not cached.
+    NotShadingOnly(String),
+    /// More than the byte budget would be needed.
+    TooLarge {
+        budget: usize,
+        needed_at_least: usize,
+    },
+    /// The scene cannot be rendered.
+    Scene(String),
+    /// Stopped by the stop flag.
+    Interrupted,
+}
+
+impl std::fmt::Display for CacheError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CacheError::NotShadingOnly(why) => write!(f, "{why}"),
+            CacheError::TooLarge {
+                budget,
+                needed_at_least,
+            } => write!(
+                f,
+                "the ray cache would need more than {:.2} GiB (at least {:.2} GiB); raise --cache-memory",
+                *budget as f64 / (1u64 << 30) as f64,
+                *needed_at_least as f64 / (1u64 << 30) as f64
+            ),
+            CacheError::Scene(e) => write!(f, "{e}"),
+            CacheError::Interrupted => write!(f, "interrupted"),
+        }
+    }
+}
+
+/// The scene with every shading-only key set to `base`'s value.
+fn geometry_of(scene: &Scene, base: &Scene) -> Scene {
+    let mut s = scene.clone();
+    s.time = base.time.clone();
+    s.disk.temperature = base.disk.temperature;
+    s.disk.brightness = base.disk.brightness;
+    s.disk.opacity = base.disk.opacity;
+    s.disk.crossfade_rate = base.disk.crossfade_rate;
+    let (enabled, contrast) = (s.disk.noise.enabled, s.disk.noise.contrast);
+    s.disk.noise = base.disk.noise.clone();
+    s.disk.noise.enabled = enabled;
+    s.disk.noise.contrast = contrast;
+    s.sky = base.sky.clone();
+    s.post = base.post.clone();
+    s.animation = None;
+    s
+}
+
+/// First dotted key where two tables differ.
+fn first_difference(a: &toml::Table, b: &toml::Table, prefix: &str) -> Option<String> {
+    let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+    for k in keys {
+        let path = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match (a.get(k), b.get(k)) {
+            (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => {
+                if let Some(p) = first_difference(x, y, &path) {
+                    return Some(p);
+                }
+            }
+            (x, y) if x != y => return Some(path),
+            _ => {}
+        }
+    }
+    None
+}
+
+/// Whether the frames of an animation can share one ray cache: every frame equals the
+/// first in everything but shading-only keys, and the scene has no thin disk or
+/// orbital. The error names the key (or emitter) that prevents it.
+pub fn check_shading_only(frames: &[Scene]) -> Result<(), String> {
+    let Some(first) = frames.first() else {
+        return Ok(());
+    };
+    if first.disk.enabled && first.disk.model == scene::DiskModel::Thin {
+        return Err("the thin disk is not re-shaded (it does not change with time)".into());
+    }
+    if first.orbital.enabled {
+        return Err("the hydrogen orbital is not re-shaded (it does not change with time)".into());
+    }
+    let base = geometry_of(first, first).resolved();
+    for (k, f) in frames.iter().enumerate().skip(1) {
+        let g = geometry_of(f, first).resolved();
+        if g != base {
+            let ta = toml::Table::try_from(&base).unwrap_or_default();
+            let tb = toml::Table::try_from(&g).unwrap_or_default();
+            let key = first_difference(&ta, &tb, "").unwrap_or_else(|| "?".into());
+            return Err(format!(
+                "`{key}` changes between frames 0 and {k} and moves the rays (only time.t, disk.temperature, disk.brightness, disk.opacity, disk.crossfade_rate, disk.noise.* except enabled and contrast, sky.* and post.* keep them)"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Follows a ray like [`PixelObserver`] (the same step limits and chord samples) and
+/// records the gas samples instead of shading them.
+struct Recorder<'a> {
+    inner: PixelObserver<'a>,
+    samples: Vec<CachedSample>,
+    /// Lower bound of the optical depth so far, and its factor per unit column.
+    tau_min: f64,
+    tau_floor: f64,
+    opaque: bool,
+}
+
+/// τ_min beyond which every frame has stopped the ray: ln(1/MIN_TRANSMITTANCE) + 1.
+fn tau_cut() -> f64 {
+    (1.0 / MIN_TRANSMITTANCE).ln() + 1.0
+}
+
+impl StepObserver for Recorder<'_> {
+    fn max_step(&mut self, state: &RayState) -> f64 {
+        self.inner.max_step(state)
+    }
+
+    fn accept(&mut self, from: &RayState, to: &RayState, dlambda: f64) -> bool {
+        let Some(disk) = &self.inner.emitters.volume else {
+            return true;
+        };
+        let samples = &mut self.samples;
+        let tau_min = &mut self.tau_min;
+        let floor = self.tau_floor;
+        let cut = tau_cut();
+        let go_on = self.inner.volume_chord(disk, from, to, dlambda, |gas| {
+            let column = gas.smooth * gas.e_gas * gas.dl;
+            samples.push(CachedSample {
+                r: gas.r as f32,
+                phi: gas.phi as f32,
+                z: gas.z as f32,
+                omega: gas.omega as f32,
+                column: column as f32,
+                profile: gas.profile as f32,
+                g: gas.g as f32,
+            });
+            *tau_min += floor * column;
+            *tau_min <= cut
+        });
+        if !go_on {
+            self.opaque = true;
+        }
+        go_on
+    }
+}
+
+impl ShadingCache {
+    /// Traces every ray of `scene` (the first frame) and records its samples.
+    /// `min_opacity` is the smallest `disk.opacity` of any frame to be shaded (it bounds
+    /// how far a ray must be followed); `budget` caps the bytes held.
+    pub fn build(
+        scene: &Scene,
+        min_opacity: f64,
+        budget: usize,
+        stop: &AtomicBool,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<ShadingCache, CacheError> {
+        use rayon::prelude::*;
+        check_shading_only(std::slice::from_ref(scene)).map_err(CacheError::NotShadingOnly)?;
+        let renderer = Renderer::new(scene).map_err(CacheError::Scene)?;
+        let (w, h) = (renderer.width(), renderer.height());
+        let spp = renderer.spp();
+        let tau_floor = match &renderer.emitters.volume {
+            Some(v) if scene.disk.opacity > 0.0 => {
+                v.kappa * (min_opacity / scene.disk.opacity) / v.max_turbulence()
+            }
+            _ => 0.0,
+        };
+        let bytes = AtomicUsize::new(0);
+        let over = AtomicBool::new(false);
+        let done = AtomicUsize::new(0);
+        let rows: Vec<RowCache> = (0..h)
+            .into_par_iter()
+            .map(|y| {
+                if over.load(Ordering::Relaxed) || stop.load(Ordering::Relaxed) {
+                    return RowCache::default();
+                }
+                let row = Self::trace_row(&renderer, y, spp, tau_floor);
+                let b = row.rays.len() * std::mem::size_of::<CachedRay>()
+                    + row.samples.len() * std::mem::size_of::<CachedSample>();
+                if bytes.fetch_add(b, Ordering::Relaxed) + b > budget {
+                    over.store(true, Ordering::Relaxed);
+                }
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                row
+            })
+            .collect();
+        let bytes = bytes.into_inner();
+        if over.into_inner() {
+            return Err(CacheError::TooLarge {
+                budget,
+                needed_at_least: bytes,
+            });
+        }
+        if stop.load(Ordering::Relaxed) {
+            return Err(CacheError::Interrupted);
+        }
+        let mut stats = Stats {
+            spp,
+            ..Default::default()
+        };
+        let mut samples = 0;
+        for r in &rows {
+            merge(&mut stats, &r.stats);
+            samples += r.samples.len();
+        }
+        let _ = w;
+        Ok(ShadingCache {
+            renderer,
+            scene: scene.clone(),
+            rows,
+            bytes,
+            samples,
+            stats,
+        })
+    }
+
+    fn trace_row(renderer: &Renderer, y: usize, spp: u32, tau_floor: f64) -> RowCache {
+        let mut row = RowCache::default();
+        let mut starts = Vec::new();
+        let mut energies = Vec::new();
+        let mut slots = Vec::new();
+        for x in 0..renderer.width() {
+            for s in 0..spp {
+                let (px, py) = renderer.sample_point(x, y, s);
+                if let Some(ray) = renderer.camera.ray(&renderer.spacetime, px, py) {
+                    let e = ray
+                        .p
+                        .iter()
+                        .zip(renderer.camera.tetrad.u.iter())
+                        .map(|(k, u)| k * u)
+                        .sum::<f64>();
+                    starts.push(ray);
+                    energies.push(e);
+                    slots.push(x);
+                } else {
+                    *row.stats.fates.entry("error".into()).or_insert(0) += 1;
+                }
+            }
+        }
+        let mut observers: Vec<Recorder> = energies
+            .iter()
+            .map(|&e| Recorder {
+                inner: PixelObserver::new(&renderer.emitters, &renderer.spacetime, e),
+                samples: Vec::new(),
+                tau_min: 0.0,
+                tau_floor,
+                opaque: false,
+            })
+            .collect();
+        let results = trace_many(
+            &renderer.spacetime,
+            &starts,
+            &renderer.options,
+            &mut observers,
+        );
+        for ((res, obs), &x) in results.iter().zip(observers).zip(&slots) {
+            row.stats.rays += 1;
+            row.stats.steps += res.steps as u64;
+            *row.stats.fates.entry(res.fate.name().into()).or_insert(0) += 1;
+            row.samples.extend_from_slice(&obs.samples);
+            let sky = match (&res.fate, obs.opaque) {
+                (
+                    Fate::Escaped {
+                        direction,
+                        universe,
+                    },
+                    false,
+                ) => Some((*direction, *universe)),
+                _ => None,
+            };
+            let radiance = sky.map_or([0.0; 3], |(d, u)| {
+                renderer.skies[usize::from(u < 0)].radiance(d)
+            });
+            row.rays.push(CachedRay {
+                x: x as u32,
+                end: row.samples.len() as u32,
+                sky: sky.map(|(d, u)| (d.map(|v| v as f32), u)),
+                radiance,
+            });
+        }
+        row.rays.shrink_to_fit();
+        row.samples.shrink_to_fit();
+        row
+    }
+
+    /// Shades one frame (a scene that differs from the cached one in shading-only keys
+    /// only; checked). Rows in parallel; deterministic.
+    pub fn shade(&self, frame_scene: &Scene) -> Result<Frame, CacheError> {
+        use rayon::prelude::*;
+        check_shading_only(&[self.scene.clone(), frame_scene.clone()])
+            .map_err(CacheError::NotShadingOnly)?;
+        let r = &self.renderer;
+        let emitters = Emitters::new(frame_scene, &r.spacetime).map_err(CacheError::Scene)?;
+        let skies = if frame_scene.sky == self.scene.sky {
+            None
+        } else {
+            Some([
+                Sky::new(&frame_scene.sky.home).map_err(CacheError::Scene)?,
+                Sky::new(&frame_scene.sky.second).map_err(CacheError::Scene)?,
+            ])
+        };
+        let (w, h) = (r.width(), r.height());
+        let spp = r.spp() as usize;
+        let rows: Vec<(Vec<[f32; 3]>, Vec<[f32; 3]>, Stats)> = self
+            .rows
+            .par_iter()
+            .map(|row| {
+                let mut rgb = vec![[0.0f64; 3]; w];
+                let mut extra = vec![[0.0f64; 4]; w];
+                let mut start = 0usize;
+                for ray in &row.rays {
+                    let end = ray.end as usize;
+                    let acc = shade_ray(&emitters, &row.samples[start..end]);
+                    start = end;
+                    let mut c = acc.rgb;
+                    if let (Some((d, u)), false) = (ray.sky, acc.transmittance < MIN_TRANSMITTANCE)
+                    {
+                        if acc.transmittance > 0.0 {
+                            let s = match &skies {
+                                None => ray.radiance,
+                                Some(sk) => sk[usize::from(u < 0)].radiance(d.map(|v| v as f64)),
+                            };
+                            for k in 0..3 {
+                                c[k] += acc.transmittance * s[k];
+                            }
+                        }
+                    }
+                    let x = ray.x as usize;
+                    for k in 0..3 {
+                        rgb[x][k] += c[k];
+                    }
+                    extra[x][0] += acc.bolometric;
+                    extra[x][1] += acc.g_sum;
+                    extra[x][2] += acc.r_sum;
+                    extra[x][3] += acc.weight;
+                }
+                let mut stats = Stats::default();
+                let (a, b) = finish_row(&rgb, &extra, spp, &mut stats);
+                (a, b, stats)
+            })
+            .collect();
+        let mut frame = Frame {
+            width: w,
+            height: h,
+            rgb: Vec::with_capacity(w * h),
+            bolometric: Vec::with_capacity(w * h),
+            redshift: Vec::with_capacity(w * h),
+            radius: Vec::with_capacity(w * h),
+            stats: self.stats.clone(),
+        };
+        for (rgb, ch, st) in rows {
+            frame.rgb.extend_from_slice(&rgb);
+            for c in ch {
+                frame.bolometric.push(c[0]);
+                frame.redshift.push(c[1]);
+                frame.radius.push(c[2]);
+            }
+            frame.stats.nan_pixels += st.nan_pixels;
+        }
+        Ok(frame)
+    }
+
+    /// Image size.
+    pub fn size(&self) -> (usize, usize) {
+        (self.renderer.width(), self.renderer.height())
+    }
+}
+
+/// The emission–absorption sum of one ray's samples at the frame's time, in the
+/// renderer's order and with its stopping rule.
+fn shade_ray(emitters: &Emitters, samples: &[CachedSample]) -> Accumulated {
+    let mut acc = Accumulated {
+        transmittance: 1.0,
+        ..Default::default()
+    };
+    let Some(disk) = &emitters.volume else {
+        return acc;
+    };
+    for s in samples {
+        let r = s.r as f64;
+        let g = s.g as f64;
+        let turbulence = disk.turbulence(r, s.phi as f64, s.z as f64, s.omega as f64);
+        let dtau = disk.kappa * turbulence * s.column as f64;
+        let (rgb, bright) = emitters.thermal(disk.temperature * s.profile as f64, g);
+        let rgb = rgb.map(|c| c * disk.brightness);
+        acc.add(rgb, bright * disk.brightness, dtau, g, r);
+        if acc.transmittance < MIN_TRANSMITTANCE {
+            break;
+        }
+    }
+    acc
+}
+
+/// Shading-only check as a scene error (for messages that name a key).
+pub fn shading_only_error(frames: &[Scene]) -> Option<SceneError> {
+    check_shading_only(frames)
+        .err()
+        .map(|e| SceneError::new("animation.keys", e))
+}
