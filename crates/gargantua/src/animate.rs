@@ -74,6 +74,11 @@ pub struct AnimateArgs {
     /// keys), on (an error if they do not), off (every frame rendered in full).
     #[arg(long, default_value = "auto", value_parser = ["auto", "on", "off"])]
     pub cache: String,
+    /// Error budget of the ray cache: gas samples are dropped while they change a ray's
+    /// light by at most this fraction in all (0 keeps every sample: the re-shade is then
+    /// the full render to f32 rounding).
+    #[arg(long, default_value_t = 1e-3, value_name = "FRACTION")]
+    pub cache_tolerance: f64,
     /// Largest ray cache in GiB; beyond it (auto) frames are rendered in full.
     #[arg(long, default_value_t = 4.0, value_name = "GIB")]
     pub cache_memory: f64,
@@ -436,6 +441,12 @@ pub fn run(args: &AnimateArgs) -> Result<(), Failure> {
         ("on", Ok(())) => true,
         (_, r) => r.is_ok() && count >= 2,
     };
+    if !(0.0..=0.1).contains(&args.cache_tolerance) {
+        return Err(Failure::input(format!(
+            "--cache-tolerance must be between 0 and 0.1 (a fraction of each ray's light), got {}",
+            args.cache_tolerance
+        )));
+    }
     if !(args.cache_memory > 0.0 && args.cache_memory.is_finite()) {
         return Err(Failure::input(format!(
             "--cache-memory must be a positive number of GiB, got {}",
@@ -456,11 +467,18 @@ pub fn run(args: &AnimateArgs) -> Result<(), Failure> {
         let bar = progress_bar(show, height as u64, "tracing rays once");
         let t = Instant::now();
         let budget = (args.cache_memory * (1u64 << 30) as f64) as usize;
-        match ShadingCache::build(&frames[0], min_opacity, budget, &STOP, &|d| {
-            if let Some(b) = &bar {
-                b.set_position(d as u64);
-            }
-        }) {
+        match ShadingCache::build(
+            &frames[0],
+            min_opacity,
+            args.cache_tolerance,
+            budget,
+            &STOP,
+            &|d| {
+                if let Some(b) = &bar {
+                    b.set_position(d as u64);
+                }
+            },
+        ) {
             Ok(c) => {
                 cache_note = format!(
                     "ray cache: {:.1} s to trace, {:.1} MB ({:.0} bytes/pixel, {:.1} gas samples/pixel)",

@@ -37,11 +37,11 @@ pub struct Effects {
 
 /// Rotation and the two cross-faded noise copies.
 #[derive(Clone, Copy, Debug)]
-struct Crossfade {
+pub(crate) struct Crossfade {
     /// Weight and pattern time of each copy: copy 1 weighted sin²(π frac(kt)) at
     /// t − floor(kt)/k, copy 2 weighted cos²(π frac(kt)) at t − floor(kt − ½)/k. Each
     /// copy's phase jumps back when its weight is zero, so the pattern never winds up.
-    copies: [(f64, f64); 2],
+    pub(crate) copies: [(f64, f64); 2],
 }
 
 impl Crossfade {
@@ -77,8 +77,8 @@ pub struct VolumeDisk {
     pub(crate) brightness: f64,
     pub(crate) temperature: f64,
     profile: Profile,
-    noise: Option<NoiseField>,
-    crossfade: Crossfade,
+    pub(crate) noise: Option<NoiseField>,
+    pub(crate) crossfade: Crossfade,
     direction: Direction,
     /// `radial_exact` on RADIAL_CELLS + 1 radii.
     table: Vec<[f64; 2]>,
@@ -88,15 +88,15 @@ pub struct VolumeDisk {
 const RADIAL_CELLS: usize = 4096;
 
 #[derive(Clone, Debug)]
-struct NoiseField {
-    perlin: Perlin,
-    octaves: u32,
-    scale_r: f64,
-    cells_phi: u32,
-    scale_z: f64,
-    contrast: f64,
-    lacunarity: f64,
-    gain: f64,
+pub(crate) struct NoiseField {
+    pub(crate) perlin: Perlin,
+    pub(crate) octaves: u32,
+    pub(crate) scale_r: f64,
+    pub(crate) cells_phi: u32,
+    pub(crate) scale_z: f64,
+    pub(crate) contrast: f64,
+    pub(crate) lacunarity: f64,
+    pub(crate) gain: f64,
 }
 
 /// A radial temperature profile normalised to peak 1.
@@ -237,7 +237,7 @@ impl VolumeDisk {
     }
 
     /// Scale height H(r) = thickness · r · (r/r_in)^flare.
-    fn height(&self, r: f64) -> f64 {
+    pub(crate) fn height(&self, r: f64) -> f64 {
         if self.flare == 0.0 {
             self.thickness * r
         } else {

@@ -14,6 +14,7 @@ pub mod camera;
 pub mod emitters;
 pub mod hydrogen;
 pub mod noise;
+pub mod noise_lanes;
 pub mod output;
 pub mod post;
 pub mod renderer;

@@ -27,7 +27,8 @@
 //! the smallest opacity of any frame); once τ_min > ln 10⁴ + 1 every frame has stopped
 //! and the ray is cut there. Beyond that the cache is capped by a byte budget.
 
-use crate::emitters::{Accumulated, Emitters, PixelObserver, MIN_TRANSMITTANCE};
+use crate::emitters::{Accumulated, Emitters, PixelObserver, VolumeDisk, MIN_TRANSMITTANCE};
+use crate::noise_lanes::{LaneNoise, LANES};
 use crate::renderer::{finish_row, merge, Frame, Renderer, Stats};
 use crate::sky::Sky;
 use scene::{Scene, SceneError};
@@ -240,6 +241,7 @@ impl ShadingCache {
     pub fn build(
         scene: &Scene,
         min_opacity: f64,
+        tolerance: f64,
         budget: usize,
         stop: &AtomicBool,
         progress: &(dyn Fn(usize) + Sync),
@@ -264,7 +266,7 @@ impl ShadingCache {
                 if over.load(Ordering::Relaxed) || stop.load(Ordering::Relaxed) {
                     return RowCache::default();
                 }
-                let row = Self::trace_row(&renderer, y, spp, tau_floor);
+                let row = Self::trace_row(&renderer, y, spp, tau_floor, tolerance);
                 let b = row.rays.len() * std::mem::size_of::<CachedRay>()
                     + row.samples.len() * std::mem::size_of::<CachedSample>();
                 if bytes.fetch_add(b, Ordering::Relaxed) + b > budget {
@@ -304,7 +306,13 @@ impl ShadingCache {
         })
     }
 
-    fn trace_row(renderer: &Renderer, y: usize, spp: u32, tau_floor: f64) -> RowCache {
+    fn trace_row(
+        renderer: &Renderer,
+        y: usize,
+        spp: u32,
+        tau_floor: f64,
+        tolerance: f64,
+    ) -> RowCache {
         let mut row = RowCache::default();
         let mut starts = Vec::new();
         let mut energies = Vec::new();
@@ -347,7 +355,6 @@ impl ShadingCache {
             row.stats.rays += 1;
             row.stats.steps += res.steps as u64;
             *row.stats.fates.entry(res.fate.name().into()).or_insert(0) += 1;
-            row.samples.extend_from_slice(&obs.samples);
             let sky = match (&res.fate, obs.opaque) {
                 (
                     Fate::Escaped {
@@ -361,6 +368,12 @@ impl ShadingCache {
             let radiance = sky.map_or([0.0; 3], |(d, u)| {
                 renderer.skies[usize::from(u < 0)].radiance(d)
             });
+            let mut samples = obs.samples;
+            if tolerance > 0.0 {
+                let sky_light = radiance.iter().copied().fold(0.0, f64::max);
+                prune(&renderer.emitters, &mut samples, sky_light, tolerance);
+            }
+            row.samples.extend_from_slice(&samples);
             row.rays.push(CachedRay {
                 x: x as u32,
                 end: row.samples.len() as u32,
@@ -391,6 +404,11 @@ impl ShadingCache {
         };
         let (w, h) = (r.width(), r.height());
         let spp = r.spp() as usize;
+        let lanes = emitters
+            .volume
+            .as_ref()
+            .and_then(|v| v.noise.as_ref())
+            .map(|n| LaneNoise::new(&n.perlin));
         let rows: Vec<(Vec<[f32; 3]>, Vec<[f32; 3]>, Stats)> = self
             .rows
             .par_iter()
@@ -400,7 +418,7 @@ impl ShadingCache {
                 let mut start = 0usize;
                 for ray in &row.rays {
                     let end = ray.end as usize;
-                    let acc = shade_ray(&emitters, &row.samples[start..end]);
+                    let acc = shade_ray(&emitters, lanes.as_ref(), &row.samples[start..end]);
                     start = end;
                     let mut c = acc.rgb;
                     if let (Some((d, u)), false) = (ray.sky, acc.transmittance < MIN_TRANSMITTANCE)
@@ -456,9 +474,83 @@ impl ShadingCache {
     }
 }
 
+/// Drops the samples of a ray that change its light by at most `tolerance` of it in
+/// all. The light is estimated with the smooth density (turbulence 1, its typical
+/// value, so the choice does not favour one frame): sample i adds c_i = T_i (1 − e^{−Δτ_i}) S_i
+/// (S_i its brightest channel) and dims what lies behind it, A_i, by e^{−Δτ_i}; removing
+/// it changes the ray's light by about c_i + (e^{Δτ_i} − 1)·e^{−Δτ_i}·A_i... bounded
+/// here by c_i + a_i/(1 − a_i)·A_i with a_i = 1 − e^{−Δτ_i}. The cheapest samples go
+/// first while their summed cost stays within `tolerance` × the ray's light. Thin,
+/// cool or faint gas far from the mid-plane is what goes; the error is measured
+/// against full renders in the tests and docs/BENCHMARKS.md.
+fn prune(emitters: &Emitters, samples: &mut Vec<CachedSample>, sky_light: f64, tolerance: f64) {
+    let Some(disk) = &emitters.volume else {
+        return;
+    };
+    let n = samples.len();
+    if n == 0 {
+        return;
+    }
+    let mut absorbed = vec![0.0f64; n];
+    let mut light = vec![0.0f64; n];
+    let mut t = 1.0f64;
+    for (i, s) in samples.iter().enumerate() {
+        if t < MIN_TRANSMITTANCE {
+            break;
+        }
+        let dtau = disk.kappa * s.column as f64;
+        let a = if dtau > 1e-8 {
+            1.0 - (-dtau).exp()
+        } else {
+            dtau
+        };
+        let (rgb, _) = emitters.thermal(disk.temperature * s.profile as f64, s.g as f64);
+        let brightest = rgb.iter().copied().fold(0.0, f64::max) * disk.brightness;
+        absorbed[i] = a;
+        light[i] = t * a * brightest;
+        t -= t * a;
+    }
+    let behind_end = if t >= MIN_TRANSMITTANCE {
+        t * sky_light
+    } else {
+        0.0
+    };
+    let total: f64 = light.iter().sum::<f64>() + behind_end;
+    if !(total > 0.0) {
+        return;
+    }
+    let mut cost = vec![0.0f64; n];
+    let mut behind = behind_end;
+    for i in (0..n).rev() {
+        let a = absorbed[i].min(0.999);
+        cost[i] = light[i] + a / (1.0 - a) * behind;
+        behind += light[i];
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&x, &y| cost[x].total_cmp(&cost[y]));
+    let mut keep = vec![true; n];
+    let mut spent = 0.0;
+    for i in order {
+        spent += cost[i];
+        if spent > tolerance * total {
+            break;
+        }
+        keep[i] = false;
+    }
+    let mut k = 0;
+    samples.retain(|_| {
+        k += 1;
+        keep[k - 1]
+    });
+}
+
 /// The emission–absorption sum of one ray's samples at the frame's time, in the
 /// renderer's order and with its stopping rule.
-fn shade_ray(emitters: &Emitters, samples: &[CachedSample]) -> Accumulated {
+fn shade_ray(
+    emitters: &Emitters,
+    lanes: Option<&LaneNoise>,
+    samples: &[CachedSample],
+) -> Accumulated {
     let mut acc = Accumulated {
         transmittance: 1.0,
         ..Default::default()
@@ -466,11 +558,15 @@ fn shade_ray(emitters: &Emitters, samples: &[CachedSample]) -> Accumulated {
     let Some(disk) = &emitters.volume else {
         return acc;
     };
-    for s in samples {
+    let mut turbulence = [1.0f64; LANES];
+    for (i, s) in samples.iter().enumerate() {
+        if i % LANES == 0 {
+            let end = (i + LANES).min(samples.len());
+            turbulence_lanes(disk, lanes, &samples[i..end], &mut turbulence);
+        }
         let r = s.r as f64;
         let g = s.g as f64;
-        let turbulence = disk.turbulence(r, s.phi as f64, s.z as f64, s.omega as f64);
-        let dtau = disk.kappa * turbulence * s.column as f64;
+        let dtau = disk.kappa * turbulence[i % LANES] * s.column as f64;
         let (rgb, bright) = emitters.thermal(disk.temperature * s.profile as f64, g);
         let rgb = rgb.map(|c| c * disk.brightness);
         acc.add(rgb, bright * disk.brightness, dtau, g, r);
@@ -479,6 +575,55 @@ fn shade_ray(emitters: &Emitters, samples: &[CachedSample]) -> Accumulated {
         }
     }
     acc
+}
+
+/// The turbulence exp(c · Σ_copies w · fBm) at up to [`LANES`] samples, as
+/// `VolumeDisk::turbulence` computes it but with the fBm of eight points at once in f32
+/// (`noise_lanes`; the f32 and f64 noise agree to ~10⁻⁶).
+fn turbulence_lanes(
+    disk: &VolumeDisk,
+    lanes: Option<&LaneNoise>,
+    samples: &[CachedSample],
+    out: &mut [f64; LANES],
+) {
+    let (Some(nf), Some(lanes)) = (&disk.noise, lanes) else {
+        *out = [1.0; LANES];
+        return;
+    };
+    let mut value = [0.0f64; LANES];
+    let mut base = [[0.0f32; LANES]; 3];
+    let mut u_r = [0.0f64; LANES];
+    for (l, s) in samples.iter().enumerate() {
+        let r = s.r as f64;
+        u_r[l] = r.ln() * nf.scale_r;
+        base[2][l] = (s.z as f64 / disk.height(r) * nf.scale_z) as f32;
+    }
+    for (i, (w, t)) in disk.crossfade.copies.iter().enumerate() {
+        if *w <= 1e-6 {
+            continue;
+        }
+        let mut p = base;
+        // The second copy is offset so the two patterns are independent.
+        let offset = 37.0 * i as f64;
+        for (l, s) in samples.iter().enumerate() {
+            let phi0 = s.phi as f64 - s.omega as f64 * t;
+            p[0][l] = ((phi0 / std::f64::consts::TAU).rem_euclid(1.0) * nf.cells_phi as f64) as f32;
+            p[1][l] = (u_r[l] + offset) as f32;
+        }
+        let n = lanes.fbm_periodic_x(
+            &p,
+            nf.cells_phi as i32,
+            nf.octaves,
+            nf.lacunarity as f32,
+            nf.gain as f32,
+        );
+        for l in 0..samples.len() {
+            value[l] += w * n[l] as f64;
+        }
+    }
+    for l in 0..samples.len() {
+        out[l] = (nf.contrast * value[l]).exp();
+    }
 }
 
 /// Shading-only check as a scene error (for messages that name a key).
