@@ -313,8 +313,9 @@ fn existing_frame_ok(path: &Path, width: usize, height: usize) -> Result<bool, F
         return Ok(false);
     }
     let size = match Format::from_path(path).map_err(Failure::input)? {
-        Format::Png => image::open(path)
-            .map(|i| (i.width() as usize, i.height() as usize))
+        // The header is enough: frames are renamed into place only once complete.
+        Format::Png => image::image_dimensions(path)
+            .map(|(w, h)| (w as usize, h as usize))
             .map_err(|e| e.to_string()),
         Format::Exr => exr::meta::MetaData::read_from_file(path, false)
             .map_err(|e| e.to_string())
