@@ -35,6 +35,9 @@ use scene::{Scene, SceneError};
 use spacetime::{trace_many, Fate, RayState, StepObserver};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+/// A shaded row: linear colour, (bolometric, g, r), counts.
+type ShadedRow = (Vec<[f32; 3]>, Vec<[f32; 3]>, Stats);
+
 /// One gas sample of a ray, time-independent parts only (28 bytes).
 #[derive(Clone, Copy, Debug)]
 struct CachedSample {
@@ -409,7 +412,7 @@ impl ShadingCache {
             .as_ref()
             .and_then(|v| v.noise.as_ref())
             .map(|n| LaneNoise::new(&n.perlin));
-        let rows: Vec<(Vec<[f32; 3]>, Vec<[f32; 3]>, Stats)> = self
+        let rows: Vec<ShadedRow> = self
             .rows
             .par_iter()
             .map(|row| {
