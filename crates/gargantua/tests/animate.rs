@@ -210,6 +210,36 @@ fn cached_reshade_equals_the_full_render() {
         "off",
         "--quiet",
     ]));
+    // Every sample kept: only f32 rounding of the cached values and the f32 noise remain.
+    let exact = d.join("e/%d.exr");
+    ok(&gargantua(&[
+        "animate",
+        &s(&scene),
+        "-o",
+        &s(&exact),
+        "--cache",
+        "on",
+        "--cache-tolerance",
+        "0",
+        "--quiet",
+    ]));
+    for k in 0..3 {
+        let a = read_exr(&d.join(format!("e/{k}.exr")));
+        let b = read_exr(&d.join(format!("u/{k}.exr")));
+        let mean: f64 = b.iter().flatten().map(|v| *v as f64).sum::<f64>() / (3 * b.len()) as f64;
+        let diff: f64 = a
+            .iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .map(|(x, y)| (*x as f64 - *y as f64).abs())
+            .sum::<f64>()
+            / (3 * b.len()) as f64;
+        println!(
+            "frame {k}, every sample kept: mean |diff| {:.2e} of the mean",
+            diff / mean
+        );
+        assert!(diff < 1e-5 * mean, "frame {k}: {diff} vs mean {mean}");
+    }
     let mut previous: Option<Vec<[f32; 3]>> = None;
     for k in 0..3 {
         let a = read_exr(&d.join(format!("c/{k}.exr")));
