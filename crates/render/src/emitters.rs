@@ -606,6 +606,41 @@ impl Emitters {
             bright,
         )
     }
+
+    /// [`Self::thermal`] with the colour lookup remembered in `last` (colour temperature,
+    /// colour; start with NaN): the same values, one table lookup per run of equal
+    /// colour temperatures (every sample of a disk without colour shift and with a
+    /// uniform profile).
+    pub(crate) fn thermal_remembered(
+        &self,
+        t_emit: f64,
+        g: f64,
+        last: &mut (f64, [f32; 3]),
+    ) -> ([f64; 3], f64) {
+        let t_color = if self.effects.color_shift {
+            g * t_emit
+        } else {
+            t_emit
+        };
+        let t_bright = if self.effects.beaming {
+            g * t_emit
+        } else {
+            t_emit
+        };
+        let bright = (t_bright / T_REF).powi(4);
+        if last.0 != t_color {
+            *last = (t_color, self.table.lookup(t_color.max(1.0)));
+        }
+        let c = last.1;
+        (
+            [
+                c[0] as f64 * bright,
+                c[1] as f64 * bright,
+                c[2] as f64 * bright,
+            ],
+            bright,
+        )
+    }
 }
 
 /// Follows one backward ray: accumulates emission, limits steps inside emitters.

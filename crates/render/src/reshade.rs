@@ -562,6 +562,7 @@ fn shade_ray(
         return acc;
     };
     let mut turbulence = [1.0f64; LANES];
+    let mut colour = (f64::NAN, [0.0f32; 3]);
     for (i, s) in samples.iter().enumerate() {
         if i % LANES == 0 {
             let end = (i + LANES).min(samples.len());
@@ -570,7 +571,8 @@ fn shade_ray(
         let r = s.r as f64;
         let g = s.g as f64;
         let dtau = disk.kappa * turbulence[i % LANES] * s.column as f64;
-        let (rgb, bright) = emitters.thermal(disk.temperature * s.profile as f64, g);
+        let (rgb, bright) =
+            emitters.thermal_remembered(disk.temperature * s.profile as f64, g, &mut colour);
         let rgb = rgb.map(|c| c * disk.brightness);
         acc.add(rgb, bright * disk.brightness, dtau, g, r);
         if acc.transmittance < MIN_TRANSMITTANCE {
@@ -610,7 +612,13 @@ fn turbulence_lanes(
         let offset = 37.0 * i as f64;
         for (l, s) in samples.iter().enumerate() {
             let phi0 = s.phi as f64 - s.omega as f64 * t;
-            p[0][l] = ((phi0 / std::f64::consts::TAU).rem_euclid(1.0) * nf.cells_phi as f64) as f32;
+            // rem_euclid(1) exactly (x − trunc x is exact), without the fmod call.
+            let x = phi0 / std::f64::consts::TAU;
+            let mut frac = x - (x as i64) as f64;
+            if frac < 0.0 {
+                frac += 1.0;
+            }
+            p[0][l] = (frac * nf.cells_phi as f64) as f32;
             p[1][l] = (u_r[l] + offset) as f32;
         }
         let n = lanes.fbm_periodic_x(
