@@ -97,6 +97,12 @@ pub const PRESETS: &[(&str, &str)] = &[
         include_str!("../../../scenes/kerr-orbiting-ship.toml"),
     ),
     ("kerr-dive", include_str!("../../../scenes/kerr-dive.toml")),
+    ("orbit", include_str!("../../../scenes/orbit.toml")),
+    ("fly-in", include_str!("../../../scenes/fly-in.toml")),
+    (
+        "disk-turning",
+        include_str!("../../../scenes/disk-turning.toml"),
+    ),
 ];
 
 /// The scene `render` draws without arguments.

@@ -96,10 +96,10 @@ pub struct Renderer {
     pub spacetime: Spacetime,
     pub camera: Camera,
     pub emitters: Emitters,
-    skies: [Sky; 2],
+    pub(crate) skies: [Sky; 2],
     /// `effects.color_shift`, `effects.beaming`, `effects.gravitational_redshift` for the sky.
-    sky_effects: [bool; 3],
-    options: TraceOptions,
+    pub(crate) sky_effects: [bool; 3],
+    pub(crate) options: TraceOptions,
     width: usize,
     height: usize,
     strata: u32,
@@ -177,6 +177,23 @@ impl Renderer {
         self.strata * self.strata
     }
 
+    /// Continuous image position of sample `s` of pixel (x, y): the centre with one
+    /// sample, else a jittered point in stratum (s mod n, s div n).
+    pub(crate) fn sample_point(&self, x: usize, y: usize, s: u32) -> (f64, f64) {
+        let n = self.strata;
+        if n == 1 {
+            return (x as f64 + 0.5, y as f64 + 0.5);
+        }
+        let h = hash2((y * self.width + x) as u32, s);
+        let jx = (h & 0xffff) as f64 / 65536.0;
+        let jy = (h >> 16) as f64 / 65536.0;
+        let (sx, sy) = (s % n, s / n);
+        (
+            x as f64 + (sx as f64 + jx) / n as f64,
+            y as f64 + (sy as f64 + jy) / n as f64,
+        )
+    }
+
     /// Renders one row: (rgb, bolometric, g, r) per pixel, and the row's counts.
     pub fn render_row(&self, y: usize) -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Stats) {
         let n = self.strata;
@@ -191,18 +208,7 @@ impl Renderer {
         };
         for x in 0..self.width {
             for s in 0..spp as u32 {
-                let (px, py) = if spp == 1 {
-                    (x as f64 + 0.5, y as f64 + 0.5)
-                } else {
-                    let h = hash2((y * self.width + x) as u32, s);
-                    let jx = (h & 0xffff) as f64 / 65536.0;
-                    let jy = (h >> 16) as f64 / 65536.0;
-                    let (sx, sy) = (s % n, s / n);
-                    (
-                        x as f64 + (sx as f64 + jx) / n as f64,
-                        y as f64 + (sy as f64 + jy) / n as f64,
-                    )
-                };
+                let (px, py) = self.sample_point(x, y, s);
                 if let Some(ray) = self.camera.ray(&self.spacetime, px, py) {
                     energies.push(self.camera.energy(&ray.p));
                     dopplers.push(self.camera.doppler(&ray.p));
@@ -213,16 +219,8 @@ impl Renderer {
                 }
             }
         }
-        let mut observers: Vec<PixelObserver> = energies
-            .iter()
-            .zip(&dopplers)
-            .zip(&starts)
-            .map(|((&e, &d), ray)| {
-                PixelObserver::new(&self.emitters, &self.spacetime, e)
-                    .with_camera_doppler(d)
-                    .with_launch_time(ray.pos[0])
-            })
-            .collect();
+        let mut observers: Vec<PixelObserver> =
+            starts.iter().map(|ray| self.pixel_observer(ray)).collect();
         let results = trace_many(&self.spacetime, &starts, &self.options, &mut observers);
         let mut rgb = vec![[0.0f64; 3]; self.width];
         let mut extra = vec![[0.0f64; 4]; self.width]; // bolometric, g·w, r·w, w
@@ -244,20 +242,8 @@ impl Renderer {
             {
                 if acc.transmittance > 0.0 {
                     let sky = &self.skies[usize::from(*universe < 0)];
-                    // g = k·u_camera / k_t: the sky is at rest at infinity, where the
-                    // photon's energy is k_t (1 for stationary metrics).
-                    let [color_shift, beaming, gravitational] = self.sky_effects;
-                    let g = if gravitational {
-                        e_cam / res.end.p[0]
-                    } else {
-                        doppler
-                    };
-                    let g = if g.is_finite() && g > 0.0 { g } else { 1.0 };
-                    let s = sky.radiance_shifted(
-                        *direction,
-                        if color_shift { g } else { 1.0 },
-                        if beaming { g } else { 1.0 },
-                    );
+                    let (g_color, g_beam) = self.sky_shift(e_cam, doppler, res.end.p[0]);
+                    let s = sky.radiance_shifted(*direction, g_color, g_beam);
                     for k in 0..3 {
                         c[k] += acc.transmittance * s[k];
                     }
@@ -271,37 +257,31 @@ impl Renderer {
             extra[x][2] += acc.r_sum;
             extra[x][3] += acc.weight;
         }
-        let inv = 1.0 / spp as f64;
-        let mut out = Vec::with_capacity(self.width);
-        let mut chans = Vec::with_capacity(self.width);
-        for x in 0..self.width {
-            let mut px = [
-                (rgb[x][0] * inv) as f32,
-                (rgb[x][1] * inv) as f32,
-                (rgb[x][2] * inv) as f32,
-            ];
-            if px.iter().any(|v| !v.is_finite()) {
-                stats.nan_pixels += 1;
-                px = [0.0; 3];
-            }
-            let w = extra[x][3];
-            let ch = [
-                (extra[x][0] * inv) as f32,
-                if w > 0.0 {
-                    (extra[x][1] / w) as f32
-                } else {
-                    0.0
-                },
-                if w > 0.0 {
-                    (extra[x][2] / w) as f32
-                } else {
-                    0.0
-                },
-            ];
-            out.push(px);
-            chans.push(ch.map(|v| if v.is_finite() { v } else { 0.0 }));
-        }
+        let (out, chans) = finish_row(&rgb, &extra, spp, &mut stats);
         (out, chans, stats)
+    }
+
+    /// The shift of the sky's light along an escaped ray, as (g for the colour, g for the
+    /// brightness) after the effect switches: g = k·u_camera / k_t, since the sky is at
+    /// rest at infinity, where the photon's energy is k_t (1 for stationary metrics);
+    /// without the gravitational part, the camera's Doppler factor against its local
+    /// static observer.
+    pub(crate) fn sky_shift(&self, e_cam: f64, doppler: f64, k_t: f64) -> (f64, f64) {
+        let [color_shift, beaming, gravitational] = self.sky_effects;
+        let g = if gravitational { e_cam / k_t } else { doppler };
+        let g = if g.is_finite() && g > 0.0 { g } else { 1.0 };
+        (
+            if color_shift { g } else { 1.0 },
+            if beaming { g } else { 1.0 },
+        )
+    }
+
+    /// The observer of one backward ray: the emitters seen with the camera's energy and
+    /// Doppler factor for this photon, from the camera event's time.
+    pub(crate) fn pixel_observer(&self, ray: &spacetime::RayState) -> PixelObserver<'_> {
+        PixelObserver::new(&self.emitters, &self.spacetime, self.camera.energy(&ray.p))
+            .with_camera_doppler(self.camera.doppler(&ray.p))
+            .with_launch_time(ray.pos[0])
     }
 
     /// Renders rows `rows` in parallel, calling `progress(rows_done)` as rows finish.
@@ -342,4 +322,46 @@ pub fn merge(into: &mut Stats, from: &Stats) {
     for (k, v) in &from.fates {
         *into.fates.entry(k.clone()).or_insert(0) += v;
     }
+}
+
+/// Averages a row's per-pixel sums over its samples: linear colour (non-finite pixels
+/// counted in `stats.nan_pixels` and set to 0) and (bolometric, mean g, mean r).
+pub(crate) fn finish_row(
+    rgb: &[[f64; 3]],
+    extra: &[[f64; 4]],
+    spp: usize,
+    stats: &mut Stats,
+) -> (Vec<[f32; 3]>, Vec<[f32; 3]>) {
+    let width = rgb.len();
+    let inv = 1.0 / spp as f64;
+    let mut out = Vec::with_capacity(width);
+    let mut chans = Vec::with_capacity(width);
+    for x in 0..width {
+        let mut px = [
+            (rgb[x][0] * inv) as f32,
+            (rgb[x][1] * inv) as f32,
+            (rgb[x][2] * inv) as f32,
+        ];
+        if px.iter().any(|v| !v.is_finite()) {
+            stats.nan_pixels += 1;
+            px = [0.0; 3];
+        }
+        let w = extra[x][3];
+        let ch = [
+            (extra[x][0] * inv) as f32,
+            if w > 0.0 {
+                (extra[x][1] / w) as f32
+            } else {
+                0.0
+            },
+            if w > 0.0 {
+                (extra[x][2] / w) as f32
+            } else {
+                0.0
+            },
+        ];
+        out.push(px);
+        chans.push(ch.map(|v| if v.is_finite() { v } else { 0.0 }));
+    }
+    (out, chans)
 }

@@ -10,7 +10,7 @@
 use render::sky::Sky;
 use render::Renderer;
 use scene::Scene;
-use spacetime::linalg::{self, quad, Vec4};
+use spacetime::linalg::{self, Vec4};
 use spacetime::observer::Tetrad;
 
 fn scene(text: &str, overrides: &[&str]) -> Scene {

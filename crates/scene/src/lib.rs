@@ -10,8 +10,10 @@
 //!
 //! Units: geometric (G = c = 1), lengths in units of M; angles in the file are degrees.
 
+mod animation;
 mod observer_section;
 mod render_sections;
+pub use animation::*;
 pub use observer_section::*;
 pub use render_sections::*;
 
@@ -297,6 +299,9 @@ pub struct Scene {
     pub post: PostSection,
     #[serde(default)]
     pub time: TimeSection,
+    /// `[animation]`: frame rate, length and keyframes (`gargantua animate`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub animation: Option<AnimationSection>,
 }
 
 /// Parses TOML text into a table; the error carries line and column.
@@ -668,6 +673,7 @@ impl Scene {
         // The camera's observer must exist there (outside the horizon unless falling).
         let spacetime = self.build_spacetime()?;
         self.camera_observer(&spacetime)?;
+        validate_animation(self)?;
         Ok(())
     }
 

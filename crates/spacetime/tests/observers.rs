@@ -13,8 +13,8 @@
 use spacetime::launch::{ray_from_tetrad, CameraPlacement};
 use spacetime::linalg::{self, quad, Mat4, Vec4};
 use spacetime::observer::{
-    boost, observer_tetrad, rain_covariant, rain_position, relative_velocity, zamo_tetrad, Motion,
-    ObserverKind, ReferenceFrame, Tetrad,
+    boost, rain_covariant, rain_position, relative_velocity, zamo_tetrad, Motion, ObserverKind,
+    ReferenceFrame, Tetrad,
 };
 use spacetime::orbits::Direction;
 use spacetime::{trace, Fate, NullObserver, Spacetime, TraceOptions};
