@@ -41,6 +41,32 @@ enum Command {
     Scene(ScenePrintArgs),
     /// List the built-in presets.
     Presets,
+    /// Open the interactive window: the picture, every scene parameter live, presets.
+    View(ViewArgs),
+}
+
+#[derive(Args)]
+#[command(
+    long_about = "Opens a window on a scene file or preset. The side panel holds every scene key \
+(units in the labels); the picture renders progressively on the CPU: a small preview at once, \
+then full size and supersampling when nothing moves.\n\n\
+Mouse: drag orbits the camera, the wheel changes the distance. Keys: space play/pause \
+(animates time.t), R reset view, S save image, H or F1 help.\n\n\
+Needs a display (X11); on a machine without one: xvfb-run gargantua view"
+)]
+struct ViewArgs {
+    /// Scene file (TOML) or preset name; default: the `interstellar` preset.
+    scene: Option<String>,
+    /// Override a scene key before opening (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
+    /// Keep the scene's image.width × image.height (scaled to fit) instead of making the
+    /// picture as large as the window.
+    #[arg(long)]
+    no_fit: bool,
+    /// Window size in points, WIDTHxHEIGHT.
+    #[arg(long, value_name = "WxH", default_value = "1280x760")]
+    window: String,
 }
 
 #[derive(Args)]
@@ -215,6 +241,34 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let scene = render_cmd::load(args.scene.as_deref(), &args.overrides)?;
             render_cmd::print_scene(&scene);
             Ok(())
+        }
+        Command::View(args) => {
+            let scene = render_cmd::load(args.scene.as_deref(), &args.overrides)?;
+            let origin = match args.scene.as_deref() {
+                Some(s) if std::path::Path::new(s).is_file() => s.to_string(),
+                Some(s) => format!("preset {s}"),
+                None => format!("preset {}", render_cmd::DEFAULT_PRESET),
+            };
+            let window = args
+                .window
+                .split_once('x')
+                .and_then(|(w, h)| Some([w.trim().parse::<f32>().ok()?, h.trim().parse::<f32>().ok()?]))
+                .filter(|[w, h]| (200.0..=16384.0).contains(w) && (150.0..=16384.0).contains(h))
+                .ok_or_else(|| {
+                    Failure::input(format!(
+                        "--window `{}`: expected WIDTHxHEIGHT in points, e.g. 1280x760 (200x150 at least)",
+                        args.window
+                    ))
+                })?;
+            viewer::run(
+                scene,
+                origin,
+                viewer::ViewOptions {
+                    fit_to_window: !args.no_fit,
+                    window_size: window,
+                },
+            )
+            .map_err(Failure::runtime)
         }
         Command::Presets => {
             render_cmd::presets();

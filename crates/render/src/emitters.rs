@@ -426,6 +426,10 @@ pub struct Emitters {
     pub orbital: Option<OrbitalEmitter>,
     pub effects: Effects,
     pub direction: Direction,
+    /// Sampling of the volumetric disk relative to the reference (1): steps inside its
+    /// slab of 2H·c and chord samples every H/4·c. An interactive preview uses c > 1
+    /// (fewer steps and samples, slightly smoothed gas); pictures keep 1.
+    pub coarseness: f64,
     table: &'static color::BlackbodyTable,
 }
 
@@ -549,6 +553,7 @@ impl Emitters {
                 gravitational_redshift: scene.effects.gravitational_redshift,
             },
             direction,
+            coarseness: 1.0,
             table: color::BlackbodyTable::shared(),
         })
     }
@@ -736,7 +741,19 @@ impl StepObserver for PixelObserver<'_> {
                 // Outside the slab a step may enter it by at most 2H, so it can never jump
                 // over it (8H thick); inside, steps of 2H are sampled along the chord every
                 // H/4 in `accept`, which resolves the vertical profile and the noise.
-                let step = if dz <= 0.0 { 2.0 * h } else { dz + 2.0 * h };
+                let c = self.emitters.coarseness;
+                let step = if dz <= 0.0 {
+                    2.0 * h * c
+                } else if c > 1.0 {
+                    // Preview: the same 2H of entry, but measured vertically along the
+                    // ray's current direction (a grazing ray closes in on the slab in a
+                    // few steps instead of a geometric series of them); bent rays may
+                    // enter deeper than 2H, which the preview accepts.
+                    let toward = (-state.p[3] * state.pos[3].signum()).max(0.0) / speed;
+                    (dz + 2.0 * h) / toward.max(1.0 / (4.0 * c))
+                } else {
+                    dz + 2.0 * h
+                };
                 cap = cap.min(step / speed);
             }
         }
@@ -824,7 +841,8 @@ impl StepObserver for PixelObserver<'_> {
                 // cells are several times larger).
                 let h = disk.height(r_mid.clamp(disk.r_in, disk.r_max()));
                 let sin_gamma = (dx[2].abs() / len.max(1e-300)).max(1e-3);
-                let spacing = (0.25 * h / sin_gamma).min(0.03 * r_mid.max(disk.r_in));
+                let spacing = (0.25 * h / sin_gamma).min(0.03 * r_mid.max(disk.r_in))
+                    * self.emitters.coarseness;
                 let n = ((len / spacing).ceil() as usize).clamp(1, 256);
                 let dl = dlambda / n as f64;
                 for i in 0..n {

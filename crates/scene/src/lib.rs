@@ -10,6 +10,7 @@
 //!
 //! Units: geometric (G = c = 1), lengths in units of M; angles in the file are degrees.
 
+pub mod presets;
 mod render_sections;
 pub use render_sections::*;
 

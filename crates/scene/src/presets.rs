@@ -1,0 +1,103 @@
+//! The built-in presets: `scenes/*.toml`, compiled into the binary (`include_str!`) so
+//! that `gargantua render NAME` and the viewer's preset menu work from any directory.
+
+/// Built-in scenes, compiled into the binary from `scenes/*.toml`.
+pub const PRESETS: &[(&str, &str)] = &[
+    (
+        "interstellar",
+        include_str!("../../../scenes/interstellar.toml"),
+    ),
+    (
+        "schwarzschild-brown",
+        include_str!("../../../scenes/schwarzschild-brown.toml"),
+    ),
+    (
+        "schwarzschild-orange-bloom",
+        include_str!("../../../scenes/schwarzschild-orange-bloom.toml"),
+    ),
+    (
+        "kerr-2500k",
+        include_str!("../../../scenes/kerr-2500k.toml"),
+    ),
+    (
+        "kerr-2500k-no-doppler",
+        include_str!("../../../scenes/kerr-2500k-no-doppler.toml"),
+    ),
+    (
+        "kerr-6000k",
+        include_str!("../../../scenes/kerr-6000k.toml"),
+    ),
+    (
+        "kerr-6000k-no-doppler",
+        include_str!("../../../scenes/kerr-6000k-no-doppler.toml"),
+    ),
+    (
+        "kerr-10000k",
+        include_str!("../../../scenes/kerr-10000k.toml"),
+    ),
+    (
+        "kerr-10000k-no-doppler",
+        include_str!("../../../scenes/kerr-10000k-no-doppler.toml"),
+    ),
+    (
+        "kerr-14000k",
+        include_str!("../../../scenes/kerr-14000k.toml"),
+    ),
+    (
+        "kerr-14000k-no-doppler",
+        include_str!("../../../scenes/kerr-14000k-no-doppler.toml"),
+    ),
+    (
+        "kerr-noise-fine",
+        include_str!("../../../scenes/kerr-noise-fine.toml"),
+    ),
+    (
+        "kerr-noise-coarse",
+        include_str!("../../../scenes/kerr-noise-coarse.toml"),
+    ),
+    ("luminet", include_str!("../../../scenes/luminet.toml")),
+    (
+        "negative-mass",
+        include_str!("../../../scenes/negative-mass.toml"),
+    ),
+    (
+        "naked-singularity",
+        include_str!("../../../scenes/naked-singularity.toml"),
+    ),
+    (
+        "reissner-nordstrom",
+        include_str!("../../../scenes/reissner-nordstrom.toml"),
+    ),
+    (
+        "kerr-newman",
+        include_str!("../../../scenes/kerr-newman.toml"),
+    ),
+    (
+        "ellis-wormhole",
+        include_str!("../../../scenes/ellis-wormhole.toml"),
+    ),
+    (
+        "hydrogen-3-2-2",
+        include_str!("../../../scenes/hydrogen-3-2-2.toml"),
+    ),
+    (
+        "hydrogen-3-2-1",
+        include_str!("../../../scenes/hydrogen-3-2-1.toml"),
+    ),
+];
+
+/// The scene `render` draws without arguments.
+pub const DEFAULT_PRESET: &str = "interstellar";
+
+/// First comment line of a preset: its one-line description.
+pub fn description(text: &str) -> &str {
+    text.lines()
+        .find_map(|l| l.strip_prefix('#'))
+        .map(str::trim)
+        .unwrap_or("")
+}
+
+/// The text of a preset by name.
+pub fn find(name: &str) -> Option<&'static str> {
+    PRESETS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}

@@ -1,0 +1,122 @@
+//! Frame rates of the CPU back end as the window sees them (docs/BENCHMARKS.md):
+//!
+//!   cargo run --release -p viewer --example preview_fps [PRESET] [--size WxH] [--frames N]
+//!
+//! 1. Dragging: N interactive requests in a row, the azimuth 1.5° further each time (as a
+//!    mouse drag does), each waiting for its preview; prints frames per second and the
+//!    preview size the back end settled on.
+//! 2. The same preview size at full accuracy (what a preview would cost without the
+//!    preview settings).
+//! 3. Refinement: one still request at WxH (default 960×540), the time until each stage
+//!    (half, full, supersampled) is on screen.
+
+use std::time::{Duration, Instant};
+use viewer::backend::{
+    plan_stages, stage_renderer, CpuProgressive, FrameRequest, FrameSource, PreviewSettings, Stage,
+    StagePlan,
+};
+
+fn main() -> Result<(), String> {
+    let mut preset = "interstellar".to_string();
+    let (mut width, mut height, mut frames) = (960u32, 540u32, 40usize);
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--size" => {
+                let v = args.next().ok_or("--size WxH")?;
+                let (w, h) = v.split_once('x').ok_or("--size WxH")?;
+                width = w.parse().map_err(|_| "--size WxH")?;
+                height = h.parse().map_err(|_| "--size WxH")?;
+            }
+            "--frames" => {
+                frames = args
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .ok_or("--frames N")?
+            }
+            other => preset = other.to_string(),
+        }
+    }
+    let (mut scene, _) = viewer::load_scene_source(&preset)?;
+    scene.image.width = width;
+    scene.image.height = height;
+    let settings = PreviewSettings::default();
+    let mut source = CpuProgressive::new(settings.clone(), Box::new(|| {}));
+
+    // 1. Dragging.
+    let wait = |source: &mut CpuProgressive, generation: u64, stage: Stage| loop {
+        if let Some(f) = source.take_frame() {
+            if f.generation == generation && f.stage == stage {
+                return f;
+            }
+        }
+        std::thread::sleep(Duration::from_micros(200));
+    };
+    let mut sizes = Vec::new();
+    let start = Instant::now();
+    for i in 0..frames {
+        scene.camera.azimuth = 1.5 * i as f64;
+        let g = source.request(FrameRequest {
+            scene: scene.clone(),
+            interacting: true,
+        });
+        let f = wait(&mut source, g, Stage::Preview);
+        sizes.push((f.width, f.height));
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let (pw, ph) = *sizes.last().unwrap();
+    let min = sizes.iter().map(|s| s.1).min().unwrap();
+    println!(
+        "{preset}: dragging {frames} frames in {seconds:.2} s = {:.1} fps; preview {pw}×{ph} at the end (smallest {min} rows)",
+        frames as f64 / seconds
+    );
+
+    // 2. The same size at full accuracy.
+    let plan = StagePlan {
+        stage: Stage::Full,
+        width: pw,
+        height: ph,
+        spp: 1,
+    };
+    let t = Instant::now();
+    let n = 5;
+    for _ in 0..n {
+        let r = stage_renderer(&scene, &plan, &settings)?;
+        let _ = r.render(&|_| {});
+    }
+    let full = t.elapsed().as_secs_f64() / n as f64;
+    println!(
+        "  {pw}×{ph} at full accuracy: {:.0} ms/frame = {:.1} fps",
+        full * 1e3,
+        1.0 / full
+    );
+
+    // 3. Refinement when still.
+    scene.camera.azimuth = 0.0;
+    let stages = plan_stages(width as usize, height as usize, 1, ph, &settings, false);
+    let t = Instant::now();
+    let g = source.request(FrameRequest {
+        scene: scene.clone(),
+        interacting: false,
+    });
+    let mut line = format!("  still at {width}×{height}:");
+    let mut seen = Vec::new();
+    while seen.last() != Some(&Stage::Supersampled) {
+        if let Some(f) = source.take_frame() {
+            if f.generation == g {
+                line.push_str(&format!(
+                    " {} {}×{} {} spp at {:.1} s;",
+                    f.stage.name(),
+                    f.width,
+                    f.height,
+                    f.spp,
+                    t.elapsed().as_secs_f64()
+                ));
+                seen.push(f.stage);
+            }
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    println!("{line} ({} stages)", stages.len());
+    Ok(())
+}

@@ -1,0 +1,758 @@
+//! The window: picture, side panel, shortcuts, dialogs.
+//!
+//! State: `scene` is the last valid scene (what the picture shows and what "Save scene"
+//! writes); `edit` is what the panel shows. Every edit is validated; a valid one becomes
+//! `scene` and is sent to the frame source, an invalid one leaves the picture as it was
+//! and shows the validation message (naming the key) above the panel.
+
+use crate::backend::{DisplayFrame, FrameRequest, FrameSource, Progress, Stage};
+use crate::panel::{scene_panel, PanelResponse};
+use crate::{load_scene_source, save_scene};
+use egui::{Color32, Key, Pos2, Rect, RichText, Sense, TextureHandle, TextureOptions, Vec2};
+use scene::{CameraSection, Scene};
+use std::collections::VecDeque;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// Degrees of orbit per point of mouse drag.
+const DEGREES_PER_POINT: f64 = 0.3;
+/// Seconds without input after which an interactive preview is refined.
+const SETTLE_SECONDS: f64 = 0.2;
+
+/// The picture on screen and how it was made.
+#[derive(Clone, Debug)]
+pub struct Shown {
+    pub width: usize,
+    pub height: usize,
+    pub stage: Stage,
+    pub spp: u32,
+    pub seconds: f64,
+    pub generation: u64,
+}
+
+/// Frames per second of pictures arriving, over the last two seconds.
+#[derive(Default)]
+struct FpsMeter {
+    arrivals: VecDeque<Instant>,
+}
+
+impl FpsMeter {
+    fn tick(&mut self, now: Instant) {
+        self.arrivals.push_back(now);
+        self.trim(now);
+    }
+    fn trim(&mut self, now: Instant) {
+        while self
+            .arrivals
+            .front()
+            .is_some_and(|t| now.duration_since(*t) > Duration::from_secs(2))
+        {
+            self.arrivals.pop_front();
+        }
+    }
+    fn fps(&mut self, now: Instant) -> Option<f64> {
+        self.trim(now);
+        let (first, last) = (self.arrivals.front()?, self.arrivals.back()?);
+        let span = last.duration_since(*first).as_secs_f64();
+        (self.arrivals.len() >= 3 && span > 0.0).then(|| (self.arrivals.len() - 1) as f64 / span)
+    }
+}
+
+/// The dialogs (plain path fields: no system file chooser is needed, so the window
+/// works the same on any desktop and under Xvfb).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Dialog {
+    SaveImage {
+        path: String,
+        width: u32,
+        height: u32,
+        spp: u32,
+    },
+    SaveScene {
+        path: String,
+    },
+    OpenScene {
+        path: String,
+    },
+}
+
+/// A full-quality render to a file, running on its own thread.
+struct SaveJob {
+    path: PathBuf,
+    rows_done: Arc<AtomicUsize>,
+    rows_total: usize,
+    cancel: Arc<AtomicBool>,
+    result: Arc<Mutex<Option<Result<String, String>>>>,
+    started: Instant,
+}
+
+/// The viewer's state.
+pub struct ViewerApp {
+    /// The last valid scene: what is rendered and saved.
+    pub scene: Scene,
+    /// What the panel shows (may be invalid).
+    pub edit: Scene,
+    /// The validation message of `edit`, if it is invalid.
+    pub error: Option<String>,
+    /// Where the scene came from ("preset interstellar", a path).
+    pub origin: String,
+    /// Frame requests sent to the source so far.
+    pub requests: u64,
+    /// The picture size follows the window (image.width/height = the picture area).
+    pub fit_to_window: bool,
+    pub playing: bool,
+    /// Animation speed in M of coordinate time per second.
+    pub speed: f64,
+    pub help: bool,
+    pub dialog: Option<Dialog>,
+    /// The last message of a save or open, and whether it is an error.
+    pub message: Option<(String, bool)>,
+    pub shown: Option<Shown>,
+    source: Box<dyn FrameSource>,
+    source_name: String,
+    home_camera: CameraSection,
+    texture: Option<TextureHandle>,
+    fps: FpsMeter,
+    save: Option<SaveJob>,
+    /// An interactive (preview-only) request is waiting to be refined.
+    refine_pending: bool,
+    last_input: Instant,
+    last_tick: Option<Instant>,
+    /// `--set` assignments applied once the first picture is on screen (testing hook,
+    /// see [`crate::TEST_SET_ENV`]), and whether frames are logged to stderr.
+    deferred_sets: Vec<String>,
+    log_frames: bool,
+}
+
+impl ViewerApp {
+    pub fn new(scene: Scene, origin: String, source: Box<dyn FrameSource>) -> Self {
+        let source_name = source.name();
+        let mut app = ViewerApp {
+            edit: scene.clone(),
+            home_camera: scene.camera.clone(),
+            scene,
+            error: None,
+            origin,
+            requests: 0,
+            fit_to_window: true,
+            playing: false,
+            speed: 20.0,
+            help: false,
+            dialog: None,
+            message: None,
+            shown: None,
+            source,
+            source_name,
+            texture: None,
+            fps: FpsMeter::default(),
+            save: None,
+            refine_pending: false,
+            last_input: Instant::now(),
+            last_tick: None,
+            deferred_sets: Vec::new(),
+            log_frames: false,
+        };
+        app.request(false);
+        app
+    }
+
+    /// Applies `assignments` (KEY=VALUE, as `--set`) after the first picture, logging
+    /// every picture to stderr (used by the end-to-end test).
+    pub fn with_deferred_sets(mut self, assignments: Vec<String>, log_frames: bool) -> Self {
+        self.deferred_sets = assignments;
+        self.log_frames = log_frames;
+        self
+    }
+
+    fn request(&mut self, interacting: bool) {
+        let generation = self.source.request(FrameRequest {
+            scene: self.scene.clone(),
+            interacting,
+        });
+        self.requests += 1;
+        self.refine_pending = interacting;
+        if self.log_frames {
+            eprintln!(
+                "viewer: request {generation} ({})",
+                if interacting { "interactive" } else { "refine" }
+            );
+        }
+    }
+
+    /// Validates `edit`; a valid scene that differs from the current one is rendered.
+    pub fn apply_edit(&mut self, interacting: bool) {
+        match self.edit.validate() {
+            Ok(()) => {
+                self.error = None;
+                if self.edit != self.scene {
+                    self.scene = self.edit.clone();
+                    self.request(interacting);
+                }
+            }
+            Err(e) => self.error = Some(e.to_string()),
+        }
+        if interacting {
+            self.last_input = Instant::now();
+        }
+    }
+
+    /// Replaces the whole scene (Open scene, presets).
+    pub fn set_scene(&mut self, scene: Scene, origin: String) {
+        let (w, h) = (self.scene.image.width, self.scene.image.height);
+        self.edit = scene;
+        if self.fit_to_window {
+            self.edit.image.width = w;
+            self.edit.image.height = h;
+        }
+        self.home_camera = self.edit.camera.clone();
+        self.origin = origin;
+        self.apply_edit(false);
+    }
+
+    /// Applies one `KEY=VALUE` assignment to the edited scene, as `--set` does.
+    pub fn apply_assignment(&mut self, assignment: &str) -> Result<(), String> {
+        let mut table =
+            scene::parse_table(&self.edit.to_toml(), "viewer").map_err(|e| e.to_string())?;
+        scene::apply_override(&mut table, assignment).map_err(|e| e.to_string())?;
+        let scene = Scene::from_table(table).map_err(|e| e.to_string())?;
+        self.edit = scene;
+        self.apply_edit(false);
+        Ok(())
+    }
+
+    pub fn reset_view(&mut self) {
+        self.edit.camera = self.home_camera.clone();
+        self.apply_edit(false);
+    }
+
+    pub fn open_save_image(&mut self) {
+        let ext = if self.origin.ends_with(".toml") {
+            std::path::Path::new(&self.origin)
+                .with_extension("png")
+                .display()
+                .to_string()
+        } else {
+            "gargantua.png".into()
+        };
+        self.dialog = Some(Dialog::SaveImage {
+            path: ext,
+            width: self.scene.image.width,
+            height: self.scene.image.height,
+            spp: self.scene.image.spp.max(4),
+        });
+    }
+
+    fn take_frames(&mut self, ctx: &egui::Context) {
+        if let Some(frame) = self.source.take_frame() {
+            self.show_frame(ctx, frame);
+        }
+    }
+
+    fn show_frame(&mut self, ctx: &egui::Context, frame: DisplayFrame) {
+        let image = egui::ColorImage::from_rgb([frame.width, frame.height], &frame.rgb8);
+        match &mut self.texture {
+            Some(t) => t.set(image, TextureOptions::LINEAR),
+            None => self.texture = Some(ctx.load_texture("picture", image, TextureOptions::LINEAR)),
+        }
+        self.fps.tick(Instant::now());
+        if self.log_frames {
+            eprintln!(
+                "viewer: frame {} {}x{} {} spp {} in {:.3} s",
+                frame.generation,
+                frame.width,
+                frame.height,
+                frame.stage.name(),
+                frame.spp,
+                frame.seconds
+            );
+        }
+        self.shown = Some(Shown {
+            width: frame.width,
+            height: frame.height,
+            stage: frame.stage,
+            spp: frame.spp,
+            seconds: frame.seconds,
+            generation: frame.generation,
+        });
+        if !self.deferred_sets.is_empty() {
+            for a in std::mem::take(&mut self.deferred_sets) {
+                match self.apply_assignment(&a) {
+                    Ok(()) => eprintln!("viewer: applied --set {a}"),
+                    Err(e) => eprintln!("viewer: cannot apply --set {a}: {e}"),
+                }
+            }
+        }
+    }
+
+    fn shortcuts(&mut self, ctx: &egui::Context) {
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let (space, r, s, h, esc) = ctx.input(|i| {
+            (
+                i.key_pressed(Key::Space),
+                i.key_pressed(Key::R),
+                i.key_pressed(Key::S),
+                i.key_pressed(Key::H) || i.key_pressed(Key::F1),
+                i.key_pressed(Key::Escape),
+            )
+        });
+        if space {
+            self.toggle_play();
+        }
+        if r {
+            self.reset_view();
+        }
+        if s {
+            self.open_save_image();
+        }
+        if h {
+            self.help = !self.help;
+        }
+        if esc {
+            self.help = false;
+            self.dialog = None;
+        }
+    }
+
+    pub fn toggle_play(&mut self) {
+        self.playing = !self.playing;
+        self.last_tick = None;
+        if !self.playing {
+            // Refine the paused frame.
+            self.refine_pending = true;
+            self.last_input = Instant::now() - Duration::from_secs(1);
+        }
+    }
+
+    fn animate(&mut self, ctx: &egui::Context) {
+        if !self.playing {
+            return;
+        }
+        let now = Instant::now();
+        if let Some(last) = self.last_tick {
+            let dt = now.duration_since(last).as_secs_f64().min(0.25);
+            self.edit.time.t += self.speed * dt;
+            self.apply_edit(true);
+        }
+        self.last_tick = Some(now);
+        ctx.request_repaint();
+    }
+
+    /// Once input has stopped, the preview is refined to the full picture.
+    fn settle(&mut self, ctx: &egui::Context, pointer_down: bool) {
+        if !self.refine_pending || self.playing || self.error.is_some() {
+            return;
+        }
+        let quiet = self.last_input.elapsed().as_secs_f64();
+        if !pointer_down && quiet >= SETTLE_SECONDS {
+            self.request(false);
+        } else {
+            ctx.request_repaint_after(Duration::from_secs_f64(SETTLE_SECONDS));
+        }
+    }
+
+    fn top_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("Open scene…").clicked() {
+                    self.dialog = Some(Dialog::OpenScene {
+                        path: String::new(),
+                    });
+                    ui.close();
+                }
+                if ui.button("Save scene…").clicked() {
+                    self.dialog = Some(Dialog::SaveScene {
+                        path: "scene.toml".into(),
+                    });
+                    ui.close();
+                }
+                if ui.button("Save image…  (S)").clicked() {
+                    self.open_save_image();
+                    ui.close();
+                }
+            });
+            ui.menu_button("Presets", |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    for (name, text) in scene::presets::PRESETS {
+                        let r = ui
+                            .button(*name)
+                            .on_hover_text(scene::presets::description(text));
+                        if r.clicked() {
+                            match load_scene_source(name) {
+                                Ok((s, origin)) => self.set_scene(s, origin),
+                                Err(e) => self.message = Some((e, true)),
+                            }
+                            ui.close();
+                        }
+                    }
+                });
+            });
+            let play = if self.playing { "pause" } else { "play" };
+            if ui.button(play).on_hover_text("space").clicked() {
+                self.toggle_play();
+            }
+            ui.add(
+                egui::DragValue::new(&mut self.speed)
+                    .range(0.0..=1000.0)
+                    .prefix("speed ")
+                    .suffix(" M/s"),
+            );
+            if ui.button("reset view").on_hover_text("R").clicked() {
+                self.reset_view();
+            }
+            if ui
+                .checkbox(&mut self.fit_to_window, "fit window")
+                .on_hover_text("the picture size (image.width × image.height) follows the window")
+                .changed()
+            {
+                self.apply_edit(false);
+            }
+            if ui.button("help").on_hover_text("H or F1").clicked() {
+                self.help = !self.help;
+            }
+            ui.separator();
+            let now = Instant::now();
+            let fps = self
+                .fps
+                .fps(now)
+                .map_or("–".to_string(), |f| format!("{f:.1}"));
+            ui.label(format!("{} · {fps} fps", self.source_name));
+            if let Some(s) = &self.shown {
+                ui.label(format!(
+                    "{} {}×{}, {} spp, {:.0} ms",
+                    s.stage.name(),
+                    s.width,
+                    s.height,
+                    s.spp,
+                    s.seconds * 1e3
+                ));
+            }
+            let p: Progress = self.source.progress();
+            if let Some(stage) = p.stage {
+                if p.rows_total > 0 && stage >= Stage::Half {
+                    ui.add(
+                        egui::ProgressBar::new(p.rows_done as f32 / p.rows_total as f32)
+                            .desired_width(140.0)
+                            .text(format!("{}…", stage.name())),
+                    );
+                }
+                ui.ctx().request_repaint_after(Duration::from_millis(200));
+            }
+        });
+    }
+
+    fn side_panel(&mut self, ui: &mut egui::Ui) -> PanelResponse {
+        ui.label(RichText::new(&self.origin).weak());
+        if let Some(e) = &self.error {
+            ui.label(RichText::new(format!("Error: {e}")).color(Color32::from_rgb(255, 110, 90)));
+        }
+        if let Some(e) = self.source.progress().error {
+            ui.label(RichText::new(format!("Error: {e}")).color(Color32::from_rgb(255, 110, 90)));
+        }
+        if let Some((m, is_error)) = &self.message {
+            let c = if *is_error {
+                Color32::from_rgb(255, 110, 90)
+            } else {
+                Color32::from_rgb(140, 220, 140)
+            };
+            ui.label(RichText::new(m).color(c));
+        }
+        self.save_progress(ui);
+        ui.separator();
+        egui::ScrollArea::vertical()
+            .show(ui, |ui| scene_panel(ui, &mut self.edit))
+            .inner
+    }
+
+    fn save_progress(&mut self, ui: &mut egui::Ui) {
+        let Some(job) = &self.save else { return };
+        let result = job.result.lock().unwrap().take();
+        match result {
+            Some(Ok(m)) => {
+                self.message = Some((m, false));
+                self.save = None;
+            }
+            Some(Err(e)) => {
+                self.message = Some((e, true));
+                self.save = None;
+            }
+            None => {
+                let done = job.rows_done.load(Ordering::Relaxed);
+                ui.horizontal(|ui| {
+                    ui.add(
+                        egui::ProgressBar::new(done as f32 / job.rows_total.max(1) as f32)
+                            .desired_width(180.0)
+                            .text(format!(
+                                "saving {}: {done}/{} rows, {:.0} s",
+                                job.path.display(),
+                                job.rows_total,
+                                job.started.elapsed().as_secs_f64()
+                            )),
+                    );
+                    if ui.button("cancel").clicked() {
+                        job.cancel.store(true, Ordering::Relaxed);
+                    }
+                });
+                ui.ctx().request_repaint_after(Duration::from_millis(200));
+            }
+        }
+    }
+
+    /// The picture: fitted to the area with the scene's aspect ratio; drag orbits the
+    /// camera, the wheel changes the distance.
+    fn picture(&mut self, ui: &mut egui::Ui) {
+        let area = ui.available_rect_before_wrap();
+        ui.painter().rect_filled(area, 0.0, Color32::BLACK);
+        if self.fit_to_window {
+            let ppp = ui.ctx().pixels_per_point();
+            let w = ((area.width() * ppp).round() as u32).max(16);
+            let h = ((area.height() * ppp).round() as u32).max(16);
+            if (w, h) != (self.edit.image.width, self.edit.image.height) {
+                self.edit.image.width = w;
+                self.edit.image.height = h;
+                self.apply_edit(ui.ctx().input(|i| i.pointer.any_down()));
+            }
+        }
+        let aspect = self.scene.image.width as f32 / self.scene.image.height.max(1) as f32;
+        let size = if area.width() / area.height().max(1.0) > aspect {
+            Vec2::new(area.height() * aspect, area.height())
+        } else {
+            Vec2::new(area.width(), area.width() / aspect)
+        };
+        let rect = Rect::from_center_size(area.center(), size);
+        let response = ui.allocate_rect(area, Sense::click_and_drag());
+        if let Some(t) = &self.texture {
+            ui.painter().image(
+                t.id(),
+                rect,
+                Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
+                Color32::WHITE,
+            );
+        }
+        if response.dragged() {
+            let d = response.drag_delta();
+            if d != Vec2::ZERO {
+                let c = &mut self.edit.camera;
+                c.azimuth = wrap_degrees(c.azimuth - d.x as f64 * DEGREES_PER_POINT);
+                c.inclination = (c.inclination - d.y as f64 * DEGREES_PER_POINT).clamp(0.5, 179.5);
+                self.apply_edit(true);
+            }
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y) as f64;
+            if scroll != 0.0 {
+                let c = &mut self.edit.camera;
+                let min = self
+                    .scene
+                    .build_spacetime()
+                    .ok()
+                    .and_then(|s| s.horizons().first().copied())
+                    .map_or(0.5, |r| 1.05 * r.max(0.5));
+                c.distance = (c.distance * (-scroll * 0.002).exp()).clamp(min, 1e12);
+                self.apply_edit(true);
+            }
+        }
+        if self.help {
+            help_overlay(ui, area);
+        }
+    }
+
+    fn dialogs(&mut self, ctx: &egui::Context) {
+        let Some(dialog) = self.dialog.clone() else {
+            return;
+        };
+        let mut open = true;
+        let mut next = Some(dialog.clone());
+        let title = match &dialog {
+            Dialog::SaveImage { .. } => "Save image",
+            Dialog::SaveScene { .. } => "Save scene",
+            Dialog::OpenScene { .. } => "Open scene",
+        };
+        egui::Window::new(title)
+            .open(&mut open)
+            .collapsible(false)
+            .resizable(false)
+            .show(ctx, |ui| match next.as_mut() {
+                Some(Dialog::SaveImage {
+                    path,
+                    width,
+                    height,
+                    spp,
+                }) => {
+                    ui.horizontal(|ui| {
+                        ui.label("file (.png or .exr)");
+                        ui.text_edit_singleline(path);
+                    });
+                    ui.horizontal(|ui| {
+                        ui.add(egui::DragValue::new(width).range(1..=65536).suffix(" px wide"));
+                        ui.add(egui::DragValue::new(height).range(1..=65536).suffix(" px high"));
+                        ui.add(egui::DragValue::new(spp).range(1..=4096).suffix(" spp"));
+                    });
+                    ui.label("PNG: tone-mapped 8-bit sRGB; EXR: linear RGB + bolometric, redshift, radius");
+                    if ui.button("Save").clicked() {
+                        let (p, w, h, n) = (path.clone(), *width, *height, *spp);
+                        match self.start_save_image(&p, w, h, n) {
+                            Ok(()) => next = None,
+                            Err(e) => self.message = Some((e, true)),
+                        }
+                    }
+                }
+                Some(Dialog::SaveScene { path }) => {
+                    ui.horizontal(|ui| {
+                        ui.label("file (.toml)");
+                        ui.text_edit_singleline(path);
+                    });
+                    ui.label("`gargantua render FILE` draws the same picture");
+                    if ui.button("Save").clicked() {
+                        match save_scene(&self.scene, &self.origin, std::path::Path::new(path)) {
+                            Ok(()) => {
+                                self.message = Some((format!("saved scene {path}"), false));
+                                next = None;
+                            }
+                            Err(e) => self.message = Some((e, true)),
+                        }
+                    }
+                }
+                Some(Dialog::OpenScene { path }) => {
+                    ui.horizontal(|ui| {
+                        ui.label("scene file or preset");
+                        ui.text_edit_singleline(path);
+                    });
+                    if ui.button("Open").clicked() {
+                        match load_scene_source(path) {
+                            Ok((s, origin)) => {
+                                self.set_scene(s, origin);
+                                self.message = None;
+                                next = None;
+                            }
+                            Err(e) => self.message = Some((e, true)),
+                        }
+                    }
+                }
+                None => {}
+            });
+        self.dialog = if open { next } else { None };
+    }
+
+    /// Starts rendering the current scene to `path` at the given size on a thread.
+    pub fn start_save_image(
+        &mut self,
+        path: &str,
+        width: u32,
+        height: u32,
+        spp: u32,
+    ) -> Result<(), String> {
+        if self.save.is_some() {
+            return Err("an image is being saved already; wait or cancel it".into());
+        }
+        let path = PathBuf::from(path.trim());
+        render::output::Format::from_path(&path)?;
+        let mut scene = self.scene.clone();
+        scene.image.width = width;
+        scene.image.height = height;
+        scene.image.spp = spp;
+        scene.validate().map_err(|e| e.to_string())?;
+        let dir = path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(std::path::Path::new("."));
+        if !dir.is_dir() {
+            return Err(format!(
+                "cannot write {}: the directory {} does not exist",
+                path.display(),
+                dir.display()
+            ));
+        }
+        let job = SaveJob {
+            path: path.clone(),
+            rows_done: Arc::new(AtomicUsize::new(0)),
+            rows_total: height as usize,
+            cancel: Arc::new(AtomicBool::new(false)),
+            result: Arc::new(Mutex::new(None)),
+            started: Instant::now(),
+        };
+        let (rows, cancel, result) = (
+            job.rows_done.clone(),
+            job.cancel.clone(),
+            job.result.clone(),
+        );
+        std::thread::Builder::new()
+            .name("save-image".into())
+            .spawn(move || {
+                let r = crate::render_to_file(&scene, &path, &rows, &|| {
+                    !cancel.load(Ordering::Relaxed)
+                });
+                *result.lock().unwrap() = Some(r);
+            })
+            .map_err(|e| format!("cannot start the render: {e}"))?;
+        self.save = Some(job);
+        Ok(())
+    }
+
+    /// Draws the whole window into `ui` (also what the tests drive).
+    pub fn show(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        self.take_frames(&ctx);
+        self.shortcuts(&ctx);
+        egui::Panel::top("bar").show(ui, |ui| self.top_bar(ui));
+        let panel = egui::Panel::left("parameters")
+            .default_size(330.0)
+            .resizable(true)
+            .show(ui, |ui| self.side_panel(ui))
+            .inner;
+        if panel.changed {
+            self.apply_edit(panel.dragging);
+        }
+        egui::CentralPanel::no_frame().show(ui, |ui| self.picture(ui));
+        self.dialogs(&ctx);
+        self.animate(&ctx);
+        let pointer_down = ctx.input(|i| i.pointer.any_down());
+        self.settle(&ctx, pointer_down);
+    }
+}
+
+fn wrap_degrees(a: f64) -> f64 {
+    (a + 180.0).rem_euclid(360.0) - 180.0
+}
+
+fn help_overlay(ui: &mut egui::Ui, area: Rect) {
+    let lines = [
+        ("drag", "orbit the camera (azimuth, inclination)"),
+        ("wheel", "camera distance"),
+        ("space", "play / pause time (the disk turns)"),
+        ("R", "reset the view to the scene's camera"),
+        ("S", "save the image (PNG or EXR, any size)"),
+        ("H, F1", "this help"),
+        ("Esc", "close help and dialogs"),
+    ];
+    let rect = Rect::from_center_size(area.center(), Vec2::new(420.0, 210.0));
+    ui.painter()
+        .rect_filled(rect, 8.0, Color32::from_black_alpha(210));
+    let mut y = rect.top() + 18.0;
+    for (key, what) in lines {
+        ui.painter().text(
+            Pos2::new(rect.left() + 20.0, y),
+            egui::Align2::LEFT_TOP,
+            key,
+            egui::FontId::proportional(16.0),
+            Color32::from_rgb(255, 200, 120),
+        );
+        ui.painter().text(
+            Pos2::new(rect.left() + 100.0, y),
+            egui::Align2::LEFT_TOP,
+            what,
+            egui::FontId::proportional(16.0),
+            Color32::WHITE,
+        );
+        y += 26.0;
+    }
+}
+
+impl eframe::App for ViewerApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.show(ui);
+    }
+}

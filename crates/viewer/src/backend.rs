@@ -1,0 +1,509 @@
+//! Frame sources: what turns a scene into pictures for the window.
+//!
+//! The window never renders itself. It hands each new scene to a [`FrameSource`] with
+//! [`FrameSource::request`] and, every time it paints, takes the newest finished picture
+//! with [`FrameSource::take_frame`]. A source works on its own threads, so the interface
+//! never waits for it; a new request supersedes (cancels) the previous one.
+//!
+//! [`CpuProgressive`] is the CPU back end: it renders a small preview at once (loose
+//! integrator tolerance, coarser sampling of the gas), then, unless the user is still
+//! dragging, refines in stages up to the full size of the picture and supersampling.
+//! A GPU back end implements the same trait.
+
+use render::renderer::{merge, Frame, Stats};
+use render::Renderer;
+use scene::Scene;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::Instant;
+
+/// What the window wants drawn.
+#[derive(Clone, Debug)]
+pub struct FrameRequest {
+    /// The scene (validated); its `image.width`/`image.height` are the full size.
+    pub scene: Scene,
+    /// True while the user drags or plays an animation: a source should then favour
+    /// latency over quality (the CPU back end stops after the preview).
+    pub interacting: bool,
+}
+
+/// How far a picture has been refined.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Stage {
+    /// Small and fast (the CPU back end's frame while dragging).
+    Preview,
+    /// Half the full size, full accuracy.
+    Half,
+    /// Full size, one sample per pixel, full accuracy.
+    Full,
+    /// Full size with supersampling (the final picture).
+    Supersampled,
+}
+
+impl Stage {
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Preview => "preview",
+            Stage::Half => "half size",
+            Stage::Full => "full size",
+            Stage::Supersampled => "supersampled",
+        }
+    }
+}
+
+/// A finished picture: tone-mapped 8-bit sRGB, ready to show.
+#[derive(Clone, Debug)]
+pub struct DisplayFrame {
+    pub width: usize,
+    pub height: usize,
+    /// Row-major RGB, 3 bytes per pixel.
+    pub rgb8: Vec<u8>,
+    /// The request this picture answers (see [`FrameSource::request`]).
+    pub generation: u64,
+    pub stage: Stage,
+    pub spp: u32,
+    /// Wall-clock seconds this stage took.
+    pub seconds: f64,
+    pub stats: Stats,
+}
+
+/// What a source is doing now.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Progress {
+    /// The stage in work, `None` when idle.
+    pub stage: Option<Stage>,
+    pub rows_done: usize,
+    pub rows_total: usize,
+    /// Why the newest request could not be rendered (e.g. an unreadable sky image).
+    pub error: Option<String>,
+}
+
+/// A back end that renders scenes for the window.
+pub trait FrameSource: Send {
+    /// Shown in the window, e.g. "CPU (2 threads, progressive)".
+    fn name(&self) -> String;
+    /// Starts rendering `request`, abandoning any earlier request; returns its
+    /// generation number (increasing), which the frames it produces carry.
+    fn request(&mut self, request: FrameRequest) -> u64;
+    /// The newest picture finished since the last call, if any.
+    fn take_frame(&mut self) -> Option<DisplayFrame>;
+    /// What the source is working on.
+    fn progress(&self) -> Progress;
+}
+
+/// Settings of the CPU back end's preview.
+#[derive(Clone, Debug)]
+pub struct PreviewSettings {
+    /// Rows of the preview at least (the width follows the picture's aspect ratio, at
+    /// least 160 columns).
+    pub min_height: usize,
+    /// Rows at most (the preview grows while frames stay within `budget_seconds`).
+    pub max_height: usize,
+    /// Target time of one preview frame.
+    pub budget_seconds: f64,
+    /// Integrator tolerance of the preview (pictures use `image.tolerance`, 10⁻⁶ by
+    /// default); the preview uses the looser of the two.
+    pub tolerance: f64,
+    /// Coarseness of the gas sampling (see `render::emitters::Emitters::coarseness`).
+    pub coarseness: f64,
+    /// Noise octaves at most: the finest octaves are below a preview pixel anyway.
+    pub max_octaves: u32,
+    /// Samples per pixel of the last stage when the scene asks for one.
+    pub refine_spp: u32,
+}
+
+impl Default for PreviewSettings {
+    fn default() -> Self {
+        PreviewSettings {
+            min_height: 90,
+            max_height: 270,
+            budget_seconds: 0.07,
+            tolerance: 1e-4,
+            coarseness: 4.0,
+            max_octaves: 3,
+            refine_spp: 4,
+        }
+    }
+}
+
+/// One stage of a job: size, samples and whether it uses preview accuracy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StagePlan {
+    pub stage: Stage,
+    pub width: usize,
+    pub height: usize,
+    pub spp: u32,
+}
+
+/// The stages the CPU back end renders for a picture of `full_w × full_h`, given the
+/// preview height chosen for this machine.
+pub fn plan_stages(
+    full_w: usize,
+    full_h: usize,
+    scene_spp: u32,
+    preview_height: usize,
+    settings: &PreviewSettings,
+    interacting: bool,
+) -> Vec<StagePlan> {
+    let aspect = full_w as f64 / full_h.max(1) as f64;
+    // At least 160 × 90 (or the full size, if smaller), in the picture's aspect ratio.
+    let mut ph = preview_height.max(90);
+    let mut pw = (ph as f64 * aspect).round() as usize;
+    if pw < 160 {
+        pw = 160;
+        ph = (160.0 / aspect).round() as usize;
+    }
+    let (pw, ph) = if pw >= full_w || ph >= full_h {
+        (full_w.max(1), full_h.max(1))
+    } else {
+        (pw, ph)
+    };
+    let mut plan = vec![StagePlan {
+        stage: Stage::Preview,
+        width: pw,
+        height: ph,
+        spp: 1,
+    }];
+    if interacting {
+        return plan;
+    }
+    if full_h >= 4 * ph {
+        plan.push(StagePlan {
+            stage: Stage::Half,
+            width: (full_w / 2).max(1),
+            height: (full_h / 2).max(1),
+            spp: 1,
+        });
+    }
+    plan.push(StagePlan {
+        stage: Stage::Full,
+        width: full_w,
+        height: full_h,
+        spp: 1,
+    });
+    let spp = if scene_spp > 1 {
+        scene_spp
+    } else {
+        settings.refine_spp
+    };
+    if spp > 1 {
+        plan.push(StagePlan {
+            stage: Stage::Supersampled,
+            width: full_w,
+            height: full_h,
+            spp,
+        });
+    }
+    plan
+}
+
+/// The scene a stage renders: its size and samples, and for the preview the looser
+/// tolerance and fewer noise octaves.
+pub fn stage_scene(scene: &Scene, plan: &StagePlan, settings: &PreviewSettings) -> Scene {
+    let mut s = scene.clone();
+    s.image.width = plan.width as u32;
+    s.image.height = plan.height as u32;
+    s.image.spp = plan.spp;
+    if plan.stage == Stage::Preview {
+        s.image.tolerance = s.image.tolerance.max(settings.tolerance);
+        s.disk.noise.octaves = s.disk.noise.octaves.min(settings.max_octaves);
+    }
+    s
+}
+
+/// Builds the renderer of a stage.
+pub fn stage_renderer(
+    scene: &Scene,
+    plan: &StagePlan,
+    settings: &PreviewSettings,
+) -> Result<Renderer, String> {
+    let s = stage_scene(scene, plan, settings);
+    let mut renderer = Renderer::new(&s)?;
+    if plan.stage == Stage::Preview {
+        renderer.emitters.coarseness = settings.coarseness;
+    }
+    Ok(renderer)
+}
+
+/// Renders every row of `renderer` in parallel, giving up (returning `None`) as soon as
+/// `keep_going` says so; rows already started finish, rows not started are skipped.
+pub fn render_cancellable(
+    renderer: &Renderer,
+    keep_going: &(dyn Fn() -> bool + Sync),
+    rows_done: &AtomicUsize,
+) -> Option<Frame> {
+    use rayon::prelude::*;
+    let (w, h) = (renderer.width(), renderer.height());
+    let rows: Vec<Option<(Vec<[f32; 3]>, Vec<[f32; 3]>, Stats)>> = (0..h)
+        .into_par_iter()
+        .map(|y| {
+            if !keep_going() {
+                return None;
+            }
+            let row = renderer.render_row(y);
+            rows_done.fetch_add(1, Ordering::Relaxed);
+            Some(row)
+        })
+        .collect();
+    if !keep_going() || rows.iter().any(Option::is_none) {
+        return None;
+    }
+    let mut frame = Frame {
+        width: w,
+        height: h,
+        rgb: Vec::with_capacity(w * h),
+        bolometric: Vec::with_capacity(w * h),
+        redshift: Vec::with_capacity(w * h),
+        radius: Vec::with_capacity(w * h),
+        stats: Stats {
+            spp: renderer.spp(),
+            ..Default::default()
+        },
+    };
+    for (rgb, ch, st) in rows.into_iter().flatten() {
+        frame.rgb.extend_from_slice(&rgb);
+        for c in ch {
+            frame.bolometric.push(c[0]);
+            frame.redshift.push(c[1]);
+            frame.radius.push(c[2]);
+        }
+        merge(&mut frame.stats, &st);
+    }
+    Some(frame)
+}
+
+/// Post-processes a film (exposure, bloom) and tone-maps it to 8-bit sRGB.
+pub fn to_display(mut frame: Frame, scene: &Scene) -> (Vec<u8>, Stats) {
+    render::output::post_process(&mut frame, &scene.post);
+    (
+        render::output::to_srgb8(&frame.rgb, scene.post.tone_map),
+        frame.stats,
+    )
+}
+
+struct Shared {
+    /// Bumped by every request; rows of older requests are skipped.
+    generation: AtomicU64,
+    job: Mutex<Option<(u64, FrameRequest)>>,
+    wake: Condvar,
+    done: Mutex<Option<DisplayFrame>>,
+    progress: Mutex<Progress>,
+    rows_done: AtomicUsize,
+    error: Mutex<Option<String>>,
+    /// Preview height that fits the time budget on this machine (adapted as frames come).
+    preview_height: AtomicUsize,
+    /// Set when the source is dropped: the worker ends.
+    closed: std::sync::atomic::AtomicBool,
+}
+
+/// The CPU back end: a worker thread that renders the newest request in stages, rows in
+/// parallel on rayon's pool, and drops a stage as soon as a newer request arrives.
+pub struct CpuProgressive {
+    shared: Arc<Shared>,
+    worker: Option<std::thread::JoinHandle<()>>,
+    next_generation: u64,
+}
+
+impl CpuProgressive {
+    /// Starts the worker. `on_frame` is called (from the worker) whenever a picture is
+    /// finished, e.g. to make the window repaint.
+    pub fn new(settings: PreviewSettings, on_frame: Box<dyn Fn() + Send + Sync>) -> Self {
+        let shared = Arc::new(Shared {
+            generation: AtomicU64::new(0),
+            job: Mutex::new(None),
+            wake: Condvar::new(),
+            done: Mutex::new(None),
+            progress: Mutex::new(Progress::default()),
+            rows_done: AtomicUsize::new(0),
+            error: Mutex::new(None),
+            preview_height: AtomicUsize::new(settings.min_height),
+            closed: std::sync::atomic::AtomicBool::new(false),
+        });
+        let worker_shared = shared.clone();
+        let worker = std::thread::Builder::new()
+            .name("cpu-frames".into())
+            .spawn(move || worker_loop(&worker_shared, &settings, &*on_frame))
+            .expect("cannot start the render thread");
+        CpuProgressive {
+            shared,
+            worker: Some(worker),
+            next_generation: 0,
+        }
+    }
+
+    /// The preview height in use now (adapted to the machine's speed).
+    pub fn preview_height(&self) -> usize {
+        self.shared.preview_height.load(Ordering::Relaxed)
+    }
+}
+
+impl Drop for CpuProgressive {
+    fn drop(&mut self) {
+        self.shared.closed.store(true, Ordering::SeqCst);
+        self.shared.generation.fetch_add(1, Ordering::SeqCst);
+        self.shared.wake.notify_all();
+        if let Some(w) = self.worker.take() {
+            let _ = w.join();
+        }
+    }
+}
+
+impl FrameSource for CpuProgressive {
+    fn name(&self) -> String {
+        format!(
+            "CPU ({} threads, progressive)",
+            rayon::current_num_threads()
+        )
+    }
+
+    fn request(&mut self, request: FrameRequest) -> u64 {
+        self.next_generation += 1;
+        let generation = self.next_generation;
+        // Publish the generation first: rows of the old job stop as soon as they see it.
+        self.shared.generation.store(generation, Ordering::SeqCst);
+        *self.shared.job.lock().unwrap() = Some((generation, request));
+        self.shared.wake.notify_all();
+        generation
+    }
+
+    fn take_frame(&mut self) -> Option<DisplayFrame> {
+        self.shared.done.lock().unwrap().take()
+    }
+
+    fn progress(&self) -> Progress {
+        let mut p = self.shared.progress.lock().unwrap().clone();
+        p.rows_done = self.shared.rows_done.load(Ordering::Relaxed);
+        p.error = self.shared.error.lock().unwrap().clone();
+        p
+    }
+}
+
+fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn() + Send + Sync)) {
+    loop {
+        let (generation, request) = {
+            let mut job = shared.job.lock().unwrap();
+            loop {
+                if shared.closed.load(Ordering::SeqCst) {
+                    return;
+                }
+                if let Some(j) = job.take() {
+                    break j;
+                }
+                *shared.progress.lock().unwrap() = Progress::default();
+                job = shared.wake.wait(job).unwrap();
+            }
+        };
+        let keep_going = || {
+            shared.generation.load(Ordering::Relaxed) == generation
+                && !shared.closed.load(Ordering::Relaxed)
+        };
+        *shared.error.lock().unwrap() = None;
+        let scene = &request.scene;
+        let plan = plan_stages(
+            scene.image.width as usize,
+            scene.image.height as usize,
+            scene.image.spp,
+            shared.preview_height.load(Ordering::Relaxed),
+            settings,
+            request.interacting,
+        );
+        for step in plan {
+            if !keep_going() {
+                break;
+            }
+            shared.rows_done.store(0, Ordering::Relaxed);
+            *shared.progress.lock().unwrap() = Progress {
+                stage: Some(step.stage),
+                rows_done: 0,
+                rows_total: step.height,
+                error: None,
+            };
+            let start = Instant::now();
+            let renderer = match stage_renderer(scene, &step, settings) {
+                Ok(r) => r,
+                // The window validates scenes before asking; a renderer that still
+                // refuses (e.g. an unreadable sky image) leaves the last picture up
+                // and says why.
+                Err(e) => {
+                    *shared.error.lock().unwrap() = Some(e);
+                    break;
+                }
+            };
+            let Some(frame) = render_cancellable(&renderer, &keep_going, &shared.rows_done) else {
+                break;
+            };
+            let stage_scene = stage_scene(scene, &step, settings);
+            let (rgb8, stats) = to_display(frame, &stage_scene);
+            let seconds = start.elapsed().as_secs_f64();
+            if step.stage == Stage::Preview {
+                adapt_preview(shared, settings, step.height, seconds);
+            }
+            if !keep_going() {
+                break;
+            }
+            *shared.done.lock().unwrap() = Some(DisplayFrame {
+                width: step.width,
+                height: step.height,
+                rgb8,
+                generation,
+                stage: step.stage,
+                spp: step.spp,
+                seconds,
+                stats,
+            });
+            on_frame();
+        }
+        if keep_going() {
+            *shared.progress.lock().unwrap() = Progress::default();
+        }
+    }
+}
+
+/// Grows or shrinks the preview so that a frame takes about the time budget: the cost
+/// is proportional to the pixel count, i.e. to height² at a fixed aspect ratio.
+fn adapt_preview(shared: &Shared, settings: &PreviewSettings, height: usize, seconds: f64) {
+    if seconds <= 0.0 {
+        return;
+    }
+    let ideal = height as f64 * (settings.budget_seconds / seconds).sqrt();
+    // Move a quarter of the way there: single frames are noisy on a busy machine.
+    let next = height as f64 + 0.25 * (ideal - height as f64);
+    let next = (next.round() as usize).clamp(settings.min_height, settings.max_height);
+    shared.preview_height.store(next, Ordering::Relaxed);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stages_refine_to_full_size_and_supersampling() {
+        let s = PreviewSettings::default();
+        let plan = plan_stages(1280, 720, 1, 90, &s, false);
+        let stages: Vec<Stage> = plan.iter().map(|p| p.stage).collect();
+        assert_eq!(
+            stages,
+            [
+                Stage::Preview,
+                Stage::Half,
+                Stage::Full,
+                Stage::Supersampled
+            ]
+        );
+        assert_eq!((plan[0].width, plan[0].height), (160, 90));
+        assert_eq!((plan[2].width, plan[2].height), (1280, 720));
+        assert_eq!(plan[3].spp, 4);
+        let dragging = plan_stages(1280, 720, 1, 90, &s, true);
+        assert_eq!(dragging.len(), 1);
+        // A scene's own spp is kept for the last stage; tiny pictures skip the half stage.
+        let small = plan_stages(64, 36, 9, 90, &s, false);
+        assert_eq!((small[0].width, small[0].height), (64, 36));
+        // A tall window: the preview keeps its aspect ratio, at least 160 wide.
+        let tall = plan_stages(930, 735, 1, 90, &s, true);
+        assert_eq!((tall[0].width, tall[0].height), (160, 126));
+        let wide = plan_stages(1920, 540, 1, 90, &s, true);
+        assert_eq!((wide[0].width, wide[0].height), (320, 90));
+        assert_eq!(small.last().unwrap().spp, 9);
+        assert!(small.iter().all(|p| p.stage != Stage::Half));
+    }
+}

@@ -1,0 +1,140 @@
+//! The progressive CPU back end on real scenes: stages arrive in order, a new request
+//! cancels the old one, and the window shows what the back end renders.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use viewer::backend::{CpuProgressive, FrameRequest, FrameSource, PreviewSettings, Stage};
+
+fn scene(width: u32, height: u32) -> scene::Scene {
+    let (mut s, _) = viewer::load_scene_source("interstellar").unwrap();
+    s.image.width = width;
+    s.image.height = height;
+    s
+}
+
+/// Waits for frames until one of `stage` arrives (or the time runs out).
+fn wait_for(
+    source: &mut CpuProgressive,
+    stage: Stage,
+    limit: Duration,
+) -> Vec<viewer::backend::DisplayFrame> {
+    let start = Instant::now();
+    let mut frames = Vec::new();
+    while start.elapsed() < limit {
+        if let Some(f) = source.take_frame() {
+            let done = f.stage == stage;
+            frames.push(f);
+            if done {
+                break;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    frames
+}
+
+#[test]
+fn stages_arrive_in_order_and_show_the_black_hole() {
+    let woken = Arc::new(AtomicUsize::new(0));
+    let w = woken.clone();
+    let mut source = CpuProgressive::new(
+        PreviewSettings {
+            min_height: 18,
+            max_height: 18,
+            ..Default::default()
+        },
+        Box::new(move || {
+            w.fetch_add(1, Ordering::Relaxed);
+        }),
+    );
+    let generation = source.request(FrameRequest {
+        scene: scene(96, 54),
+        interacting: false,
+    });
+    // The frames are taken as they come, so some may be superseded before they are
+    // seen; the last must be the supersampled one.
+    let frames = wait_for(&mut source, Stage::Supersampled, Duration::from_secs(120));
+    let last = frames.last().expect("frames");
+    assert_eq!(last.stage, Stage::Supersampled);
+    assert_eq!((last.width, last.height, last.spp), (96, 54, 4));
+    assert!(frames.windows(2).all(|w| w[0].stage < w[1].stage));
+    assert!(frames.iter().all(|f| f.generation == generation));
+    assert!(woken.load(Ordering::Relaxed) >= frames.len());
+    assert_eq!(last.stats.nan_pixels, 0);
+    // The picture: dark at the shadow in the middle, bright disk beside it.
+    let luma = |x: usize, y: usize| {
+        let i = 3 * (y * last.width + x);
+        last.rgb8[i..i + 3].iter().map(|&v| v as u32).sum::<u32>() / 3
+    };
+    assert!(luma(48, 25) < 40, "centre {}", luma(48, 25));
+    let brightest = (0..96).map(|x| luma(x, 27)).max().unwrap();
+    assert!(brightest > 150, "disk {brightest}");
+}
+
+#[test]
+fn a_new_request_cancels_the_old_one() {
+    let mut source = CpuProgressive::new(PreviewSettings::default(), Box::new(|| {}));
+    // A picture that would take many minutes…
+    let mut big = scene(1920, 1080);
+    big.image.spp = 64;
+    let old = source.request(FrameRequest {
+        scene: big,
+        interacting: false,
+    });
+    std::thread::sleep(Duration::from_millis(300));
+    // …is abandoned for a small one, which arrives complete.
+    let new = source.request(FrameRequest {
+        scene: scene(64, 36),
+        interacting: false,
+    });
+    assert!(new > old);
+    let frames = wait_for(&mut source, Stage::Supersampled, Duration::from_secs(120));
+    assert_eq!(frames.last().map(|f| f.stage), Some(Stage::Supersampled));
+    assert!(frames.iter().all(|f| f.generation == new), "no stale frame");
+    assert!(source.progress().stage.is_none(), "idle afterwards");
+}
+
+#[test]
+fn an_interactive_request_stops_after_the_preview() {
+    let mut source = CpuProgressive::new(PreviewSettings::default(), Box::new(|| {}));
+    let mut s = scene(1280, 720);
+    s.camera.azimuth = 30.0;
+    source.request(FrameRequest {
+        scene: s,
+        interacting: true,
+    });
+    let frames = wait_for(&mut source, Stage::Preview, Duration::from_secs(60));
+    let f = frames.last().expect("a preview");
+    assert_eq!(f.stage, Stage::Preview);
+    assert!(f.height >= 90 && f.width >= 160, "{}x{}", f.width, f.height);
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(
+        source.take_frame().is_none(),
+        "no refinement while interacting"
+    );
+    assert!(source.progress().stage.is_none());
+}
+
+#[test]
+fn save_image_writes_png_and_exr() {
+    let dir = std::env::temp_dir().join(format!("viewer-image-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let s = scene(48, 27);
+    for name in ["a.png", "a.exr"] {
+        let rows = AtomicUsize::new(0);
+        let path = dir.join(name);
+        let msg = viewer::render_to_file(&s, &path, &rows, &|| true).unwrap();
+        assert!(msg.contains("48 × 27"), "{msg}");
+        assert_eq!(rows.load(Ordering::Relaxed), 27);
+        assert!(std::fs::metadata(&path).unwrap().len() > 100);
+    }
+    let png = image::open(dir.join("a.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (48, 27));
+    // Cancelled: nothing written, an existing file untouched.
+    let rows = AtomicUsize::new(0);
+    let err = viewer::render_to_file(&s, &dir.join("a.png"), &rows, &|| false).unwrap_err();
+    assert!(err.contains("cancelled"), "{err}");
+    assert_eq!(image::open(dir.join("a.png")).unwrap().width(), 48);
+    std::fs::remove_dir_all(&dir).ok();
+}
