@@ -119,10 +119,11 @@ exit 0
     std::fs::write(&go, b"").unwrap();
     let status = child.wait().unwrap();
     assert!(status.success(), "session: {status}; log:\n{text}");
-    check_screenshot(&shot);
+    // GARGANTUA_VIEW_SCREENSHOT=FILE keeps the capture (docs/gallery/viewer.png).
     if let Ok(keep) = std::env::var("GARGANTUA_VIEW_SCREENSHOT") {
         std::fs::copy(&shot, keep).unwrap();
     }
+    check_screenshot(&shot);
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -137,13 +138,13 @@ fn check_screenshot(path: &Path) {
     for y in 0..h {
         for x in 0..w {
             let p = px(x, y);
-            if luma(&p) > 110.0 && (p[0] as i32 - p[2] as i32) > 30 {
+            if luma(&p) > 70.0 && (p[0] as i32 - p[2] as i32) > 20 {
                 bright.push((x, y, p));
             }
         }
     }
     assert!(
-        bright.len() > 5000,
+        bright.len() > 8000,
         "too few bright orange pixels for a disk: {}",
         bright.len()
     );
