@@ -177,3 +177,41 @@ fn check_screenshot(path: &Path) {
     }
     assert!(darkest < 12.0, "no dark shadow near the centre ({darkest})");
 }
+
+#[test]
+fn view_reports_bad_input_before_opening_a_window() {
+    let bin = env!("CARGO_BIN_EXE_gargantua");
+    let out = Command::new(bin)
+        .args(["view", "no-such-preset"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("neither a scene file nor a preset"), "{err}");
+    let out = Command::new(bin)
+        .args(["view", "--set", "camera.inclination=200"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("camera.inclination"));
+    let out = Command::new(bin)
+        .args(["view", "--window", "10x10"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--window"));
+}
+
+#[test]
+fn view_without_a_display_says_so() {
+    let out = Command::new(env!("CARGO_BIN_EXE_gargantua"))
+        .arg("view")
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("cannot open the window"), "{err}");
+    assert!(err.contains("xvfb-run"), "{err}");
+}

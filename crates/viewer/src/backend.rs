@@ -225,6 +225,9 @@ pub fn stage_renderer(
     Ok(renderer)
 }
 
+/// One rendered row: colour, (bolometric, g, r) channels, counts.
+type Row = (Vec<[f32; 3]>, Vec<[f32; 3]>, Stats);
+
 /// Renders every row of `renderer` in parallel, giving up (returning `None`) as soon as
 /// `keep_going` says so; rows already started finish, rows not started are skipped.
 pub fn render_cancellable(
@@ -234,7 +237,7 @@ pub fn render_cancellable(
 ) -> Option<Frame> {
     use rayon::prelude::*;
     let (w, h) = (renderer.width(), renderer.height());
-    let rows: Vec<Option<(Vec<[f32; 3]>, Vec<[f32; 3]>, Stats)>> = (0..h)
+    let rows: Vec<Option<Row>> = (0..h)
         .into_par_iter()
         .map(|y| {
             if !keep_going() {

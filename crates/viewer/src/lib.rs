@@ -52,9 +52,25 @@ impl Default for ViewOptions {
     }
 }
 
-/// Opens the window on `scene` (from `origin`, shown in the panel) and returns when it
-/// is closed.
+/// Opens the window on `scene` (from `origin`, shown in the panel) with the CPU back
+/// end and returns when it is closed.
 pub fn run(scene: Scene, origin: String, options: ViewOptions) -> Result<(), String> {
+    run_with(scene, origin, options, |ctx| {
+        Box::new(CpuProgressive::new(
+            PreviewSettings::default(),
+            Box::new(move || ctx.request_repaint()),
+        ))
+    })
+}
+
+/// Like [`run`] with another frame source (e.g. a GPU back end): `make_source` gets the
+/// window's egui context, whose `request_repaint` the source calls when a frame is ready.
+pub fn run_with(
+    scene: Scene,
+    origin: String,
+    options: ViewOptions,
+    make_source: impl FnOnce(egui::Context) -> Box<dyn FrameSource> + 'static,
+) -> Result<(), String> {
     let deferred: Vec<String> = std::env::var(TEST_SET_ENV)
         .ok()
         .map(|v| {
@@ -76,12 +92,8 @@ pub fn run(scene: Scene, origin: String, options: ViewOptions) -> Result<(), Str
         "gargantua",
         native,
         Box::new(move |cc| {
-            let ctx = cc.egui_ctx.clone();
-            let source = CpuProgressive::new(
-                PreviewSettings::default(),
-                Box::new(move || ctx.request_repaint()),
-            );
-            let mut app = ViewerApp::new(scene, origin, Box::new(source))
+            let source = make_source(cc.egui_ctx.clone());
+            let mut app = ViewerApp::new(scene, origin, source)
                 .with_deferred_sets(deferred, log);
             app.fit_to_window = options.fit_to_window;
             Ok(Box::new(app))

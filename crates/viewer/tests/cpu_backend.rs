@@ -138,3 +138,38 @@ fn save_image_writes_png_and_exr() {
     assert_eq!(image::open(dir.join("a.png")).unwrap().width(), 48);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_preview_looks_like_the_full_accuracy_picture() {
+    use viewer::backend::{stage_renderer, to_display, StagePlan};
+    let s = scene(160, 90);
+    let settings = PreviewSettings::default();
+    let picture = |stage| {
+        let plan = StagePlan {
+            stage,
+            width: 160,
+            height: 90,
+            spp: 1,
+        };
+        let r = stage_renderer(&s, &plan, &settings).unwrap();
+        let frame = r.render(&|_| {});
+        let steps = frame.stats.steps as f64 / frame.stats.rays as f64;
+        (to_display(frame, &s).0, steps)
+    };
+    let (preview, preview_steps) = picture(Stage::Preview);
+    let (full, full_steps) = picture(Stage::Full);
+    let diff: f64 = preview
+        .iter()
+        .zip(&full)
+        .map(|(a, b)| (*a as f64 - *b as f64).abs())
+        .sum::<f64>()
+        / full.len() as f64;
+    eprintln!(
+        "mean |preview − full| = {diff:.2} / 255; steps/ray {preview_steps:.1} vs {full_steps:.1}"
+    );
+    assert!(diff < 2.0, "mean difference {diff} of 255");
+    assert!(
+        preview_steps < 0.6 * full_steps,
+        "{preview_steps} vs {full_steps}"
+    );
+}
