@@ -287,3 +287,52 @@ fn every_preset_round_trips_through_save_scene() {
         assert_eq!(back.resolved(), back, "{name}: resolving is idempotent");
     }
 }
+
+#[test]
+fn save_image_dialog_renders_the_file_with_progress() {
+    let recorder = Recorder::default();
+    let mut h = harness(&recorder);
+    let dir = std::env::temp_dir().join(format!("viewer-png-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("shot.png");
+    h.key_press(egui::Key::S);
+    h.run_steps(1);
+    h.state_mut().dialog = Some(viewer::app::Dialog::SaveImage {
+        path: path.display().to_string(),
+        width: 40,
+        height: 24,
+        spp: 1,
+    });
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::Button, "Save").click();
+    h.run_steps(2);
+    assert!(h.state().dialog.is_none(), "{:?}", h.state().message);
+    let start = std::time::Instant::now();
+    while h.state().message.is_none() && start.elapsed().as_secs() < 60 {
+        h.run_steps(1);
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let (message, is_error) = h.state().message.clone().expect("a message");
+    assert!(!is_error, "{message}");
+    assert!(message.contains("40 × 24"), "{message}");
+    let png = image::open(&path).unwrap();
+    assert_eq!((png.width(), png.height()), (40, 24));
+
+    // A bad file name is refused with a message, and nothing starts.
+    h.state_mut().dialog = Some(viewer::app::Dialog::SaveImage {
+        path: dir.join("shot.jpg").display().to_string(),
+        width: 40,
+        height: 24,
+        spp: 1,
+    });
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::Button, "Save").click();
+    h.run_steps(2);
+    let (message, is_error) = h.state().message.clone().unwrap();
+    assert!(is_error && message.contains(".png or .exr"), "{message}");
+    assert!(
+        h.state().dialog.is_some(),
+        "the dialog stays open to fix the name"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
