@@ -64,6 +64,9 @@ struct ViewArgs {
     /// picture as large as the window.
     #[arg(long)]
     no_fit: bool,
+    /// Start with the animation playing (time.t advancing; space pauses).
+    #[arg(long)]
+    play: bool,
     /// Window size in points, WIDTHxHEIGHT.
     #[arg(long, value_name = "WxH", default_value = "1280x760")]
     window: String,
@@ -266,6 +269,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 viewer::ViewOptions {
                     fit_to_window: !args.no_fit,
                     window_size: window,
+                    play: args.play,
                 },
             )
             .map_err(Failure::runtime)

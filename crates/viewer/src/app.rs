@@ -338,7 +338,12 @@ impl ViewerApp {
             self.apply_edit(true);
         }
         self.last_tick = Some(now);
-        ctx.request_repaint();
+        // The next step of the animation is asked for when the source delivers a
+        // picture (its callback repaints the window), not on a timer: painting as fast
+        // as possible would take the CPU from the renderer (with software OpenGL every
+        // paint of the window costs CPU time). The timer only keeps a stalled source
+        // from stopping the clock.
+        ctx.request_repaint_after(Duration::from_millis(250));
     }
 
     /// Once input has stopped, the preview is refined to the full picture.

@@ -82,8 +82,10 @@ pub struct Progress {
 pub trait FrameSource: Send {
     /// Shown in the window, e.g. "CPU (2 threads, progressive)".
     fn name(&self) -> String;
-    /// Starts rendering `request`, abandoning any earlier request; returns its
-    /// generation number (increasing), which the frames it produces carry.
+    /// Starts rendering `request`, abandoning any earlier request (a source may finish
+    /// a quick preview already in flight, so that a stream of requests still shows
+    /// pictures); returns its generation number (increasing), which the frames it
+    /// produces carry.
     fn request(&mut self, request: FrameRequest) -> u64;
     /// The newest picture finished since the last call, if any.
     fn take_frame(&mut self) -> Option<DisplayFrame>;
@@ -432,7 +434,18 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
                     break;
                 }
             };
-            let Some(frame) = render_cancellable(&renderer, &keep_going, &shared.rows_done) else {
+            // A preview in flight is finished even when a newer request arrives: while
+            // the user drags (or plays), requests come with every mouse move or paint,
+            // faster than previews can be rendered, and cancelling each one would show
+            // nothing at all. The newest request is taken up when this one is done, so
+            // the picture lags by at most one preview. Refinement stages stop at once.
+            let open = || !shared.closed.load(Ordering::Relaxed);
+            let go: &(dyn Fn() -> bool + Sync) = if step.stage == Stage::Preview {
+                &open
+            } else {
+                &keep_going
+            };
+            let Some(frame) = render_cancellable(&renderer, go, &shared.rows_done) else {
                 break;
             };
             let stage_scene = stage_scene(scene, &step, settings);
@@ -441,7 +454,7 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
             if step.stage == Stage::Preview {
                 adapt_preview(shared, settings, step.height, seconds);
             }
-            if !keep_going() {
+            if !go() {
                 break;
             }
             *shared.done.lock().unwrap() = Some(DisplayFrame {
@@ -455,6 +468,9 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
                 stats,
             });
             on_frame();
+            if !keep_going() {
+                break;
+            }
         }
         if keep_going() {
             *shared.progress.lock().unwrap() = Progress::default();

@@ -41,6 +41,8 @@ pub struct ViewOptions {
     pub fit_to_window: bool,
     /// Inner size of the window in points.
     pub window_size: [f32; 2],
+    /// Start with the animation playing.
+    pub play: bool,
 }
 
 impl Default for ViewOptions {
@@ -48,6 +50,7 @@ impl Default for ViewOptions {
         ViewOptions {
             fit_to_window: true,
             window_size: [1280.0, 760.0],
+            play: false,
         }
     }
 }
@@ -96,6 +99,7 @@ pub fn run_with(
             let mut app = ViewerApp::new(scene, origin, source)
                 .with_deferred_sets(deferred, log);
             app.fit_to_window = options.fit_to_window;
+            app.playing = options.play;
             Ok(Box::new(app))
         }),
     )

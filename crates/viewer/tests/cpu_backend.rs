@@ -91,7 +91,15 @@ fn a_new_request_cancels_the_old_one() {
     assert!(new > old);
     let frames = wait_for(&mut source, Stage::Supersampled, Duration::from_secs(120));
     assert_eq!(frames.last().map(|f| f.stage), Some(Stage::Supersampled));
-    assert!(frames.iter().all(|f| f.generation == new), "no stale frame");
+    // Only a preview of the old request may still arrive (it is finished, not
+    // cancelled); none of its refinement stages does.
+    assert!(
+        frames
+            .iter()
+            .all(|f| f.generation == new || f.stage == Stage::Preview),
+        "no stale refinement"
+    );
+    assert_eq!(frames.last().unwrap().generation, new);
     assert!(source.progress().stage.is_none(), "idle afterwards");
 }
 
@@ -172,4 +180,34 @@ fn the_preview_looks_like_the_full_accuracy_picture() {
         preview_steps < 0.6 * full_steps,
         "{preview_steps} vs {full_steps}"
     );
+}
+
+#[test]
+fn a_stream_of_interactive_requests_still_shows_pictures() {
+    // Requests arrive every 5 ms, far faster than previews render (as when dragging):
+    // previews must still come, each of a recent request.
+    let mut source = CpuProgressive::new(PreviewSettings::default(), Box::new(|| {}));
+    let mut s = scene(320, 180);
+    let mut shown = Vec::new();
+    let mut last = 0;
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(4) && shown.len() < 3 {
+        s.camera.azimuth += 0.5;
+        last = source.request(FrameRequest {
+            scene: s.clone(),
+            interacting: true,
+        });
+        if let Some(f) = source.take_frame() {
+            shown.push((f.generation, last));
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(
+        shown.len() >= 3,
+        "only {} pictures while dragging",
+        shown.len()
+    );
+    assert!(last > 10);
+    // Each picture answers a request made while the previous picture was rendering.
+    assert!(shown.windows(2).all(|w| w[1].0 > w[0].0), "{shown:?}");
 }
