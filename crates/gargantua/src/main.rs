@@ -42,18 +42,18 @@ enum Command {
     /// List the built-in presets.
     Presets,
     /// Open the interactive window: the picture, every scene parameter live, presets.
-    View(ViewArgs),
-}
-
-#[derive(Args)]
-#[command(
-    long_about = "Opens a window on a scene file or preset. The side panel holds every scene key \
+    #[command(
+        long_about = "Opens a window on a scene file or preset. The side panel holds every scene key \
 (units in the labels); the picture renders progressively on the CPU: a small preview at once, \
 then full size and supersampling when nothing moves.\n\n\
 Mouse: drag orbits the camera, the wheel changes the distance. Keys: space play/pause \
 (animates time.t), R reset view, S save image, H or F1 help.\n\n\
 Needs a display (X11); on a machine without one: xvfb-run gargantua view"
-)]
+    )]
+    View(ViewArgs),
+}
+
+#[derive(Args)]
 struct ViewArgs {
     /// Scene file (TOML) or preset name; default: the `interstellar` preset.
     scene: Option<String>,
