@@ -12,6 +12,8 @@
 
 mod animation;
 mod observer_section;
+
+pub mod presets;
 mod render_sections;
 pub use animation::*;
 pub use observer_section::*;
