@@ -57,6 +57,9 @@ pub struct GpuRenderer {
     post_pipelines: [wgpu::ComputePipeline; 4],
     /// Rows per band that keep a dispatch near [`TARGET_DISPATCH`] (adapted as it runs).
     band_rows: std::cell::Cell<usize>,
+    /// The scene's buffers and their lengths (texels), for [`GpuRenderer::update`].
+    scene_buffers: [(wgpu::Buffer, usize); 4],
+    software: bool,
 }
 
 fn entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
@@ -99,7 +102,7 @@ fn storage(device: &wgpu::Device, label: &str, data: &[[f32; 4]]) -> wgpu::Buffe
     device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some(label),
         contents: bytemuck::cast_slice(data),
-        usage: wgpu::BufferUsages::STORAGE,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
     })
 }
 
@@ -171,7 +174,7 @@ impl GpuRenderer {
         let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("params"),
             contents: bytemuck::bytes_of(&data.params),
-            usage: wgpu::BufferUsages::UNIFORM,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let tile_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tile"),
@@ -274,7 +277,50 @@ impl GpuRenderer {
             post_layout,
             post_pipelines,
             band_rows: std::cell::Cell::new(first),
+            scene_buffers: [
+                (params, 0),
+                (tables, data.tables.len()),
+                (blackbody, data.blackbody.len()),
+                (sky, data.sky_pixels.len()),
+            ],
+            software,
         })
+    }
+
+    /// Uploads a changed scene without rebuilding the pipelines (compiling the shaders
+    /// is the slow part of [`GpuRenderer::new`]): for animation, where the scene time,
+    /// the camera or emitter parameters change between frames. The image size, spp and
+    /// the sizes of the tables must stay the same (else build a new renderer).
+    pub fn update(&self, cpu: &render::Renderer) -> Result<(), GpuError> {
+        if (cpu.width(), cpu.height(), cpu.spp()) != (self.width, self.height, self.spp) {
+            return Err(GpuError::Unsupported(
+                "the image size or spp changed: build a new GpuRenderer".into(),
+            ));
+        }
+        let data = scene_data::build(
+            cpu,
+            self.software.then_some(scene_data::LLVMPIPE_ITERATIONS),
+        )?;
+        let [(params, _), (tables, nt), (blackbody, nb), (sky, ns)] = &self.scene_buffers;
+        if (
+            data.tables.len(),
+            data.blackbody.len(),
+            data.sky_pixels.len(),
+        ) != (*nt, *nb, *ns)
+        {
+            return Err(GpuError::Unsupported(
+                "the emitters or skies changed shape: build a new GpuRenderer".into(),
+            ));
+        }
+        self.queue
+            .write_buffer(params, 0, bytemuck::bytes_of(&data.params));
+        self.queue
+            .write_buffer(tables, 0, bytemuck::cast_slice(&data.tables));
+        self.queue
+            .write_buffer(blackbody, 0, bytemuck::cast_slice(&data.blackbody));
+        self.queue
+            .write_buffer(sky, 0, bytemuck::cast_slice(&data.sky_pixels));
+        Ok(())
     }
 
     pub fn width(&self) -> usize {

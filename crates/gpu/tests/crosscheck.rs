@@ -329,3 +329,33 @@ fn fine_noise_within_the_cpus_own_spread() {
     assert!(gpu_vs_cpu.mean_rel <= cpu_vs_cpu.mean_rel);
     assert!(gpu_vs_cpu.p99_rel <= cpu_vs_cpu.p99_rel);
 }
+
+/// Re-uploading a changed scene (the disk's rotation at another time) gives the same film
+/// as a renderer built for that scene from scratch, and a different one from before.
+#[test]
+fn update_matches_a_fresh_renderer() {
+    let Some(gpu) = gpu() else { return };
+    let text = presets()
+        .into_iter()
+        .find(|(n, _)| n == "kerr-noise-coarse")
+        .expect("preset")
+        .1;
+    let at = |t: f64| Renderer::new(&scene(&text, &[&format!("time.t={t}")])).unwrap();
+    let film = |r: &GpuRenderer| match r.render(&AtomicBool::new(false), &|_| {}).unwrap() {
+        Outcome::Complete(f) => f.rgb,
+        Outcome::Interrupted { .. } => unreachable!(),
+    };
+    let r = GpuRenderer::new(&gpu, &at(0.0)).unwrap();
+    let before = film(&r);
+    r.update(&at(30.0)).unwrap();
+    let updated = film(&r);
+    let fresh = film(&GpuRenderer::new(&gpu, &at(30.0)).unwrap());
+    assert_eq!(
+        updated, fresh,
+        "update and a fresh renderer agree bit for bit"
+    );
+    assert!(
+        compare(&before, &updated).mean_rel > 1e-3,
+        "the disk turned"
+    );
+}
