@@ -169,3 +169,57 @@ fn gpu_refuses_what_only_the_cpu_does() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--resume"), "{}", stderr(&o));
 }
+
+/// Ctrl-C during a GPU render: stops between bands, exit code 130, a message, no file.
+#[test]
+fn ctrl_c_stops_a_gpu_render_without_output() {
+    if !have_gpu() {
+        return;
+    }
+    use std::io::BufRead;
+    let out = tmp("interrupted.png");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gargantua"))
+        .args([
+            "render",
+            "kerr-6000k",
+            "--backend",
+            "gpu",
+            "--width",
+            "320",
+            "--height",
+            "180",
+            "--spp",
+            "16",
+            "-o",
+            &out,
+        ])
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn gargantua");
+    let mut lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
+    let mut log = String::new();
+    for line in lines.by_ref() {
+        let line = line.unwrap();
+        log += &line;
+        log += "\n";
+        if line.contains("rendering on the GPU") {
+            break;
+        }
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for line in lines {
+        log += &line.unwrap();
+        log += "\n";
+    }
+    let code = child.wait().unwrap().code();
+    assert_eq!(code, Some(130), "{log}");
+    assert!(log.contains("interrupted after"), "{log}");
+    assert!(!std::path::Path::new(&out).exists(), "nothing written");
+}
