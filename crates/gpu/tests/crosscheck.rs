@@ -184,6 +184,25 @@ fn crosscheck(select: &dyn Fn(&str) -> bool) {
         assert_eq!(g.stats.nan_pixels, 0, "{name}: NaN pixels on the GPU");
         assert!(g.rgb.iter().flatten().all(|v| v.is_finite()));
         let cmp = compare(&c.rgb, &g.rgb);
+        // The physical channels (EXR): bolometric intensity and the emission-weighted
+        // redshift and radius, as grey images.
+        let grey = |v: &[f32]| v.iter().map(|&x| [x; 3]).collect::<Vec<_>>();
+        let channels = [
+            (
+                "bolometric",
+                compare(&grey(&c.bolometric), &grey(&g.bolometric)),
+            ),
+            ("redshift", compare(&grey(&c.redshift), &grey(&g.redshift))),
+            ("radius", compare(&grey(&c.radius), &grey(&g.radius))),
+        ];
+        for (channel, m) in &channels {
+            if m.mean_rel >= 0.01 {
+                failures.push(format!(
+                    "{name}: {channel} channel mean |Δ| {:.3} %",
+                    100.0 * m.mean_rel
+                ));
+            }
+        }
         if std::env::var("GARGANTUA_CROSSCHECK_WORST").is_ok() {
             let mut idx: Vec<usize> = (0..c.rgb.len()).collect();
             idx.sort_by(|&a, &b| {
@@ -222,9 +241,12 @@ fn crosscheck(select: &dyn Fn(&str) -> bool) {
             _ => 99,
         };
         eprintln!(
-            "{name:28} mean |Δ| {:6.3} %  p99 {:6.3} %  shadow edges {:?} vs {:?}  steps/ray cpu {:.0} gpu {:.0}",
+            "{name:28} mean |Δ| {:6.3} %  p99 {:6.3} %  channels (bol, g, r) {:.3} {:.3} {:.3} %  shadow edges {:?} vs {:?}  steps/ray cpu {:.0} gpu {:.0}",
             100.0 * cmp.mean_rel,
             100.0 * cmp.p99_rel,
+            100.0 * channels[0].1.mean_rel,
+            100.0 * channels[1].1.mean_rel,
+            100.0 * channels[2].1.mean_rel,
             edges_cpu,
             edges_gpu,
             c.stats.steps as f64 / c.stats.rays.max(1) as f64,
