@@ -92,6 +92,11 @@ pub const PRESETS: &[(&str, &str)] = &[
         "hydrogen-3-2-1",
         include_str!("../../../scenes/hydrogen-3-2-1.toml"),
     ),
+    (
+        "kerr-orbiting-ship",
+        include_str!("../../../scenes/kerr-orbiting-ship.toml"),
+    ),
+    ("kerr-dive", include_str!("../../../scenes/kerr-dive.toml")),
 ];
 
 /// The scene `render` draws without arguments.
@@ -213,7 +218,10 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
     }
     let scene_hash =
         render::tiles::fnv1a(scene.resolved().to_toml().as_bytes(), 0xcbf2_9ce4_8422_2325);
-    let outcome = render::tiles::render_tiled(
+    // The film keeps only the channels the output needs (a PNG: 12 bytes per pixel).
+    let format = Format::from_path(req.output).map_err(Failure::input)?;
+    let channels = render::output::channels_for(format, &scene.post);
+    let outcome = render::tiles::render_tiled_with(
         &renderer,
         scene_hash,
         &checkpoint,
@@ -224,6 +232,7 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
                 b.set_position(done as u64);
             }
         },
+        channels,
     )
     .map_err(Failure::input)?;
     if let Some(b) = &bar {

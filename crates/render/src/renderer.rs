@@ -14,19 +14,70 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The float film of a render: linear HDR colour and the physical channels.
+///
+/// A channel the output does not need (see [`Channels`]) is left empty, so that a PNG
+/// of a very large image holds 12 bytes per pixel instead of 24.
 #[derive(Clone, Debug)]
 pub struct Frame {
     pub width: usize,
     pub height: usize,
     /// Linear sRGB radiance, before exposure, bloom and tone mapping.
     pub rgb: Vec<[f32; 3]>,
-    /// Observed bolometric intensity (thin disk: g⁴F/π in Page–Thorne units).
+    /// Observed bolometric intensity (thin disk: g⁴F/π in Page–Thorne units); empty
+    /// unless kept.
     pub bolometric: Vec<f32>,
-    /// Emission-weighted redshift factor g (0 where nothing emitted).
+    /// Emission-weighted redshift factor g (0 where nothing emitted); empty unless kept.
     pub redshift: Vec<f32>,
-    /// Emission-weighted disk radius hit (0 where none).
+    /// Emission-weighted disk radius hit (0 where none); empty unless kept.
     pub radius: Vec<f32>,
     pub stats: Stats,
+}
+
+/// Which film channels a render keeps besides the colour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Channels {
+    /// Colour, bolometric, redshift and radius (EXR output, tests).
+    All,
+    /// Colour and bolometric intensity (a PNG of the bolometric channel).
+    ColorAndBolometric,
+    /// Colour only (a PNG of the colours).
+    ColorOnly,
+}
+
+impl Frame {
+    /// A black film of `width × height` with the given channels allocated.
+    pub fn empty(width: usize, height: usize, spp: u32, channels: Channels) -> Frame {
+        let n = width * height;
+        let sized = |keep: bool| if keep { vec![0.0; n] } else { Vec::new() };
+        Frame {
+            width,
+            height,
+            rgb: vec![[0.0; 3]; n],
+            bolometric: sized(channels != Channels::ColorOnly),
+            redshift: sized(channels == Channels::All),
+            radius: sized(channels == Channels::All),
+            stats: Stats {
+                spp,
+                ..Default::default()
+            },
+        }
+    }
+
+    /// Stores one rendered row (`Renderer::render_row`'s colour and channels) in the
+    /// channels this film keeps.
+    pub fn put_row(&mut self, y: usize, rgb: &[[f32; 3]], channels: &[[f32; 3]]) {
+        let o = y * self.width;
+        let w = self.width;
+        self.rgb[o..o + w].copy_from_slice(rgb);
+        let planes = [&mut self.bolometric, &mut self.redshift, &mut self.radius];
+        for (k, plane) in planes.into_iter().enumerate() {
+            if !plane.is_empty() {
+                for (x, c) in channels.iter().enumerate() {
+                    plane[o + x] = c[k];
+                }
+            }
+        }
+    }
 }
 
 /// Counts for `--stats`.
@@ -46,6 +97,8 @@ pub struct Renderer {
     pub camera: Camera,
     pub emitters: Emitters,
     skies: [Sky; 2],
+    /// `effects.color_shift`, `effects.beaming`, `effects.gravitational_redshift` for the sky.
+    sky_effects: [bool; 3],
     options: TraceOptions,
     width: usize,
     height: usize,
@@ -84,12 +137,15 @@ impl Renderer {
             options.capture_inside_photon_orbit = !emitters.reaches_inside(rp);
         }
         let skies = [Sky::new(&scene.sky.home)?, Sky::new(&scene.sky.second)?];
+        let fx = &scene.effects;
+        let sky_effects = [fx.color_shift, fx.beaming, fx.gravitational_redshift];
         let strata = (scene.image.spp as f64).sqrt().ceil() as u32;
         Ok(Renderer {
             spacetime,
             camera,
             emitters,
             skies,
+            sky_effects,
             options,
             width: w as usize,
             height: h as usize,
@@ -127,6 +183,7 @@ impl Renderer {
         let spp = (n * n) as usize;
         let mut starts = Vec::with_capacity(self.width * spp);
         let mut energies = Vec::with_capacity(self.width * spp);
+        let mut dopplers = Vec::with_capacity(self.width * spp);
         let mut slots = Vec::with_capacity(self.width * spp);
         let mut stats = Stats {
             spp: n * n,
@@ -147,14 +204,9 @@ impl Renderer {
                     )
                 };
                 if let Some(ray) = self.camera.ray(&self.spacetime, px, py) {
-                    let e = ray
-                        .p
-                        .iter()
-                        .zip(self.camera.tetrad.u.iter())
-                        .map(|(k, u)| k * u)
-                        .sum::<f64>();
+                    energies.push(self.camera.energy(&ray.p));
+                    dopplers.push(self.camera.doppler(&ray.p));
                     starts.push(ray);
-                    energies.push(e);
                     slots.push(x);
                 } else {
                     *stats.fates.entry("error".into()).or_insert(0) += 1;
@@ -163,12 +215,23 @@ impl Renderer {
         }
         let mut observers: Vec<PixelObserver> = energies
             .iter()
-            .map(|&e| PixelObserver::new(&self.emitters, &self.spacetime, e))
+            .zip(&dopplers)
+            .zip(&starts)
+            .map(|((&e, &d), ray)| {
+                PixelObserver::new(&self.emitters, &self.spacetime, e)
+                    .with_camera_doppler(d)
+                    .with_launch_time(ray.pos[0])
+            })
             .collect();
         let results = trace_many(&self.spacetime, &starts, &self.options, &mut observers);
         let mut rgb = vec![[0.0f64; 3]; self.width];
         let mut extra = vec![[0.0f64; 4]; self.width]; // bolometric, g·w, r·w, w
-        for ((res, obs), &x) in results.iter().zip(&observers).zip(&slots) {
+        for (((res, obs), &x), (&e_cam, &doppler)) in results
+            .iter()
+            .zip(&observers)
+            .zip(&slots)
+            .zip(energies.iter().zip(&dopplers))
+        {
             stats.rays += 1;
             stats.steps += res.steps as u64;
             *stats.fates.entry(res.fate.name().into()).or_insert(0) += 1;
@@ -181,7 +244,20 @@ impl Renderer {
             {
                 if acc.transmittance > 0.0 {
                     let sky = &self.skies[usize::from(*universe < 0)];
-                    let s = sky.radiance(*direction);
+                    // g = k·u_camera / k_t: the sky is at rest at infinity, where the
+                    // photon's energy is k_t (1 for stationary metrics).
+                    let [color_shift, beaming, gravitational] = self.sky_effects;
+                    let g = if gravitational {
+                        e_cam / res.end.p[0]
+                    } else {
+                        doppler
+                    };
+                    let g = if g.is_finite() && g > 0.0 { g } else { 1.0 };
+                    let s = sky.radiance_shifted(
+                        *direction,
+                        if color_shift { g } else { 1.0 },
+                        if beaming { g } else { 1.0 },
+                    );
                     for k in 0..3 {
                         c[k] += acc.transmittance * s[k];
                     }
@@ -249,26 +325,9 @@ impl Renderer {
     /// Renders the whole frame.
     pub fn render(&self, progress: &(dyn Fn(usize) + Sync)) -> Frame {
         let rows = self.render_rows(0..self.height, progress);
-        let mut frame = Frame {
-            width: self.width,
-            height: self.height,
-            rgb: vec![[0.0; 3]; self.width * self.height],
-            bolometric: vec![0.0; self.width * self.height],
-            redshift: vec![0.0; self.width * self.height],
-            radius: vec![0.0; self.width * self.height],
-            stats: Stats {
-                spp: self.spp(),
-                ..Default::default()
-            },
-        };
+        let mut frame = Frame::empty(self.width, self.height, self.spp(), Channels::All);
         for (y, rgb, ch, st) in rows {
-            let o = y * self.width;
-            frame.rgb[o..o + self.width].copy_from_slice(&rgb);
-            for (x, c) in ch.iter().enumerate() {
-                frame.bolometric[o + x] = c[0];
-                frame.redshift[o + x] = c[1];
-                frame.radius[o + x] = c[2];
-            }
+            frame.put_row(y, &rgb, &ch);
             merge(&mut frame.stats, &st);
         }
         frame
