@@ -214,6 +214,18 @@ shared_struct! {
         _pad1: u32,
         _pad2: u32,
         orb_color: [f32; 4],
+        /// The camera's reference observer (static, or ZAMO; the camera's own u inside a
+        /// horizon), contravariant: the Doppler-only shift k·u / k·u_ref.
+        ref_u: [f32; 4],
+        /// Unit-luminance blackbody colour at 6500 K (`render::sky::grey_tint`'s base).
+        grey_base: [f32; 4],
+        /// Light-travel time (FLAG_LIGHT_TRAVEL): cross-fade rate k, frac(k t_camera) and
+        /// t_camera − floor(k t_camera)/k, from the host's f64 so that the shader adds only
+        /// the ray's (small) Δt to them.
+        ltt_rate: f32,
+        ltt_frac: f32,
+        ltt_base: f32,
+        _pad3: u32,
         /// Per sky (x: home, y: second): kind (0 black, 1 uniform, 2 stars, 3 image), star
         /// cells per cube face, star seed, image size and offset in the pixel buffer.
         sky_kind: [u32; 4],

@@ -88,6 +88,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
     p.tet_r = v4(&cam.tetrad.e_r);
     p.tet_theta = v4(&cam.tetrad.e_theta);
     p.tet_phi = v4(&cam.tetrad.e_phi);
+    p.ref_u = v4(&cam.reference_u);
     let g = st.g_cov(&cam.pos, cam.sheet);
     p.g_cam_t = v4(&g[0]);
     p.g_cam_x = v4(&g[1]);
@@ -156,6 +157,20 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
     if em.effects.gravitational_redshift {
         flags |= 32;
     }
+    // The sky's shift uses the same three switches as the emitters (Renderer::render_row).
+    if renderer.sky_effects()
+        != [
+            em.effects.color_shift,
+            em.effects.beaming,
+            em.effects.gravitational_redshift,
+        ]
+    {
+        return Err(GpuError::Unsupported(
+            "sky and emitter effect switches differ".into(),
+        ));
+    }
+    let grey = table.lookup(render::sky::GREY_SKY_KELVIN);
+    p.grey_base = [grey[0], grey[1], grey[2], 0.0];
     let mut tables: Vec<[f32; 4]> = Vec::new();
     if let Some(vol) = &em.volume {
         flags |= 1;
@@ -183,6 +198,15 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
         p.copy1_time = d.copies[0].1 as f32;
         p.copy2_weight = d.copies[1].0 as f32;
         p.copy2_time = d.copies[1].1 as f32;
+        if d.light_travel_time && d.rotate && d.noise.is_some() {
+            // Crossfade::new at t_camera + Δt, split so that f32 only carries Δt:
+            // floor(k(t + Δt)) = floor(kt) + floor(frac(kt) + kΔt) exactly.
+            flags |= 128;
+            let kt = d.crossfade_rate * d.time;
+            p.ltt_rate = d.crossfade_rate as f32;
+            p.ltt_frac = (kt - kt.floor()) as f32;
+            p.ltt_base = (d.time - kt.floor() / d.crossfade_rate) as f32;
+        }
         if let Some(n) = &d.noise {
             flags |= 64;
             p.noise_octaves = n.octaves;

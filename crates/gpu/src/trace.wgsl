@@ -4,10 +4,12 @@
 // fates), accumulating the emitters of crates/render/src/emitters.rs along each accepted
 // step, and writes the same linear film as render::Renderer::render_row.
 //
-// Everything is f32. The state is x^i and k_i (i = x, y, z); k_t = 1 is constant (every
-// built-in spacetime is stationary), and the coordinate time is not integrated (it never
-// feeds back). The camera's tetrad, the metric at the camera and every table come seg_from
-// the CPU objects (see crates/gpu/src/scene_data.rs).
+// Everything is f32. The state is x^i and k_i (i = x, y, z); k_t is constant (every
+// built-in spacetime is stationary; 1 for rays that come from infinity), and the
+// coordinate time is integrated alongside as Δt = t − t_camera with dt/dλ = ∂H/∂k_t (it
+// never feeds back into the ray; the light-travel time of the disk's pattern reads it).
+// The camera's tetrad, the metric at the camera and every table come from the CPU
+// objects (see crates/gpu/src/scene_data.rs).
 
 @group(0) @binding(0) var<uniform> P: Params;
 @group(0) @binding(1) var<uniform> T: Tile;
@@ -29,6 +31,7 @@ const FLAG_BEAMING: u32 = 8u;
 const FLAG_COLOR_SHIFT: u32 = 16u;
 const FLAG_GRAV_REDSHIFT: u32 = 32u;
 const FLAG_NOISE: u32 = 64u;
+const FLAG_LIGHT_TRAVEL: u32 = 128u;
 
 const FATE_HORIZON: u32 = 0u;
 const FATE_ESCAPED: u32 = 1u;
@@ -37,6 +40,8 @@ const FATE_MAX_STEPS: u32 = 3u;
 const FATE_ABSORBED: u32 = 4u;
 const FATE_ERROR: u32 = 5u;
 const FATE_NONE: u32 = 99u;
+// termination_inside: the ray has left the outer horizon (an ordinary ray from now on).
+const FATE_LEFT: u32 = 98u;
 const COUNTER_STEPS: u32 = 6u;
 const COUNTER_NAN: u32 = 7u;
 
@@ -61,6 +66,8 @@ fn has(flag: u32) -> bool {
 struct Deriv {
     dx: vec3<f32>,
     dp: vec3<f32>,
+    // dt/dλ = ∂H/∂k_t.
+    dt: f32,
 }
 
 // Signed Boyer–Lindquist radius, cancellation-free for R² < a² (KerrNewman::radius).
@@ -116,6 +123,7 @@ fn kn_rhs(x: vec3<f32>, p: vec3<f32>, pt: f32, sheet: f32) -> Deriv {
     let fl = f * big_l;
     var out: Deriv;
     out.dx = vec3<f32>(p.x - fl * lx, p.y - fl * ly, p.z - fl * lz);
+    out.dt = -pt + fl;
     let c = (p.x * (x.x - 2.0 * r * lx) + p.y * (x.y - 2.0 * r * ly)) * inv_ra - p.z * lz * inv_r;
     let half_l2 = 0.5 * big_l * big_l;
     let common_term = half_l2 * f_r + fl * c;
@@ -150,7 +158,7 @@ fn ellis_phi(x: vec3<f32>) -> f32 {
 }
 
 // H = ½(−k_t² + |k|²/Φ): dx = k/Φ, dk = ½|k|² ∂Φ/Φ² (EllisWormhole::hamilton).
-fn ellis_rhs(x: vec3<f32>, p: vec3<f32>) -> Deriv {
+fn ellis_rhs(x: vec3<f32>, p: vec3<f32>, pt: f32) -> Deriv {
     let b2 = P.throat * P.throat;
     let r2 = dot(x, x);
     let s = 1.0 + b2 / r2;
@@ -162,6 +170,7 @@ fn ellis_rhs(x: vec3<f32>, p: vec3<f32>) -> Deriv {
     var out: Deriv;
     out.dx = p * inv_phi;
     out.dp = c * x;
+    out.dt = -pt;
     return out;
 }
 
@@ -170,11 +179,12 @@ fn hamilton(x: vec3<f32>, p: vec3<f32>, pt: f32, sheet: f32) -> Deriv {
         return kn_rhs(x, p, pt, sheet);
     }
     if (P.metric == METRIC_ELLIS) {
-        return ellis_rhs(x, p);
+        return ellis_rhs(x, p, pt);
     }
     var out: Deriv;
     out.dx = p;
     out.dp = vec3<f32>(0.0);
+    out.dt = -pt;
     return out;
 }
 
@@ -217,12 +227,7 @@ fn termination(x: vec3<f32>, vel: vec3<f32>, r: f32) -> u32 {
     }
     let rc = max(P.photon_capture, P.quasi_horizon);
     if (rc > 0.0 && r > 0.0 && r < rc) {
-        // KerrNewman::radial_velocity
-        let a2 = P.spin * P.spin;
-        let w = dot(x, x) - a2;
-        let d = sqrt(w * w + 4.0 * a2 * x.z * x.z);
-        let rdot = (x.x * r * vel.x + x.y * r * vel.y + x.z * (r * r + a2) / r * vel.z) / d;
-        if (rdot < 0.0) {
+        if (radial_velocity(x, vel, r) < 0.0) {
             return FATE_HORIZON;
         }
     }
@@ -235,6 +240,47 @@ fn termination(x: vec3<f32>, vel: vec3<f32>, r: f32) -> u32 {
     }
     if (sigma < P.singular_sigma) {
         return FATE_SINGULARITY;
+    }
+    return FATE_NONE;
+}
+
+// KerrNewman::radial_velocity: dr/dλ.
+fn radial_velocity(x: vec3<f32>, vel: vec3<f32>, r: f32) -> f32 {
+    let a2 = P.spin * P.spin;
+    let w = dot(x, x) - a2;
+    let d = sqrt(w * w + 4.0 * a2 * x.z * x.z);
+    return (x.x * r * vel.x + x.y * r * vel.y + x.z * (r * r + a2) / r * vel.z) / d;
+}
+
+// Spacetime::starts_inside: the ray starts inside the outer horizon's capture radius (a
+// camera that has fallen through it) and is judged by termination_inside until it is out.
+fn starts_inside(r: f32) -> bool {
+    return P.metric == METRIC_KERR_NEWMAN && P.has_horizon != 0u && P.horizon > 0.0
+        && r > 0.0 && r < P.capture_radius;
+}
+
+// Spacetime::termination_inside: FATE_NONE (still inside), FATE_LEFT, FATE_SINGULARITY,
+// or FATE_HORIZON for a ray that approaches r+ from inside without bound (light from the
+// white hole / the other exterior, redshifted to nothing: |dx/dλ| > 1000 |dr/dλ| or 10⁶
+// within 5 % of M of r+). vel_t is dt/dλ.
+fn termination_inside(x: vec3<f32>, vel: vec3<f32>, vel_t: f32, r: f32) -> u32 {
+    if (P.metric != METRIC_KERR_NEWMAN || P.has_horizon == 0u) {
+        return FATE_LEFT;
+    }
+    if (!(r > 0.0) || r >= P.capture_radius) {
+        return FATE_LEFT;
+    }
+    let a2 = P.spin * P.spin;
+    let sigma = r * r + a2 * (x.z / r) * (x.z / r);
+    if (sigma < P.singular_sigma) {
+        return FATE_SINGULARITY;
+    }
+    if (P.horizon - r < 0.05 * P.length_scale) {
+        let rdot = abs(radial_velocity(x, vel, r));
+        let speed = max(abs(vel_t), length(vel));
+        if (speed > 1e3 * rdot || speed > 1e6) {
+            return FATE_HORIZON;
+        }
     }
     return FATE_NONE;
 }
@@ -356,7 +402,7 @@ fn cube_direction(face: u32, u: f32, v: f32) -> vec3<f32> {
     return normalize(d);
 }
 
-fn stars(d: vec3<f32>, k: u32) -> vec3<f32> {
+fn stars(d: vec3<f32>, k: u32, g_color: f32) -> vec3<f32> {
     let ad = abs(d);
     var face: u32;
     var u: f32;
@@ -412,7 +458,7 @@ fn stars(d: vec3<f32>, k: u32) -> vec3<f32> {
             let flux = min(0.02 / (unit(h3) + 0.002), 10.0);
             let uh4 = unit(h4);
             let t = 2500.0 * pow(12.0, uh4 * uh4);
-            out = out + P.sky_brightness[k] * flux * profile * blackbody_rgb(t);
+            out = out + P.sky_brightness[k] * flux * profile * blackbody_rgb(max(t * g_color, 1.0));
         }
     }
     return out;
@@ -448,11 +494,25 @@ fn sky_image(d: vec3<f32>, k: u32) -> vec3<f32> {
     return P.sky_brightness[k] * (top * (1.0 - fy) + bottom * fy);
 }
 
-fn sky_radiance(d: vec3<f32>, k: u32) -> vec3<f32> {
+// render::sky::grey_tint: the colour change of a 6500 K grey body seen with shift g.
+fn grey_tint(g: f32) -> vec3<f32> {
+    if (g == 1.0) {
+        return vec3<f32>(1.0);
+    }
+    let shifted = blackbody_rgb(max(6500.0 * g, 1.0));
+    let base = P.grey_base.xyz;
+    return select(vec3<f32>(1.0), max(shifted / base, vec3<f32>(0.0)), base > vec3<f32>(0.0));
+}
+
+// Sky::radiance_shifted: colour temperatures × g_color, intensity × g_bright⁴ (stars: a
+// blackbody at T seen at g_color T; image and uniform skies: grey bodies of 6500 K).
+fn sky_radiance(d: vec3<f32>, k: u32, g_color: f32, g_bright: f32) -> vec3<f32> {
+    let g2 = g_bright * g_bright;
+    let boost = g2 * g2;
     switch P.sky_kind[k] {
-        case 1u: { return vec3<f32>(P.sky_brightness[k]); }
-        case 2u: { return stars(d, k); }
-        case 3u: { return sky_image(d, k); }
+        case 1u: { return vec3<f32>(P.sky_brightness[k]) * grey_tint(g_color) * boost; }
+        case 2u: { return stars(d, k, g_color) * boost; }
+        case 3u: { return sky_image(d, k) * grey_tint(g_color) * boost; }
         default: { return vec3<f32>(0.0); }
     }
 }
@@ -469,8 +529,10 @@ struct Acc {
     weight: f32,
 }
 
-// Per-ray constant: k·u of the camera observer (the photon's energy at the camera).
+// Per-ray constants: k·u of the camera observer (the photon's energy at the camera), and
+// the camera's Doppler factor against its reference observer, k·u / k·u_ref.
 var<private> camera_energy: f32;
+var<private> camera_doppler: f32;
 
 // Linear interpolation in a table of cells + 1 rows seg_from r0 seg_to r1 at `offset`.
 fn table_at(offset: u32, cells: u32, r0: f32, r1: f32, r: f32) -> vec4<f32> {
@@ -524,7 +586,7 @@ fn redshift(x: vec3<f32>, k: vec4<f32>, sheet: f32, omega: f32) -> vec3<f32> {
     if (has(FLAG_GRAV_REDSHIFT)) {
         g = camera_energy / e.x;
     } else {
-        g = e.y / e.x;
+        g = camera_doppler * e.y / e.x;
     }
     var e_path = e.y;
     if (has(FLAG_BEAMING)) {
@@ -543,20 +605,37 @@ fn disk_height(r: f32) -> f32 {
     return P.vol_thickness * r * pow(r / P.vol_r_in, P.vol_flare);
 }
 
-fn turbulence(r: f32, phi: f32, z: f32, omega: f32) -> f32 {
+// Turbulence at the sample's Δt = t − t_camera (used with FLAG_LIGHT_TRAVEL).
+fn turbulence(r: f32, phi: f32, z: f32, omega: f32, dt: f32) -> f32 {
     if (!has(FLAG_NOISE)) {
         return 1.0;
     }
     let h = disk_height(r);
     let u_r = log(r) * P.noise_scale_r;
     let u_z = z / h * P.noise_scale_z;
+    var w1 = P.copy1_weight;
+    var t1 = P.copy1_time;
+    var w2 = P.copy2_weight;
+    var t2 = P.copy2_time;
+    if (has(FLAG_LIGHT_TRAVEL)) {
+        // Crossfade::new at the retarded time t_camera + Δt (emitters.rs), with
+        // k(t_camera + Δt) = floor(k t_camera) + f, f = frac(k t_camera) + kΔt.
+        let k = P.ltt_rate;
+        let f = P.ltt_frac + k * dt;
+        let fl = floor(f);
+        let s = sin(PI * (f - fl));
+        w1 = s * s;
+        w2 = 1.0 - w1;
+        t1 = P.ltt_base + dt - fl / k;
+        t2 = P.ltt_base + dt - floor(f - 0.5) / k;
+    }
     var value = 0.0;
     for (var i = 0u; i < 2u; i = i + 1u) {
-        var w = P.copy1_weight;
-        var t = P.copy1_time;
+        var w = w1;
+        var t = t1;
         if (i == 1u) {
-            w = P.copy2_weight;
-            t = P.copy2_time;
+            w = w2;
+            t = t2;
         }
         if (w <= 1e-6) {
             continue;
@@ -588,7 +667,7 @@ fn add_emission(acc: ptr<function, Acc>, rgb: vec3<f32>, bright: f32, dtau: f32,
 }
 
 // One gas sample of the volumetric disk; false when the ray must stop (opaque).
-fn volume_sample(acc: ptr<function, Acc>, x: vec3<f32>, k: vec4<f32>, sheet: f32, dl: f32) -> bool {
+fn volume_sample(acc: ptr<function, Acc>, x: vec3<f32>, k: vec4<f32>, sheet: f32, dl: f32, dt: f32) -> bool {
     let r = radius(x, sheet);
     if (r < P.vol_r_in || r > P.vol_r_max) {
         return true;
@@ -612,7 +691,7 @@ fn volume_sample(acc: ptr<function, Acc>, x: vec3<f32>, k: vec4<f32>, sheet: f32
     if (P.metric == METRIC_KERR_NEWMAN) {
         phi = phi - atan2(P.spin, r);
     }
-    let density = smooth_density * turbulence(r, phi, x.z, omega);
+    let density = smooth_density * turbulence(r, phi, x.z, omega, dt);
     let temperature = P.vol_temperature * row.y;
     let g = red.x;
     let dtau = P.vol_kappa * density * red.y * dl;
@@ -754,8 +833,9 @@ fn orbital_density(x: vec3<f32>) -> f32 {
 
 // PixelObserver::accept: emission along the accepted step seg_from (x0, p0) seg_to (x1, p1).
 // Returns false when the ray stops (the thin disk, or an opaque volume).
+// t0, t1: Δt = t − t_camera at the two ends.
 fn accept(acc: ptr<function, Acc>, x0: vec3<f32>, p0: vec3<f32>, s0: f32, x1: vec3<f32>,
-    p1: vec3<f32>, s1: f32, pt: f32, dlambda: f32) -> bool {
+    p1: vec3<f32>, s1: f32, pt: f32, dlambda: f32, t0: f32, t1: f32) -> bool {
     if (has(FLAG_THIN)) {
         let z0 = x0.z;
         let z1 = x1.z;
@@ -816,7 +896,7 @@ fn accept(acc: ptr<function, Acc>, x0: vec3<f32>, p0: vec3<f32>, s0: f32, x1: ve
                 if (s < 0.5) {
                     sheet = s0;
                 }
-                if (!volume_sample(acc, pos, k, sheet, dl)) {
+                if (!volume_sample(acc, pos, k, sheet, dl, t0 + s * (t1 - t0))) {
                     return false;
                 }
             }
@@ -910,9 +990,20 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
         out.fate = FATE_ERROR;
         return out;
     }
-    let t0 = termination(x, k1.dx, radius(x, sheet));
-    if (t0 != FATE_NONE) {
-        out.fate = t0;
+    // A ray from a camera inside the outer horizon (integrate.rs, Lane::inside).
+    let r0 = radius(x, sheet);
+    var inside = starts_inside(r0);
+    var fate0: u32;
+    if (inside) {
+        fate0 = termination_inside(x, k1.dx, k1.dt, r0);
+        if (fate0 == FATE_LEFT) {
+            fate0 = FATE_NONE;
+        }
+    } else {
+        fate0 = termination(x, k1.dx, r0);
+    }
+    if (fate0 != FATE_NONE) {
+        out.fate = fate0;
         return out;
     }
     let scale = P.length_scale;
@@ -923,6 +1014,9 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
     var last_rejected = false;
     var x_lo = vec3<f32>(0.0);
     var p_lo = vec3<f32>(0.0);
+    // Δt = t − t_camera (compensated like x), excluded from the error norm as on the CPU.
+    var t = 0.0;
+    var t_lo = 0.0;
     loop {
         if (out.steps >= P.max_steps) {
             out.fate = FATE_MAX_STEPS;
@@ -953,6 +1047,7 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
         // camera at 160 M) does not accumulate into a drift the CPU's f64 does not have.
         let inc_x = h * (B1 * k1.dx + B3 * k3.dx + B4 * k4.dx + B5 * k5.dx + B6 * k6.dx) + x_lo;
         let inc_p = h * (B1 * k1.dp + B3 * k3.dp + B4 * k4.dp + B5 * k5.dp + B6 * k6.dp) + p_lo;
+        let inc_t = h * (B1 * k1.dt + B3 * k3.dt + B4 * k4.dt + B5 * k5.dt + B6 * k6.dt) + t_lo;
         let x_new = x + inc_x;
         let p_new = p + inc_p;
         let k7 = rhs(x_new, p_new, pt, x, sheet);
@@ -981,14 +1076,17 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
         // Accept.
         let new_sheet = sheet_after(x, x_new, sheet);
         out.steps = out.steps + 1u;
-        let keep_going = accept(acc, x, p, sheet, x_new, p_new, new_sheet, pt, h);
+        let t_new = t + inc_t;
+        let keep_going = accept(acc, x, p, sheet, x_new, p_new, new_sheet, pt, h, t, t_new);
         let flipped = new_sheet != sheet;
         let r_old = max(length(x), scale);
         let r_new = max(length(x_new), scale);
         x_lo = inc_x - (x_new - x);
         p_lo = inc_p - (p_new - p);
+        t_lo = inc_t - (t_new - t);
         x = x_new;
         p = p_new;
+        t = t_new;
         sheet = new_sheet;
         if (flipped) {
             k1 = rhs(x, p, pt, x, sheet);
@@ -996,9 +1094,18 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
             k1 = k7;
         }
         let r_now = radius(x, sheet);
-        let t = termination(x, k1.dx, r_now);
-        if (t != FATE_NONE) {
-            out.fate = t;
+        var fate = FATE_NONE;
+        if (inside) {
+            fate = termination_inside(x, k1.dx, k1.dt, r_now);
+            if (fate == FATE_LEFT) {
+                inside = false;
+                fate = FATE_NONE;
+            }
+        } else {
+            fate = termination(x, k1.dx, r_now);
+        }
+        if (fate != FATE_NONE) {
+            out.fate = fate;
             break;
         }
         let universe = escaping(x, k1.dx, sheet);
@@ -1063,16 +1170,22 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
         let u = (fx - 0.5 * f32(P.width)) * P.pixel_scale;
         let v = (0.5 * f32(P.height) - fy) * P.pixel_scale;
         let dir = normalize(P.forward.xyz + u * P.right.xyz + v * P.up.xyz);
-        // k^μ = −u^μ + n^a e_a^μ, lowered with g at the camera, scaled seg_to k_t = 1.
+        // k^μ = −u^μ + n^a e_a^μ, lowered with g at the camera, scaled to k_t = 1 where
+        // k_t > 0; otherwise (a camera in an ergoregion or inside a horizon sees photons
+        // that cannot have come from infinity) energy 1 in the camera's frame is kept
+        // (launch::ray_from_tetrad).
         let k_con = -P.tet_u + dir.x * P.tet_r + dir.y * P.tet_theta + dir.z * P.tet_phi;
         var k = vec4<f32>(dot(P.g_cam_t, k_con), dot(P.g_cam_x, k_con), dot(P.g_cam_y, k_con),
             dot(P.g_cam_z, k_con));
-        if (!(k.x > 0.0)) {
+        if (k.x > 1e-12) {
+            k = k / k.x;
+        }
+        if (!(finite(k.x) && finite3(k.yzw))) {
             atomicAdd(&counters[FATE_ERROR], 1u);
             continue;
         }
-        k = k / k.x;
         camera_energy = dot(k, P.tet_u);
+        camera_doppler = camera_energy / dot(k, P.ref_u);
         var acc: Acc;
         acc.rgb = vec3<f32>(0.0);
         acc.transmittance = 1.0;
@@ -1089,7 +1202,19 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
             if (res.universe < 0) {
                 sky = 1u;
             }
-            c = c + acc.transmittance * sky_radiance(res.direction, sky);
+            // g = k·u_camera / k_t: the sky is at rest at infinity, where the photon's
+            // energy is k_t (Renderer::render_row); the Doppler part only without the
+            // gravitational one.
+            var g = camera_doppler;
+            if (has(FLAG_GRAV_REDSHIFT)) {
+                g = camera_energy / k.x;
+            }
+            if (!(finite(g) && g > 0.0)) {
+                g = 1.0;
+            }
+            let g_color = select(1.0, g, has(FLAG_COLOR_SHIFT));
+            let g_bright = select(1.0, g, has(FLAG_BEAMING));
+            c = c + acc.transmittance * sky_radiance(res.direction, sky, g_color, g_bright);
         }
         rgb_sum = rgb_sum + c;
         extra = extra + vec4<f32>(acc.bolometric, acc.g_sum, acc.r_sum, acc.weight);

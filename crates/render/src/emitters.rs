@@ -956,6 +956,12 @@ pub struct VolumeDiskData {
     pub noise: Option<NoiseData>,
     /// (weight, pattern time) of the two cross-faded noise copies.
     pub copies: [(f64, f64); 2],
+    /// `effects.light_travel_time`: the cross-fade is rebuilt per sample at the
+    /// retarded time `time` + (t_sample − t_launch), with this rate and rotation switch.
+    pub light_travel_time: bool,
+    pub time: f64,
+    pub crossfade_rate: f64,
+    pub rotate: bool,
 }
 
 /// The disk's turbulence parameters.
@@ -1026,6 +1032,10 @@ impl VolumeDisk {
                 gain: n.gain,
             }),
             copies: self.crossfade.copies,
+            light_travel_time: self.light_travel_time,
+            time: self.time,
+            crossfade_rate: self.crossfade_rate,
+            rotate: self.rotate,
         }
     }
 }

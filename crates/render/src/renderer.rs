@@ -167,6 +167,11 @@ impl Renderer {
     pub fn skies(&self) -> &[Sky; 2] {
         &self.skies
     }
+    /// `effects.color_shift`, `effects.beaming`, `effects.gravitational_redshift` as the
+    /// sky's shift g = k·u_camera / k_t applies them (see `render_row`).
+    pub fn sky_effects(&self) -> [bool; 3] {
+        self.sky_effects
+    }
     /// Strata per pixel side (spp = n²).
     pub fn strata(&self) -> u32 {
         self.strata
