@@ -127,16 +127,17 @@ shared_struct! {
     Params {
         /// Camera event (x, y, z; w unused).
         cam_pos: [f32; 4],
-        /// Camera tetrad legs, contravariant (t, x, y, z): u, e_r, e_θ, e_φ.
+        /// Camera tetrad legs u, e_r, e_θ, e_φ lowered with g at the camera (covariant
+        /// (t, x, y, z), computed in f64 on the host): the launch momentum is
+        /// k_μ = −u_μ + n^a e_aμ without an f32 product of large components.
         tet_u: [f32; 4],
         tet_r: [f32; 4],
         tet_theta: [f32; 4],
         tet_phi: [f32; 4],
-        /// Rows of g_μν at the camera (lowers the launch momentum).
-        g_cam_t: [f32; 4],
-        g_cam_x: [f32; 4],
-        g_cam_y: [f32; 4],
-        g_cam_z: [f32; 4],
+        /// u·u_ref, e_r·u_ref, e_θ·u_ref, e_φ·u_ref with the camera's reference observer
+        /// u_ref (static, or ZAMO; the camera's own u inside a horizon): k·u_ref for the
+        /// Doppler-only shift k·u / k·u_ref.
+        ref_dot: [f32; 4],
         /// Viewing axes in tetrad components (e_r, e_θ, e_φ).
         forward: [f32; 4],
         right: [f32; 4],
@@ -214,9 +215,6 @@ shared_struct! {
         _pad1: u32,
         _pad2: u32,
         orb_color: [f32; 4],
-        /// The camera's reference observer (static, or ZAMO; the camera's own u inside a
-        /// horizon), contravariant: the Doppler-only shift k·u / k·u_ref.
-        ref_u: [f32; 4],
         /// Unit-luminance blackbody colour at 6500 K (`render::sky::grey_tint`'s base).
         grey_base: [f32; 4],
         /// Light-travel time (FLAG_LIGHT_TRAVEL): cross-fade rate k, frac(k t_camera) and

@@ -84,16 +84,23 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
     let cam = &renderer.camera;
     p.cam_pos = [cam.pos[1] as f32, cam.pos[2] as f32, cam.pos[3] as f32, 0.0];
     p.cam_sheet = cam.sheet as f32;
-    p.tet_u = v4(&cam.tetrad.u);
-    p.tet_r = v4(&cam.tetrad.e_r);
-    p.tet_theta = v4(&cam.tetrad.e_theta);
-    p.tet_phi = v4(&cam.tetrad.e_phi);
-    p.ref_u = v4(&cam.reference_u);
     let g = st.g_cov(&cam.pos, cam.sheet);
-    p.g_cam_t = v4(&g[0]);
-    p.g_cam_x = v4(&g[1]);
-    p.g_cam_y = v4(&g[2]);
-    p.g_cam_z = v4(&g[3]);
+    let t = &cam.tetrad;
+    let lower = |v: &[f64; 4]| spacetime::linalg::mat_vec(&g, v);
+    p.tet_u = v4(&lower(&t.u));
+    p.tet_r = v4(&lower(&t.e_r));
+    p.tet_theta = v4(&lower(&t.e_theta));
+    p.tet_phi = v4(&lower(&t.e_phi));
+    let with_ref = |v: &[f64; 4]| -> f64 {
+        let l = lower(v);
+        (0..4).map(|i| l[i] * cam.reference_u[i]).sum()
+    };
+    p.ref_dot = [
+        with_ref(&t.u) as f32,
+        with_ref(&t.e_r) as f32,
+        with_ref(&t.e_theta) as f32,
+        with_ref(&t.e_phi) as f32,
+    ];
     let (forward, right, up, scale) = cam.screen_axes();
     p.forward = v3(&forward);
     p.right = v3(&right);

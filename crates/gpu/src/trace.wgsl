@@ -1174,18 +1174,20 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
         // k_t > 0; otherwise (a camera in an ergoregion or inside a horizon sees photons
         // that cannot have come from infinity) energy 1 in the camera's frame is kept
         // (launch::ray_from_tetrad).
-        let k_con = -P.tet_u + dir.x * P.tet_r + dir.y * P.tet_theta + dir.z * P.tet_phi;
-        var k = vec4<f32>(dot(P.g_cam_t, k_con), dot(P.g_cam_x, k_con), dot(P.g_cam_y, k_con),
-            dot(P.g_cam_z, k_con));
+        var k = -P.tet_u + dir.x * P.tet_r + dir.y * P.tet_theta + dir.z * P.tet_phi;
+        // k·u = 1 (the tetrad is orthonormal), so the camera measures 1/k_t after the
+        // rescaling; k·u_ref from the host's dot products (well conditioned for any boost).
+        camera_energy = 1.0;
         if (k.x > 1e-12) {
+            camera_energy = 1.0 / k.x;
             k = k / k.x;
         }
         if (!(finite(k.x) && finite3(k.yzw))) {
             atomicAdd(&counters[FATE_ERROR], 1u);
             continue;
         }
-        camera_energy = dot(k, P.tet_u);
-        camera_doppler = camera_energy / dot(k, P.ref_u);
+        let k_ref = -P.ref_dot.x + dir.x * P.ref_dot.y + dir.y * P.ref_dot.z + dir.z * P.ref_dot.w;
+        camera_doppler = 1.0 / k_ref;
         var acc: Acc;
         acc.rgb = vec3<f32>(0.0);
         acc.transmittance = 1.0;

@@ -7,7 +7,10 @@
 //!
 //! Without an adapter the tests print that they were skipped, unless
 //! GARGANTUA_REQUIRE_GPU=1, where they fail. With GARGANTUA_CROSSCHECK_DIR=DIR the
-//! pictures are written there (cpu-NAME.png, gpu-NAME.png) to look at side by side.
+//! pictures are written there (cpu-NAME.png, gpu-NAME.png) to look at side by side;
+//! GARGANTUA_CROSSCHECK_ONLY=NAME,… picks cases, GARGANTUA_CROSSCHECK_WORST lists the
+//! worst pixels, GARGANTUA_CROSSCHECK_SPREAD measures the CPU against itself at half the
+//! tolerance (how sensitive the picture is to the discretisation).
 
 use gpu::{Gpu, GpuError, GpuRenderer, Outcome};
 use render::renderer::Frame;
@@ -154,7 +157,6 @@ fn known_deviations() {
 
 fn crosscheck(select: &dyn Fn(&str) -> bool) {
     let Some(gpu) = gpu() else { return };
-    let dir = std::env::var("GARGANTUA_CROSSCHECK_DIR").ok();
     let mut failures = Vec::new();
     let only = std::env::var("GARGANTUA_CROSSCHECK_ONLY").ok();
     for (name, text) in presets() {
@@ -166,102 +168,8 @@ fn crosscheck(select: &dyn Fn(&str) -> bool) {
                 continue;
             }
         }
-        let s = scene(&text, &[]);
-        let cpu = Renderer::new(&s).expect("cpu renderer");
-        let g = match gpu_frame(&gpu, &cpu) {
-            Ok(f) => f,
-            Err(GpuError::Unsupported(why)) => {
-                assert!(
-                    matches!(cpu.spacetime, spacetime::Spacetime::Custom(_)),
-                    "{name}: only custom metrics may be unsupported, got: {why}"
-                );
-                eprintln!("{name:28} custom metric: CPU only ({why})");
-                continue;
-            }
-            Err(e) => panic!("{name}: {e}"),
-        };
-        let c = cpu.render(&|_| {});
-        assert_eq!(g.stats.nan_pixels, 0, "{name}: NaN pixels on the GPU");
-        assert!(g.rgb.iter().flatten().all(|v| v.is_finite()));
-        let cmp = compare(&c.rgb, &g.rgb);
-        // The physical channels (EXR): bolometric intensity and the emission-weighted
-        // redshift and radius, as grey images.
-        let grey = |v: &[f32]| v.iter().map(|&x| [x; 3]).collect::<Vec<_>>();
-        let channels = [
-            (
-                "bolometric",
-                compare(&grey(&c.bolometric), &grey(&g.bolometric)),
-            ),
-            ("redshift", compare(&grey(&c.redshift), &grey(&g.redshift))),
-            ("radius", compare(&grey(&c.radius), &grey(&g.radius))),
-        ];
-        for (channel, m) in &channels {
-            if m.mean_rel >= 0.01 {
-                failures.push(format!(
-                    "{name}: {channel} channel mean |Δ| {:.3} %",
-                    100.0 * m.mean_rel
-                ));
-            }
-        }
-        if std::env::var("GARGANTUA_CROSSCHECK_WORST").is_ok() {
-            let mut idx: Vec<usize> = (0..c.rgb.len()).collect();
-            idx.sort_by(|&a, &b| {
-                let d = |i: usize| (luminance(c.rgb[i]) - luminance(g.rgb[i])).abs();
-                d(b).total_cmp(&d(a))
-            });
-            for &i in &idx[..8] {
-                eprintln!(
-                    "  worst ({}, {}): cpu {:?} gpu {:?} r cpu {} gpu {}",
-                    i % W as usize,
-                    i / W as usize,
-                    c.rgb[i],
-                    g.rgb[i],
-                    c.radius[i],
-                    g.radius[i]
-                );
-            }
-            eprintln!("  fates cpu {:?} gpu {:?}", c.stats.fates, g.stats.fates);
-        }
-        // The shadow under a uniform sky, without emitters.
-        let bare = scene(
-            &text,
-            &[
-                "sky.kind=uniform",
-                "sky.brightness=1",
-                "disk.enabled=false",
-                "orbital.enabled=false",
-            ],
-        );
-        let cpu_bare = Renderer::new(&bare).expect("cpu renderer");
-        let edges_cpu = shadow_edges(&cpu_bare.render(&|_| {}).rgb);
-        let edges_gpu = shadow_edges(&gpu_frame(&gpu, &cpu_bare).expect("gpu").rgb);
-        let edge_error = match (edges_cpu, edges_gpu) {
-            (Some(a), Some(b)) => (0..4).map(|i| (a[i] - b[i]).abs()).max().unwrap(),
-            (None, None) => 0,
-            _ => 99,
-        };
-        eprintln!(
-            "{name:28} mean |Δ| {:6.3} %  p99 {:6.3} %  channels (bol, g, r) {:.3} {:.3} {:.3} %  shadow edges {:?} vs {:?}  steps/ray cpu {:.0} gpu {:.0}",
-            100.0 * cmp.mean_rel,
-            100.0 * cmp.p99_rel,
-            100.0 * channels[0].1.mean_rel,
-            100.0 * channels[1].1.mean_rel,
-            100.0 * channels[2].1.mean_rel,
-            edges_cpu,
-            edges_gpu,
-            c.stats.steps as f64 / c.stats.rays.max(1) as f64,
-            g.stats.steps as f64 / g.stats.rays.max(1) as f64,
-        );
-        if let Some(d) = &dir {
-            save(d, &format!("cpu-{name}"), &c, &s.post);
-            save(d, &format!("gpu-{name}"), &g, &s.post);
-        }
-        if cmp.mean_rel >= 0.01 || cmp.p99_rel >= 0.05 || edge_error > 1 {
-            failures.push(format!(
-                "{name}: mean {:.3} %, p99 {:.3} %, edge error {edge_error} px",
-                100.0 * cmp.mean_rel,
-                100.0 * cmp.p99_rel
-            ));
+        if let Err(f) = check_case(&gpu, &name, &text, &[]) {
+            failures.push(f);
         }
     }
     assert!(
@@ -269,6 +177,354 @@ fn crosscheck(select: &dyn Fn(&str) -> bool) {
         "GPU differs from CPU:\n{}",
         failures.join("\n")
     );
+}
+
+/// What [`check_case`] measured.
+struct CaseResult {
+    film: Comparison,
+    /// The CPU's film, to compare with variants of the case.
+    cpu_rgb: Vec<[f32; 3]>,
+}
+
+/// One scene (a preset's text with overrides) on both back ends: the thresholds of the
+/// module docs, the physical channels and the shadow edges. Ok(None) for a custom metric
+/// (CPU only); Err(what differs).
+fn check_case(
+    gpu: &Gpu,
+    name: &str,
+    text: &str,
+    extra: &[&str],
+) -> Result<Option<CaseResult>, String> {
+    let dir = std::env::var("GARGANTUA_CROSSCHECK_DIR").ok();
+    let mut failures = Vec::new();
+    let s = scene(text, extra);
+    let cpu = Renderer::new(&s).expect("cpu renderer");
+    let g = match gpu_frame(gpu, &cpu) {
+        Ok(f) => f,
+        Err(GpuError::Unsupported(why)) => {
+            assert!(
+                matches!(cpu.spacetime, spacetime::Spacetime::Custom(_)),
+                "{name}: only custom metrics may be unsupported, got: {why}"
+            );
+            eprintln!("{name:28} custom metric: CPU only ({why})");
+            return Ok(None);
+        }
+        Err(e) => panic!("{name}: {e}"),
+    };
+    let c = cpu.render(&|_| {});
+    if std::env::var("GARGANTUA_CROSSCHECK_SPREAD").is_ok() {
+        let m = compare(&c.rgb, &cpu_at_half_tolerance(text, extra));
+        eprintln!(
+            "{name:28} CPU vs CPU at half the tolerance: mean {:.3} %  p99 {:.3} %",
+            100.0 * m.mean_rel,
+            100.0 * m.p99_rel
+        );
+    }
+    assert_eq!(g.stats.nan_pixels, 0, "{name}: NaN pixels on the GPU");
+    assert!(g.rgb.iter().flatten().all(|v| v.is_finite()));
+    let cmp = compare(&c.rgb, &g.rgb);
+    // The physical channels (EXR): bolometric intensity and the emission-weighted
+    // redshift and radius, as grey images.
+    let grey = |v: &[f32]| v.iter().map(|&x| [x; 3]).collect::<Vec<_>>();
+    let channels = [
+        (
+            "bolometric",
+            compare(&grey(&c.bolometric), &grey(&g.bolometric)),
+        ),
+        ("redshift", compare(&grey(&c.redshift), &grey(&g.redshift))),
+        ("radius", compare(&grey(&c.radius), &grey(&g.radius))),
+    ];
+    for (channel, m) in &channels {
+        if m.mean_rel >= 0.01 {
+            failures.push(format!(
+                "{name}: {channel} channel mean |Δ| {:.3} %",
+                100.0 * m.mean_rel
+            ));
+        }
+    }
+    if std::env::var("GARGANTUA_CROSSCHECK_WORST").is_ok() {
+        let mut idx: Vec<usize> = (0..c.rgb.len()).collect();
+        idx.sort_by(|&a, &b| {
+            let d = |i: usize| (luminance(c.rgb[i]) - luminance(g.rgb[i])).abs();
+            d(b).total_cmp(&d(a))
+        });
+        for &i in &idx[..8] {
+            eprintln!(
+                "  worst ({}, {}): cpu {:?} gpu {:?} r cpu {} gpu {}",
+                i % W as usize,
+                i / W as usize,
+                c.rgb[i],
+                g.rgb[i],
+                c.radius[i],
+                g.radius[i]
+            );
+        }
+        eprintln!("  fates cpu {:?} gpu {:?}", c.stats.fates, g.stats.fates);
+    }
+    // The shadow under a uniform sky, without emitters.
+    let mut bare_overrides: Vec<&str> = extra.to_vec();
+    bare_overrides.extend([
+        "sky.kind=uniform",
+        "sky.brightness=1",
+        "disk.enabled=false",
+        "orbital.enabled=false",
+    ]);
+    let bare = scene(text, &bare_overrides);
+    let cpu_bare = Renderer::new(&bare).expect("cpu renderer");
+    let edges_cpu = shadow_edges(&cpu_bare.render(&|_| {}).rgb);
+    let edges_gpu = shadow_edges(&gpu_frame(gpu, &cpu_bare).expect("gpu").rgb);
+    let edge_error = match (edges_cpu, edges_gpu) {
+        (Some(a), Some(b)) => (0..4).map(|i| (a[i] - b[i]).abs()).max().unwrap(),
+        (None, None) => 0,
+        _ => 99,
+    };
+    eprintln!(
+        "{name:28} mean |Δ| {:6.3} %  p99 {:6.3} %  channels (bol, g, r) {:.3} {:.3} {:.3} %  shadow edges {:?} vs {:?}  steps/ray cpu {:.0} gpu {:.0}",
+        100.0 * cmp.mean_rel,
+        100.0 * cmp.p99_rel,
+        100.0 * channels[0].1.mean_rel,
+        100.0 * channels[1].1.mean_rel,
+        100.0 * channels[2].1.mean_rel,
+        edges_cpu,
+        edges_gpu,
+        c.stats.steps as f64 / c.stats.rays.max(1) as f64,
+        g.stats.steps as f64 / g.stats.rays.max(1) as f64,
+    );
+    if let Some(d) = &dir {
+        save(d, &format!("cpu-{name}"), &c, &s.post);
+        save(d, &format!("gpu-{name}"), &g, &s.post);
+    }
+    if cmp.mean_rel >= 0.01 || cmp.p99_rel >= 0.05 || edge_error > 1 {
+        failures.push(format!(
+            "{name}: mean {:.3} %, p99 {:.3} %, edge error {edge_error} px",
+            100.0 * cmp.mean_rel,
+            100.0 * cmp.p99_rel
+        ));
+    }
+    if failures.is_empty() {
+        Ok(Some(CaseResult {
+            film: cmp,
+            cpu_rgb: c.rgb,
+        }))
+    } else {
+        Err(failures.join("\n"))
+    }
+}
+
+/// The CPU's film of a case at half its tolerance (the picture's sensitivity to the
+/// discretisation).
+fn cpu_at_half_tolerance(text: &str, extra: &[&str]) -> Vec<[f32; 3]> {
+    let s = scene(text, extra);
+    let mut tighter: Vec<String> = extra.iter().map(|e| e.to_string()).collect();
+    tighter.push(format!("image.tolerance={}", 0.5 * s.image.tolerance));
+    Renderer::new(&scene(
+        text,
+        &tighter.iter().map(String::as_str).collect::<Vec<_>>(),
+    ))
+    .unwrap()
+    .render(&|_| {})
+    .rgb
+}
+
+fn preset(name: &str) -> String {
+    presets()
+        .into_iter()
+        .find(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("preset {name}"))
+        .1
+}
+
+/// A Kerr a = 0.9 scene for the observer cases: thin disk, star sky, beaming and colour
+/// shift on; `camera` is the body of its [camera] table.
+fn observer_scene(camera: &str) -> String {
+    format!(
+        "[spacetime]\nkind = \"kerr\"\nspin = 0.9\n\n[camera]\n{camera}\n\n\
+         [disk]\nmodel = \"thin\"\ntemperature = 7000\nouter = 14\n\n\
+         [sky]\nkind = \"stars\"\nstar_density = 3.0\nbrightness = 3.0\n\n\
+         [effects]\nbeaming = true\ncolor_shift = true\n"
+    )
+}
+
+/// The moving observers beyond the presets (kerr-orbiting-ship and kerr-dive are presets,
+/// so [`every_preset_matches_the_cpu`] covers them): a ZAMO inside the ergoregion, a
+/// retrograde orbit, an explicit velocity (with the Doppler-only shift, a uniform and an
+/// image sky), the free-falling camera inside the horizon, and light-travel time for a
+/// static and an orbiting camera. Same thresholds as the presets.
+#[test]
+fn moving_observers_match_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    // A small equirectangular sky: a smooth colour gradient (so the shift, not the
+    // bilinear lookup of sharp edges, dominates the picture).
+    let dir = std::env::temp_dir().join(format!("gargantua-gpu-sky-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let sky_path = dir.join("sky.png");
+    image::RgbImage::from_fn(64, 32, |x, y| {
+        image::Rgb([
+            (60 + 3 * x) as u8,
+            (40 + 5 * y) as u8,
+            (200 - 2 * x - 2 * y) as u8,
+        ])
+    })
+    .save(&sky_path)
+    .unwrap();
+    let sky_image = format!("sky.image={}", sky_path.display());
+    // Inside the ergoregion (r_E = 1.97 at this inclination), looking outwards.
+    let zamo = observer_scene(
+        "observer = \"zamo\"\ndistance = 1.95\ninclination = 75\nfov = 100\n\
+         target = [6.0, 0.0, 0.0]",
+    );
+    let retrograde = observer_scene(
+        "observer = \"orbit\"\norbit = \"retrograde\"\ndistance = 10\ninclination = 90\n\
+         fov = 100\ntarget = [0.0, -10.0, 0.0]",
+    );
+    let velocity = observer_scene(
+        "observer = \"velocity\"\nvelocity = [-0.6, 0.1, 0.4]\ndistance = 25\n\
+         inclination = 70\nfov = 60",
+    );
+    let dive = preset("kerr-dive");
+    let noise = preset("kerr-noise-coarse");
+    let ship = preset("kerr-orbiting-ship");
+    let cases: Vec<(&str, &str, Vec<String>)> = vec![
+        ("zamo-ergoregion", &zamo, vec![]),
+        ("orbit-retrograde", &retrograde, vec![]),
+        (
+            "velocity-doppler-only",
+            &velocity,
+            vec![
+                "effects.gravitational_redshift=false".into(),
+                "sky.kind=image".into(),
+                sky_image.clone(),
+            ],
+        ),
+        (
+            "velocity-uniform-sky",
+            &velocity,
+            vec!["sky.kind=uniform".into(), "sky.brightness=0.5".into()],
+        ),
+        (
+            "velocity-image-sky",
+            &velocity,
+            vec!["sky.kind=image".into(), sky_image.clone()],
+        ),
+        (
+            "free-fall-inside-horizon",
+            &dive,
+            vec![
+                "camera.distance=30".into(),
+                "camera.proper_time=76.5".into(),
+            ],
+        ),
+        (
+            "light-travel-time",
+            &noise,
+            vec!["effects.light_travel_time=true".into(), "time.t=40".into()],
+        ),
+        (
+            "orbit-light-travel-time",
+            &ship,
+            vec!["effects.light_travel_time=true".into(), "time.t=300".into()],
+        ),
+    ];
+    let mut failures = Vec::new();
+    let only = std::env::var("GARGANTUA_CROSSCHECK_ONLY").ok();
+    for (name, text, extra) in &cases {
+        if let Some(o) = &only {
+            if !o.split(',').any(|n| n == *name) {
+                continue;
+            }
+        }
+        let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
+        match check_case(&gpu, name, text, &extra) {
+            Ok(Some(result)) => {
+                // Light-travel time must change the picture, or the case tests nothing.
+                if name.contains("light-travel") {
+                    let without: Vec<&str> = extra
+                        .iter()
+                        .copied()
+                        .filter(|o| !o.starts_with("effects.light_travel_time"))
+                        .collect();
+                    let plain = Renderer::new(&scene(text, &without))
+                        .unwrap()
+                        .render(&|_| {});
+                    let shear = compare(&plain.rgb, &result.cpu_rgb);
+                    eprintln!(
+                        "{name:28} light-travel time changes the CPU film by mean {:.3} % (GPU vs CPU {:.3} %)",
+                        100.0 * shear.mean_rel,
+                        100.0 * result.film.mean_rel
+                    );
+                    assert!(
+                        shear.mean_rel > 5.0 * result.film.mean_rel.max(1e-3),
+                        "{name}: light-travel time changes the picture by only {:.3} %",
+                        100.0 * shear.mean_rel
+                    );
+                }
+            }
+            Ok(None) => panic!("{name}: not rendered on the GPU"),
+            Err(f) => failures.push(f),
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(
+        failures.is_empty(),
+        "GPU differs from CPU:\n{}",
+        failures.join("\n")
+    );
+}
+
+/// Two moving-observer scenes whose pictures are more sensitive to the discretisation
+/// than the thresholds allow, so that no two integrations of them can meet them: the
+/// velocity camera's point-like stars ahead (aberration shrinks a star of σ = 0.03° to
+/// σ/g, and 11 steps a ray at tolerance 10⁻⁶ leave sky directions uncertain by a fair
+/// fraction of that), and the free-falling camera 0.03 M above the inner horizon
+/// (τ = 76.75 of the dive's 76.78, where a few disk pixels are blueshifted by g ~ 30,
+/// g⁴ ~ 10⁶, and dominate the mean). In both the GPU differs from the CPU less than the
+/// CPU differs from itself at half the tolerance.
+#[test]
+fn ill_conditioned_observers_within_the_cpus_own_spread() {
+    let Some(gpu) = gpu() else { return };
+    let velocity = observer_scene(
+        "observer = \"velocity\"\nvelocity = [-0.6, 0.1, 0.4]\ndistance = 25\n\
+         inclination = 70\nfov = 60",
+    );
+    let dive = preset("kerr-dive");
+    let cases: [(&str, &str, &[&str]); 2] = [
+        ("velocity-point-stars", &velocity, &[]),
+        (
+            "free-fall-at-the-inner-horizon",
+            &dive,
+            &["camera.distance=30", "camera.proper_time=76.75"],
+        ),
+    ];
+    for (name, text, extra) in cases {
+        let reference = Renderer::new(&scene(text, extra)).unwrap();
+        let cpu = reference.render(&|_| {});
+        let gpu_film = gpu_frame(&gpu, &reference).unwrap();
+        let gpu_vs_cpu = compare(&cpu.rgb, &gpu_film.rgb);
+        let cpu_vs_cpu = compare(&cpu.rgb, &cpu_at_half_tolerance(text, extra));
+        eprintln!(
+            "{name}: GPU vs CPU mean {:.3} % p99 {:.3} %; CPU vs CPU at half the tolerance mean {:.3} % p99 {:.3} %",
+            100.0 * gpu_vs_cpu.mean_rel,
+            100.0 * gpu_vs_cpu.p99_rel,
+            100.0 * cpu_vs_cpu.mean_rel,
+            100.0 * cpu_vs_cpu.p99_rel
+        );
+        assert_eq!(gpu_film.stats.nan_pixels, 0);
+        // Fates: at most one ray in a thousand ends differently.
+        let fates_differ: u64 = cpu
+            .stats
+            .fates
+            .iter()
+            .map(|(k, &v)| v.abs_diff(*gpu_film.stats.fates.get(k).unwrap_or(&0)))
+            .sum();
+        assert!(
+            fates_differ * 1000 <= cpu.stats.rays,
+            "{name}: fates cpu {:?} gpu {:?}",
+            cpu.stats.fates,
+            gpu_film.stats.fates
+        );
+        assert!(gpu_vs_cpu.mean_rel <= cpu_vs_cpu.mean_rel, "{name} mean");
+        assert!(gpu_vs_cpu.p99_rel <= cpu_vs_cpu.p99_rel, "{name} p99");
+    }
 }
 
 #[test]
