@@ -3,14 +3,17 @@
 //! Same scene in, same film out as the CPU back end (`render::Renderer`): every built-in
 //! spacetime (Kerr–Newman family with any M, a, Q including the r < 0 sheet, flat, the
 //! Ellis wormhole), every emitter (volumetric disk with noise and the cross-faded
-//! rotating copies, thin Novikov–Thorne disk, hydrogen orbital), every sky, and the
-//! post-processing (exposure, bloom, tone map).
+//! rotating copies, thin Novikov–Thorne disk, hydrogen orbital), every sky, every camera
+//! observer (static, ZAMO, orbiting, free-falling through the horizon, explicit
+//! velocity: the sky's Doppler and gravitational shift per ray, light-travel time from
+//! each ray's integrated coordinate time), and the post-processing (exposure, bloom,
+//! tone map).
 //!
 //! Invariants:
 //! - The CPU builds everything that is not per ray, in f64, and uploads it: the camera
-//!   (its position, tetrad legs, the metric there and the screen axes — the shader never
-//!   builds a tetrad, so whatever observer the CPU camera holds is the one used), the
-//!   integration settings and ray boundaries, and every table (blackbody colours, the
+//!   (its position, tetrad legs lowered with the metric there, their products with the
+//!   reference observer, and the screen axes — the shader never builds a tetrad, so
+//!   whatever observer the CPU camera holds is the one used), the integration settings and ray boundaries, and every table (blackbody colours, the
 //!   disk's radial table, the Page–Thorne flux table, Keplerian Ω, the Perlin
 //!   permutation, sky images). See [`scene_data`].
 //! - Host/shader structs are defined once ([`layout`]).

@@ -637,3 +637,48 @@ fn update_matches_a_fresh_renderer() {
         "the disk turned"
     );
 }
+
+/// An orbiting-ship animation frame by frame (camera.azimuth is the ship's phase, with
+/// time.t = azimuth·(r^{3/2} + a) and light-travel time, as docs/scenes.md describes):
+/// `update` moves the boosted camera and the retarded pattern exactly as a fresh renderer.
+#[test]
+fn update_moves_an_orbiting_camera() {
+    let Some(gpu) = gpu() else { return };
+    let text = preset("kerr-orbiting-ship");
+    let period_factor = 10f64.powf(1.5) + 0.9;
+    let at = |azimuth: f64| {
+        let t = azimuth.to_radians() * period_factor;
+        Renderer::new(&scene(
+            &text,
+            &[
+                &format!("camera.azimuth={azimuth}"),
+                &format!("time.t={t}"),
+                "effects.light_travel_time=true",
+            ],
+        ))
+        .unwrap()
+    };
+    let film = |r: &GpuRenderer| match r.render(&AtomicBool::new(false), &|_| {}).unwrap() {
+        Outcome::Complete(f) => f.rgb,
+        Outcome::Interrupted { .. } => unreachable!(),
+    };
+    let r = GpuRenderer::new(&gpu, &at(0.0)).unwrap();
+    let before = film(&r);
+    let next = at(20.0);
+    r.update(&next).unwrap();
+    let updated = film(&r);
+    let fresh = film(&GpuRenderer::new(&gpu, &next).unwrap());
+    assert_eq!(
+        updated, fresh,
+        "update and a fresh renderer agree bit for bit"
+    );
+    // Against the CPU, printed only: this preset's point stars ahead of the ship are
+    // sharper than the discretisation (see ill_conditioned_observers_within_the_cpus_own_spread).
+    let cpu = compare(&next.render(&|_| {}).rgb, &updated);
+    eprintln!(
+        "orbiting ship at azimuth 20°: GPU vs CPU mean {:.3} %, p99 {:.3} %",
+        100.0 * cpu.mean_rel,
+        100.0 * cpu.p99_rel
+    );
+    assert!(compare(&before, &updated).mean_rel > 1e-2, "the ship moved");
+}
