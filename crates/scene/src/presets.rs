@@ -89,6 +89,14 @@ pub const PRESETS: &[(&str, &str)] = &[
         include_str!("../../../scenes/kerr-orbiting-ship.toml"),
     ),
     ("kerr-dive", include_str!("../../../scenes/kerr-dive.toml")),
+    (
+        "kerr-orbiting-ship-animation",
+        include_str!("../../../scenes/kerr-orbiting-ship-animation.toml"),
+    ),
+    (
+        "kerr-dive-animation",
+        include_str!("../../../scenes/kerr-dive-animation.toml"),
+    ),
     ("orbit", include_str!("../../../scenes/orbit.toml")),
     ("fly-in", include_str!("../../../scenes/fly-in.toml")),
     (
