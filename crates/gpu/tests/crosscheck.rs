@@ -1,4 +1,5 @@
-//! GPU against CPU on every preset (scenes/*.toml) at 96 × 54, 1 sample per pixel:
+//! GPU against CPU on every preset (scenes/*.toml) at 96 × 54, 4 samples per pixel (16
+//! for the presets in [`SUPERSAMPLED`]):
 //! - linear RGB film: mean |GPU − CPU| below 1 % of the CPU's mean brightness, and the
 //!   99th percentile of the per-pixel difference below 5 % of it;
 //! - the shadow: the same scene with a uniform white sky and no emitters, the dark
@@ -134,25 +135,18 @@ fn save(dir: &str, name: &str, frame: &Frame, post: &scene::PostSection) {
     render::output::write_frame(frame.clone(), post, &path).expect("png");
 }
 
-/// Presets that do not yet meet every threshold, with what differs; they run in the
-/// ignored test [`known_deviations`] (`cargo test -p gpu -- --ignored`).
-const KNOWN_DEVIATIONS: &[(&str, &str)] = &[(
-    "kerr-noise-fine",
-    "8 octaves of noise at the pixel scale: mean 0.40 %, but the 99th percentile is 5.8 % \
-         (per-pixel differences of 1–2 % over the whole disk: the sample positions differ \
-         by ~10⁻⁴ M, which the finest octaves resolve). The CPU against itself at half the \
-         tolerance differs more (p99 7.7 %); see fine_noise_within_the_cpus_own_spread",
-)];
+/// Presets whose detail is at the pixel scale at 96 × 54, with the samples per pixel
+/// their picture needs to converge. `kerr-noise-fine` has 8 octaves of noise finer than a
+/// pixel: at 4 spp each pixel is a handful of samples of that pattern, and sample
+/// positions that differ by ~10⁻⁴ M (the integrators' tolerance, not f32 rounding) give
+/// per-pixel differences of 1–2 % over the whole disk (p99 5.8 %; the CPU against itself
+/// at half the tolerance: p99 7.7 %, `fine_noise_within_the_cpus_own_spread`). At 16 spp
+/// the pixels average the pattern: mean 0.38 %, p99 3.7 %.
+const SUPERSAMPLED: &[(&str, u32)] = &[("kerr-noise-fine", 16)];
 
 #[test]
 fn every_preset_matches_the_cpu() {
-    crosscheck(&|name| !KNOWN_DEVIATIONS.iter().any(|(n, _)| *n == name));
-}
-
-#[test]
-#[ignore = "reproduces the deviations listed in KNOWN_DEVIATIONS"]
-fn known_deviations() {
-    crosscheck(&|name| KNOWN_DEVIATIONS.iter().any(|(n, _)| *n == name));
+    crosscheck(&|_| true);
 }
 
 fn crosscheck(select: &dyn Fn(&str) -> bool) {
@@ -168,7 +162,12 @@ fn crosscheck(select: &dyn Fn(&str) -> bool) {
                 continue;
             }
         }
-        if let Err(f) = check_case(&gpu, &name, &text, &[]) {
+        let spp = SUPERSAMPLED
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, spp)| format!("image.spp={spp}"));
+        let extra: Vec<&str> = spp.iter().map(String::as_str).collect();
+        if let Err(f) = check_case(&gpu, &name, &text, &extra) {
             failures.push(f);
         }
     }
@@ -577,9 +576,9 @@ fn post_processing_matches_the_cpu() {
     }
 }
 
-/// The preset that misses the 99th-percentile threshold (`KNOWN_DEVIATIONS`) still differs
-/// from the CPU less than the CPU differs from itself when its tolerance is halved: the
-/// deviation is the sampling of pixel-scale noise, not a GPU error.
+/// At 4 spp, `kerr-noise-fine` (see [`SUPERSAMPLED`]) differs from the CPU less than the
+/// CPU differs from itself when its tolerance is halved: what remains at 4 spp is the
+/// sampling of pixel-scale noise, not a GPU error.
 #[test]
 fn fine_noise_within_the_cpus_own_spread() {
     let Some(gpu) = gpu() else { return };
