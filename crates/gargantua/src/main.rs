@@ -49,8 +49,9 @@ enum Command {
     /// Open the interactive window: the picture, every scene parameter live, presets.
     #[command(
         long_about = "Opens a window on a scene file or preset. The side panel holds every scene key \
-(units in the labels); the picture renders progressively on the CPU: a small preview at once, \
-then full size and supersampling when nothing moves.\n\n\
+(units in the labels). On the CPU back end the picture renders progressively: a small preview at \
+once, then full size and supersampling when nothing moves; on the GPU back end every frame is \
+full size (--backend). The status bar shows the back end and the frame rate.\n\n\
 Mouse: drag orbits the camera, the wheel changes the distance. Keys: space play/pause \
 (animates time.t), R reset view, S save image, H or F1 help.\n\n\
 Needs a display (X11); on a machine without one: xvfb-run gargantua view"
@@ -75,6 +76,14 @@ struct ViewArgs {
     /// Window size in points, WIDTHxHEIGHT.
     #[arg(long, value_name = "WxH", default_value = "1280x760")]
     window: String,
+    /// Where frames are rendered: `cpu` (progressive: a small preview at once, then full
+    /// size and supersampling), `gpu` (every frame at full size and the scene's spp on
+    /// the device, any adapter including software ones such as lavapipe; an error if
+    /// there is none) or `auto` (the GPU if a hardware adapter exists, else the CPU).
+    /// Scenes the GPU cannot render (custom metrics) fall back to the CPU, and the window
+    /// says why.
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: render_cmd::Backend,
 }
 
 #[derive(Args)]
@@ -285,15 +294,20 @@ fn run(cli: Cli) -> Result<(), Failure> {
                         args.window
                     ))
                 })?;
-            viewer::run(
-                scene,
-                origin,
-                viewer::ViewOptions {
-                    fit_to_window: !args.no_fit,
-                    window_size: window,
-                    play: args.play,
-                },
-            )
+            let options = viewer::ViewOptions {
+                fit_to_window: !args.no_fit,
+                window_size: window,
+                play: args.play,
+            };
+            match view_device(args.backend)? {
+                Some(device) => viewer::run_with(scene, origin, options, move |ctx| {
+                    Box::new(viewer::GpuSource::new(
+                        device,
+                        Box::new(move || ctx.request_repaint()),
+                    ))
+                }),
+                None => viewer::run(scene, origin, options),
+            }
             .map_err(Failure::runtime)
         }
         Command::Presets => {
@@ -322,6 +336,35 @@ fn run(cli: Cli) -> Result<(), Failure> {
             );
             Ok(())
         }
+    }
+}
+
+/// The device `gargantua view --backend` renders on: `None` for the CPU. `auto` takes a
+/// hardware adapter only (on a software one the progressive CPU source is faster to
+/// interact with).
+fn view_device(backend: render_cmd::Backend) -> Result<Option<gpu::Gpu>, Failure> {
+    match backend {
+        render_cmd::Backend::Cpu => Ok(None),
+        render_cmd::Backend::Gpu => gpu::Gpu::new().map(Some).map_err(|e| {
+            Failure::runtime(format!("--backend gpu: {e}; use --backend cpu or auto"))
+        }),
+        render_cmd::Backend::Auto => match gpu::Gpu::new() {
+            Ok(d) if d.info.device_type != gpu::wgpu::DeviceType::Cpu => {
+                eprintln!("backend auto: the GPU, {}", d.describe());
+                Ok(Some(d))
+            }
+            Ok(d) => {
+                eprintln!(
+                    "backend auto: the CPU (the only adapter, {}, is a software renderer; --backend gpu uses it anyway)",
+                    d.describe()
+                );
+                Ok(None)
+            }
+            Err(e) => {
+                eprintln!("backend auto: the CPU ({e})");
+                Ok(None)
+            }
+        },
     }
 }
 

@@ -424,6 +424,9 @@ impl ViewerApp {
                 .fps
                 .fps(now)
                 .map_or("–".to_string(), |f| format!("{f:.1}"));
+            // The name is asked for every paint: a GPU source says when it hands a scene
+            // (a custom metric) to the CPU, and why.
+            self.source_name = self.source.name();
             ui.label(format!("{} · {fps} fps", self.source_name));
             if let Some(s) = &self.shown {
                 ui.label(format!(

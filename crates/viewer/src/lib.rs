@@ -13,15 +13,18 @@
 //! - A new request cancels the work of the previous one (generation counter checked per
 //!   row); frames of stale requests are never shown.
 //!
-//! Modules: [`backend`] (frame sources, the progressive CPU back end), [`panel`] (the
+//! Modules: [`backend`] (frame sources, the progressive CPU back end), [`gpu_source`]
+//! (full-resolution frames on the GPU back end), [`panel`] (the
 //! parameter panel), [`app`] (the window: picture, shortcuts, dialogs).
 
 pub mod app;
 pub mod backend;
+pub mod gpu_source;
 pub mod panel;
 
 pub use app::ViewerApp;
 pub use backend::{CpuProgressive, FrameSource, PreviewSettings};
+pub use gpu_source::GpuSource;
 
 use scene::Scene;
 use std::path::Path;

@@ -1,0 +1,318 @@
+//! The GPU back end of the window: every request rendered at full resolution and the
+//! scene's spp on the device (`gpu::GpuRenderer`), post-processed there, read back as
+//! the tone-mapped picture.
+//!
+//! One worker thread owns the device and the renderer. Compiling the shaders is the
+//! slow part of building a renderer, so a new request re-uses it through
+//! `GpuRenderer::update` (new uploads, same pipelines) whenever the image size, spp and
+//! the shapes of the scene's tables are unchanged — which covers dragging the camera,
+//! playing `time`, and every slider that is not a size; otherwise (a resized window,
+//! another spacetime or emitter with tables of another size) the renderer is rebuilt.
+//!
+//! Cancellation follows the CPU source: a new request raises the stop flag, which the
+//! renderer checks between bands of rows, and the worker takes up the newest request. A
+//! frame requested while the user drags or plays is finished instead (requests then
+//! come with every mouse move, faster than frames on a slow device; cancelling each
+//! would show nothing), so the picture lags by at most one frame.
+//!
+//! Scenes the GPU back end does not implement (user-typed metrics) are handed to a
+//! [`CpuProgressive`] source, and [`FrameSource::name`] says so and why for as long as
+//! that lasts.
+
+use crate::backend::{
+    CpuProgressive, DisplayFrame, FrameRequest, FrameSource, PreviewSettings, Progress, Stage,
+};
+use render::Renderer;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::Instant;
+
+type Repaint = Arc<dyn Fn() + Send + Sync>;
+
+/// The CPU source standing in for a scene the device cannot render.
+struct Fallback {
+    source: CpuProgressive,
+    /// Why the GPU cannot render the scene.
+    reason: String,
+    /// (CPU generation, our generation) of the request forwarded last.
+    forwarded: (u64, u64),
+}
+
+struct Shared {
+    /// The newest request not yet taken up by the worker.
+    job: Mutex<Option<(u64, FrameRequest)>>,
+    wake: Condvar,
+    /// Raised by a request that supersedes the frame in flight (checked between bands).
+    stop: AtomicBool,
+    /// Whether the frame in flight was asked for while interacting (then it is finished).
+    in_flight_interacting: AtomicBool,
+    /// The newest generation requested; frames of older ones are not shown.
+    latest: AtomicU64,
+    done: Mutex<Option<DisplayFrame>>,
+    progress: Mutex<Progress>,
+    rows_done: AtomicUsize,
+    error: Mutex<Option<String>>,
+    fallback: Mutex<Option<Fallback>>,
+    /// How many renderers were built (each compiles the shaders), for tests and the UI.
+    builds: AtomicUsize,
+    closed: AtomicBool,
+}
+
+/// The GPU back end: full-resolution frames from one worker thread that owns the device.
+pub struct GpuSource {
+    shared: Arc<Shared>,
+    worker: Option<std::thread::JoinHandle<()>>,
+    next_generation: u64,
+    device: String,
+}
+
+impl GpuSource {
+    /// Starts the worker on an open device. `on_frame` is called (from the worker)
+    /// whenever a picture is finished, e.g. to make the window repaint.
+    pub fn new(gpu: gpu::Gpu, on_frame: Box<dyn Fn() + Send + Sync>) -> Self {
+        let device = gpu.describe();
+        let shared = Arc::new(Shared {
+            job: Mutex::new(None),
+            wake: Condvar::new(),
+            stop: AtomicBool::new(false),
+            in_flight_interacting: AtomicBool::new(false),
+            latest: AtomicU64::new(0),
+            done: Mutex::new(None),
+            progress: Mutex::new(Progress::default()),
+            rows_done: AtomicUsize::new(0),
+            error: Mutex::new(None),
+            fallback: Mutex::new(None),
+            builds: AtomicUsize::new(0),
+            closed: AtomicBool::new(false),
+        });
+        let repaint: Repaint = Arc::from(on_frame);
+        let worker_shared = shared.clone();
+        let worker = std::thread::Builder::new()
+            .name("gpu-frames".into())
+            .spawn(move || worker_loop(&worker_shared, &gpu, &repaint))
+            .expect("cannot start the GPU render thread");
+        GpuSource {
+            shared,
+            worker: Some(worker),
+            next_generation: 0,
+            device,
+        }
+    }
+
+    /// Renderers built so far (a changed image size or table shape rebuilds; every other
+    /// change re-uses the compiled renderer).
+    pub fn renderers_built(&self) -> usize {
+        self.shared.builds.load(Ordering::Relaxed)
+    }
+
+    /// Why the newest request is rendered on the CPU instead, if it is.
+    pub fn fallback_reason(&self) -> Option<String> {
+        self.shared
+            .fallback
+            .lock()
+            .unwrap()
+            .as_ref()
+            .map(|f| f.reason.clone())
+    }
+}
+
+impl Drop for GpuSource {
+    fn drop(&mut self) {
+        self.shared.closed.store(true, Ordering::SeqCst);
+        self.shared.stop.store(true, Ordering::SeqCst);
+        self.shared.wake.notify_all();
+        if let Some(w) = self.worker.take() {
+            let _ = w.join();
+        }
+    }
+}
+
+impl FrameSource for GpuSource {
+    fn name(&self) -> String {
+        match self.fallback_reason() {
+            Some(reason) => format!(
+                "CPU ({} threads, progressive) — {reason}",
+                rayon::current_num_threads()
+            ),
+            None => format!("GPU: {}", self.device),
+        }
+    }
+
+    fn request(&mut self, request: FrameRequest) -> u64 {
+        self.next_generation += 1;
+        let generation = self.next_generation;
+        self.shared.latest.store(generation, Ordering::SeqCst);
+        let mut job = self.shared.job.lock().unwrap();
+        *job = Some((generation, request));
+        // Under the job lock: the worker clears the flag when it takes a job, so a stop
+        // meant for the frame in flight never hits the next one.
+        if !self.shared.in_flight_interacting.load(Ordering::SeqCst) {
+            self.shared.stop.store(true, Ordering::SeqCst);
+        }
+        drop(job);
+        self.shared.wake.notify_all();
+        generation
+    }
+
+    fn take_frame(&mut self) -> Option<DisplayFrame> {
+        let latest = self.shared.latest.load(Ordering::SeqCst);
+        if let Some(f) = self.shared.done.lock().unwrap().take() {
+            return Some(f);
+        }
+        let mut fallback = self.shared.fallback.lock().unwrap();
+        let fb = fallback.as_mut()?;
+        let frame = fb.source.take_frame()?;
+        let (cpu_generation, ours) = fb.forwarded;
+        // Only pictures of the request forwarded last, and only while it is the newest.
+        (frame.generation == cpu_generation && ours == latest).then(|| DisplayFrame {
+            generation: ours,
+            ..frame
+        })
+    }
+
+    fn progress(&self) -> Progress {
+        if let Some(fb) = self.shared.fallback.lock().unwrap().as_ref() {
+            return fb.source.progress();
+        }
+        let mut p = self.shared.progress.lock().unwrap().clone();
+        p.rows_done = self.shared.rows_done.load(Ordering::Relaxed);
+        p.error = self.shared.error.lock().unwrap().clone();
+        p
+    }
+}
+
+fn worker_loop(shared: &Shared, gpu: &gpu::Gpu, repaint: &Repaint) {
+    let mut renderer: Option<gpu::GpuRenderer> = None;
+    loop {
+        let (generation, request) = {
+            let mut job = shared.job.lock().unwrap();
+            loop {
+                if shared.closed.load(Ordering::SeqCst) {
+                    return;
+                }
+                if let Some(j) = job.take() {
+                    shared.stop.store(false, Ordering::SeqCst);
+                    shared
+                        .in_flight_interacting
+                        .store(j.1.interacting, Ordering::SeqCst);
+                    break j;
+                }
+                shared.in_flight_interacting.store(false, Ordering::SeqCst);
+                *shared.progress.lock().unwrap() = Progress::default();
+                job = shared.wake.wait(job).unwrap();
+            }
+        };
+        let scene = &request.scene;
+        let start = Instant::now();
+        *shared.error.lock().unwrap() = None;
+        shared.rows_done.store(0, Ordering::Relaxed);
+        *shared.progress.lock().unwrap() = Progress {
+            stage: Some(Stage::Full),
+            rows_done: 0,
+            rows_total: scene.image.height as usize,
+            error: None,
+        };
+        let cpu = match Renderer::new(scene) {
+            Ok(r) => r,
+            // The window validates scenes first; a renderer that still refuses (e.g. an
+            // unreadable sky image) leaves the last picture up and says why.
+            Err(e) => {
+                *shared.error.lock().unwrap() = Some(e);
+                continue;
+            }
+        };
+        // Re-use the compiled renderer when the uploads fit it; else build a new one.
+        let reused = renderer.as_ref().is_some_and(|r| r.update(&cpu).is_ok());
+        if !reused {
+            renderer = None;
+            match gpu::GpuRenderer::new(gpu, &cpu) {
+                Ok(r) => {
+                    shared.builds.fetch_add(1, Ordering::Relaxed);
+                    renderer = Some(r);
+                }
+                Err(gpu::GpuError::Unsupported(why)) => {
+                    forward_to_cpu(shared, generation, request, why, repaint);
+                    continue;
+                }
+                Err(e) => {
+                    *shared.error.lock().unwrap() = Some(e.to_string());
+                    continue;
+                }
+            }
+        }
+        // Back on the device: a CPU source still working on an older scene is stopped
+        // (dropping it cancels its rows).
+        shared.fallback.lock().unwrap().take();
+        let Some(r) = renderer.as_ref() else { continue };
+        match render_display(r, scene, &shared.stop, &shared.rows_done) {
+            Ok(Some((rgb8, stats))) => {
+                if shared.latest.load(Ordering::SeqCst) != generation && !request.interacting {
+                    // Superseded after its last band: the newer request is in the queue.
+                    continue;
+                }
+                *shared.done.lock().unwrap() = Some(DisplayFrame {
+                    width: r.width(),
+                    height: r.height(),
+                    rgb8,
+                    generation,
+                    stage: Stage::Full,
+                    spp: scene.image.spp,
+                    seconds: start.elapsed().as_secs_f64(),
+                    stats,
+                });
+                repaint();
+            }
+            Ok(None) => {} // stopped between bands by a newer request
+            Err(e) => {
+                // A lost device or failed dispatch: rebuild on the next request.
+                renderer = None;
+                *shared.error.lock().unwrap() = Some(e.to_string());
+            }
+        }
+    }
+}
+
+/// Renders the film, post-processes it on the device and reads back the 8-bit picture;
+/// `None` when `stop` was raised between bands.
+pub fn render_display(
+    r: &gpu::GpuRenderer,
+    scene: &scene::Scene,
+    stop: &AtomicBool,
+    rows_done: &AtomicUsize,
+) -> Result<Option<(Vec<u8>, render::Stats)>, gpu::GpuError> {
+    let outcome = r.render(stop, &|rows| rows_done.store(rows, Ordering::Relaxed))?;
+    let frame = match outcome {
+        gpu::Outcome::Complete(f) => f,
+        gpu::Outcome::Interrupted { .. } => return Ok(None),
+    };
+    let post = r
+        .post(&scene.post, Some(&frame.bolometric), true)?
+        .ok_or_else(|| gpu::GpuError::Device("the post-processed film was not read back".into()))?;
+    // The display film is tone-mapped already: ToneMap::None only clamps and encodes
+    // (as the GPU render command writes its PNGs).
+    let rgb8 = render::output::to_srgb8(&post.display, scene::ToneMapKind::None);
+    Ok(Some((rgb8, frame.stats)))
+}
+
+fn forward_to_cpu(
+    shared: &Shared,
+    generation: u64,
+    request: FrameRequest,
+    why: String,
+    repaint: &Repaint,
+) {
+    let mut fallback = shared.fallback.lock().unwrap();
+    let fb = fallback.get_or_insert_with(|| {
+        let r = repaint.clone();
+        Fallback {
+            source: CpuProgressive::new(PreviewSettings::default(), Box::new(move || r())),
+            reason: String::new(),
+            forwarded: (0, 0),
+        }
+    });
+    fb.reason = format!("the GPU back end cannot render this scene: {why}");
+    let cpu_generation = fb.source.request(request);
+    fb.forwarded = (cpu_generation, generation);
+    drop(fallback);
+    repaint();
+}
