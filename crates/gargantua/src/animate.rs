@@ -21,6 +21,7 @@
 //! only on the scene and `--cache`, never on which frames are left, so all shards and
 //! reruns make identical frames.
 
+use crate::render_cmd::Backend;
 use crate::Failure;
 use clap::Args;
 use render::output::{write_atomically, write_frame, Format};
@@ -82,6 +83,16 @@ pub struct AnimateArgs {
     /// Largest ray cache in GiB; beyond it (auto) frames are rendered in full.
     #[arg(long, default_value_t = 4.0, value_name = "GIB")]
     pub cache_memory: f64,
+    /// Where frames are rendered: `cpu` (f64, all cores, with the ray cache when the
+    /// camera is fixed), `gpu` (wgpu compute shaders in f32, any adapter including
+    /// software ones such as lavapipe: the shaders are compiled once and each frame's
+    /// scene uploaded into them; the ray cache is a CPU path, so every frame is rendered
+    /// in full on the device; an error with --cache on or a custom metric) or `auto` (the
+    /// GPU if a hardware adapter exists, the scene is supported and --cache is not `on`,
+    /// else the CPU). Frames are the same either way to the CPU–GPU cross-check's
+    /// thresholds, so a resumed or sharded animation may mix back ends.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub backend: crate::render_cmd::Backend,
     /// Keep OUTPUT.frames/ after the GIF/APNG/video is written.
     #[arg(long)]
     pub keep_frames: bool,
@@ -454,6 +465,36 @@ pub fn run(args: &AnimateArgs) -> Result<(), Failure> {
             args.cache_memory
         )));
     }
+    // The GPU renders every frame in full (no ray cache on the device): built once from
+    // the first frame left, then each frame's scene uploaded into the same pipelines.
+    let backend = match (args.backend, args.cache.as_str()) {
+        (Backend::Gpu, "on") => {
+            return Err(Failure::input(
+                "--backend gpu renders every frame in full on the device; the ray cache (--cache on) is a CPU path: use --backend cpu, or --cache auto/off",
+            ))
+        }
+        (Backend::Auto, "on") => Backend::Cpu,
+        (b, _) => b,
+    };
+    let mut gpu_renderer = match todo.first() {
+        Some(&k) if backend != Backend::Cpu => {
+            let first = Renderer::new(&frames[k as usize])
+                .map_err(|e| Failure::input(format!("frame {k}: {e}")))?;
+            crate::render_cmd::choose_backend(
+                &first,
+                &crate::render_cmd::RenderRequest {
+                    backend,
+                    output: &args.output,
+                    stats: None,
+                    quiet: args.quiet,
+                    resume: false,
+                },
+            )?
+            .map(|(r, _)| r)
+        }
+        _ => None,
+    };
+    let use_cache = use_cache && gpu_renderer.is_none();
     let show = !args.quiet && std::io::stderr().is_terminal();
     static STOP: AtomicBool = AtomicBool::new(false);
     let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
@@ -518,6 +559,22 @@ pub fn run(args: &AnimateArgs) -> Result<(), Failure> {
         if let Some(b) = &bar {
             b.set_message(format!("(frame {k})"));
         }
+        if let Some(r) = &mut gpu_renderer {
+            gpu_frame(
+                r,
+                scene_k,
+                k,
+                &frame_path(&pattern, k),
+                &STOP,
+                i,
+                todo.len(),
+            )?;
+            frame_seconds.push(t.elapsed().as_secs_f64());
+            if let Some(b) = &bar {
+                b.set_position(i as u64 + 1);
+            }
+            continue;
+        }
         let frame = match &cache {
             Some(c) => c
                 .shade(scene_k)
@@ -556,7 +613,13 @@ pub fn run(args: &AnimateArgs) -> Result<(), Failure> {
             },
             start.elapsed().as_secs_f64(),
             mean,
-            if cache.is_some() { " (re-shaded from the ray cache)" } else { "" },
+            if cache.is_some() {
+                " (re-shaded from the ray cache)"
+            } else if gpu_renderer.is_some() {
+                " on the GPU"
+            } else {
+                ""
+            },
         );
     }
     match kind {
@@ -580,6 +643,48 @@ pub fn run(args: &AnimateArgs) -> Result<(), Failure> {
             Ok(())
         }
     }
+}
+
+/// Renders frame `k` on the device and writes it as `gargantua render --backend gpu`
+/// does (post-processing on the device, the same encoders), so frame k is that still.
+/// The scene is uploaded into the compiled renderer; a frame whose tables changed shape
+/// (e.g. a keyed disk edge) gets a new renderer.
+fn gpu_frame(
+    r: &mut gpu::GpuRenderer,
+    scene_k: &Scene,
+    k: u32,
+    path: &Path,
+    stop: &AtomicBool,
+    done: usize,
+    total: usize,
+) -> Result<(), Failure> {
+    let failed = |e: gpu::GpuError| Failure::runtime(format!("frame {k}: GPU render failed: {e}"));
+    let cpu = Renderer::new(scene_k).map_err(|e| Failure::input(format!("frame {k}: {e}")))?;
+    match r.update(&cpu) {
+        Ok(()) => {}
+        Err(gpu::GpuError::Unsupported(_)) => {
+            let device = gpu::Gpu::new().map_err(failed)?;
+            *r = gpu::GpuRenderer::new(&device, &cpu).map_err(failed)?;
+        }
+        Err(e) => return Err(failed(e)),
+    }
+    let mut frame = match r.render(stop, &|_| {}).map_err(failed)? {
+        gpu::Outcome::Complete(f) => f,
+        gpu::Outcome::Interrupted { .. } => return Err(interrupted(done, total)),
+    };
+    if frame.stats.nan_pixels > 0 {
+        eprintln!(
+            "warning: frame {k}: {} non-finite pixels were set to 0",
+            frame.stats.nan_pixels
+        );
+    }
+    let post = r
+        .post(&scene_k.post, Some(&frame.bolometric), true)
+        .map_err(failed)?
+        .ok_or_else(|| failed(gpu::GpuError::Device("nothing read back".into())))?;
+    frame.rgb = post.rgb;
+    render::output::write_processed(&frame, Some(&post.display), scene_k.post.tone_map, path)
+        .map_err(Failure::runtime)
 }
 
 fn interrupted(done: usize, total: usize) -> Failure {

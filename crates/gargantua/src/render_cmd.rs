@@ -163,7 +163,7 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
 }
 
 /// Decides the back end; `Some` with a ready GPU renderer when it is the GPU.
-fn choose_backend(
+pub(crate) fn choose_backend(
     renderer: &Renderer,
     req: &RenderRequest,
 ) -> Result<Option<(gpu::GpuRenderer, String)>, Failure> {

@@ -660,3 +660,91 @@ fn cached_reshade_follows_a_moving_camera_and_light_travel_time() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Whether a GPU adapter exists (fails instead when GARGANTUA_REQUIRE_GPU=1).
+fn have_gpu() -> bool {
+    match gpu::Gpu::new() {
+        Ok(_) => true,
+        Err(e) => {
+            if std::env::var("GARGANTUA_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("GARGANTUA_REQUIRE_GPU=1 but {e}");
+            }
+            eprintln!("SKIPPED (no GPU adapter): {e}");
+            false
+        }
+    }
+}
+
+/// On the GPU back end (shaders compiled once, each frame's scene uploaded into them)
+/// frame k is byte for byte the still `render --backend gpu` of `scene --frame k`: for
+/// a moving camera and for a fixed one (which on the CPU would take the ray cache).
+#[test]
+fn gpu_frames_equal_gpu_stills() {
+    if !have_gpu() {
+        return;
+    }
+    let dir = tmpdir("gpu");
+    for (name, text, frames) in [("orbit", ORBIT, [1, 2]), ("turning", TURNING, [0, 2])] {
+        let scene = write_scene(&dir, &format!("{name}.toml"), text);
+        let pattern = dir.join(format!("{name}/%04d.png"));
+        let o = gargantua(&[
+            "animate",
+            &s(&scene),
+            "--backend",
+            "gpu",
+            "-o",
+            &s(&pattern),
+        ]);
+        ok(&o);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("on the GPU"), "{err}");
+        assert!(
+            !err.contains("ray cache"),
+            "the GPU path must not use the CPU's ray cache: {err}"
+        );
+        for k in frames {
+            let o = gargantua(&["scene", &s(&scene), "--frame", &k.to_string()]);
+            ok(&o);
+            let still = write_scene(
+                &dir,
+                &format!("{name}-{k}.toml"),
+                &String::from_utf8_lossy(&o.stdout),
+            );
+            let png = dir.join(format!("{name}-{k}.png"));
+            ok(&gargantua(&[
+                "render",
+                &s(&still),
+                "--backend",
+                "gpu",
+                "-q",
+                "-o",
+                &s(&png),
+            ]));
+            let frame = dir.join(format!("{name}/{k:04}.png"));
+            assert!(
+                std::fs::read(&frame).unwrap() == std::fs::read(&png).unwrap(),
+                "{name}: frame {k} on the GPU differs from the GPU still"
+            );
+        }
+    }
+    // The ray cache is a CPU path: asking for it on the GPU is an input error.
+    let scene = write_scene(&dir, "turning.toml", TURNING);
+    let o = gargantua(&[
+        "animate",
+        &s(&scene),
+        "--backend",
+        "gpu",
+        "--cache",
+        "on",
+        "-o",
+        &s(&dir.join("cache/%04d.png")),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--cache on"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
