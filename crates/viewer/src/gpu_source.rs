@@ -290,8 +290,60 @@ pub fn render_display(
         .ok_or_else(|| gpu::GpuError::Device("the post-processed film was not read back".into()))?;
     // The display film is tone-mapped already: ToneMap::None only clamps and encodes
     // (as the GPU render command writes its PNGs).
-    let rgb8 = render::output::to_srgb8(&post.display, scene::ToneMapKind::None);
-    Ok(Some((rgb8, frame.stats)))
+    Ok(Some((
+        display_to_srgb8(&post.display, r.width()),
+        frame.stats,
+    )))
+}
+
+/// Intervals of the sRGB table of [`display_to_srgb8`].
+const SRGB_TABLE: usize = 4096;
+
+/// The sRGB transfer function × 255 at `SRGB_TABLE + 1` equally spaced points of [0, 1].
+fn srgb_table() -> &'static [f32] {
+    static TABLE: std::sync::OnceLock<Vec<f32>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        (0..=SRGB_TABLE)
+            .map(|i| (color::srgb::encode(i as f64 / SRGB_TABLE as f64) * 255.0) as f32)
+            .collect()
+    })
+}
+
+/// The 8-bit sRGB picture of a tone-mapped film in [0, 1], as
+/// `render::output::to_srgb8(display, ToneMapKind::None)` with the same dither, but
+/// with the transfer function interpolated in a table (at most 0.01 of a level off, so
+/// a rare byte differs by one) and rows in parallel: the exact `powf` per channel took
+/// 180 ms for a 1920 × 1080 frame on this machine's two cores, more than a hardware
+/// GPU's whole frame.
+pub fn display_to_srgb8(display: &[[f32; 3]], width: usize) -> Vec<u8> {
+    use rayon::prelude::*;
+    let table = srgb_table();
+    let band = width.max(1) * 16;
+    let mut out = vec![0u8; display.len() * 3];
+    out.par_chunks_mut(band * 3)
+        .zip(display.par_chunks(band))
+        .enumerate()
+        .for_each(|(b, (bytes, pixels))| {
+            for (j, (px, o)) in pixels.iter().zip(bytes.chunks_exact_mut(3)).enumerate() {
+                let i = (b * band + j) as u32;
+                for c in 0..3 {
+                    // ToneMap::None: NaN and negatives to 0, at most 1.
+                    let v = if px[c] > 0.0 { px[c].min(1.0) } else { 0.0 };
+                    let x = v * SRGB_TABLE as f32;
+                    let k = (x as usize).min(SRGB_TABLE - 1);
+                    let e = table[k] + (x - k as f32) * (table[k + 1] - table[k]);
+                    // The dither of `render::output::srgb8_into` (triangular on (−1, 1)).
+                    let h = i
+                        .wrapping_mul(3)
+                        .wrapping_add(c as u32)
+                        .wrapping_mul(0x9e37_79b9);
+                    let h = h ^ (h >> 15);
+                    let dither = ((h & 0xffff) as f32 - (h >> 16) as f32) / 65536.0;
+                    o[c] = (e + 0.5 + 0.5 * dither).floor().clamp(0.0, 255.0) as u8;
+                }
+            }
+        });
+    out
 }
 
 fn forward_to_cpu(

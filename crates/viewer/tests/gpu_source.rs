@@ -183,3 +183,41 @@ fn custom_metrics_fall_back_to_the_cpu_with_the_reason() {
         "the name should say the CPU renders and why: {name}"
     );
 }
+
+#[test]
+fn fast_encoding_matches_the_exact_one() {
+    let (w, h) = (64, 64);
+    let film: Vec<[f32; 3]> = (0..w * h)
+        .map(|i| {
+            let x = i as f32 / (w * h) as f32;
+            [
+                x * x * x,
+                1.2 - x,
+                if i % 97 == 0 {
+                    f32::NAN
+                } else {
+                    (7.0 * x).fract()
+                },
+            ]
+        })
+        .collect();
+    let fast = viewer::gpu_source::display_to_srgb8(&film, w);
+    let exact = render::output::to_srgb8(&film, scene::ToneMapKind::None);
+    assert_eq!(fast.len(), exact.len());
+    let off: Vec<i32> = fast
+        .iter()
+        .zip(&exact)
+        .map(|(&a, &b)| (a as i32 - b as i32).abs())
+        .filter(|&d| d > 0)
+        .collect();
+    assert!(
+        off.iter().all(|&d| d == 1),
+        "a byte off by more than one level"
+    );
+    assert!(
+        off.len() * 200 < fast.len(),
+        "{} of {} bytes differ",
+        off.len(),
+        fast.len()
+    );
+}
