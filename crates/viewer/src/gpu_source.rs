@@ -164,7 +164,7 @@ impl FrameSource for GpuSource {
         let frame = fb.source.take_frame()?;
         let (cpu_generation, ours) = fb.forwarded;
         // Only pictures of the request forwarded last, and only while it is the newest.
-        (frame.generation == cpu_generation && ours == latest).then(|| DisplayFrame {
+        (frame.generation == cpu_generation && ours == latest).then_some(DisplayFrame {
             generation: ours,
             ..frame
         })
