@@ -89,8 +89,8 @@ pub struct AnimateArgs {
     /// scene uploaded into them; the ray cache is a CPU path, so every frame is rendered
     /// in full on the device; an error with --cache on or a custom metric) or `auto` (the
     /// GPU if a hardware adapter exists, the scene is supported and --cache is not `on`,
-    /// else the CPU). Frames are the same either way to the CPU–GPU cross-check's
-    /// thresholds, so a resumed or sharded animation may mix back ends.
+    /// else the CPU). CPU and GPU frames agree to the cross-check's thresholds, not bit
+    /// for bit: resume and shard one animation on one back end.
     #[arg(long, value_enum, default_value = "auto")]
     pub backend: crate::render_cmd::Backend,
     /// Keep OUTPUT.frames/ after the GIF/APNG/video is written.
