@@ -374,6 +374,16 @@ fn main() -> ExitCode {
     std::panic::set_hook(Box::new(|info| {
         eprintln!("gargantua: internal error ({info}); any render checkpoint is kept: rerun with --resume");
     }));
+    // Without a desktop session (no XDG_RUNTIME_DIR), Mesa's Vulkan device-select layer
+    // prints "error: XDG_RUNTIME_DIR is invalid" twice whenever an adapter is probed,
+    // which `--backend auto` does on every render. The layer only orders devices, so it
+    // is switched off then. This runs first, while the process has a single thread
+    // (setting the environment later, with threads running, would not be safe).
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none()
+        && std::env::var_os("NODEVICE_SELECT").is_none()
+    {
+        std::env::set_var("NODEVICE_SELECT", "1");
+    }
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
