@@ -125,6 +125,21 @@ fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
     p
 }
 
+/// The mean channel value of the reference `b` and the mean |a − b| over all channels.
+fn mean_and_mean_abs_diff(a: &[[f32; 3]], b: &[[f32; 3]]) -> (f64, f64) {
+    assert_eq!(a.len(), b.len(), "frames of different sizes");
+    let n = (3 * b.len()) as f64;
+    let mean = b.iter().flatten().map(|v| *v as f64).sum::<f64>() / n;
+    let diff = a
+        .iter()
+        .flatten()
+        .zip(b.iter().flatten())
+        .map(|(x, y)| (*x as f64 - *y as f64).abs())
+        .sum::<f64>()
+        / n;
+    (mean, diff)
+}
+
 /// Linear RGB of an EXR frame.
 fn read_exr(path: &Path) -> Vec<[f32; 3]> {
     use exr::prelude::*;
@@ -226,14 +241,7 @@ fn cached_reshade_equals_the_full_render() {
     for k in 0..3 {
         let a = read_exr(&d.join(format!("e/{k}.exr")));
         let b = read_exr(&d.join(format!("u/{k}.exr")));
-        let mean: f64 = b.iter().flatten().map(|v| *v as f64).sum::<f64>() / (3 * b.len()) as f64;
-        let diff: f64 = a
-            .iter()
-            .flatten()
-            .zip(b.iter().flatten())
-            .map(|(x, y)| (*x as f64 - *y as f64).abs())
-            .sum::<f64>()
-            / (3 * b.len()) as f64;
+        let (mean, diff) = mean_and_mean_abs_diff(&a, &b);
         println!(
             "frame {k}, every sample kept: mean |diff| {:.2e} of the mean",
             diff / mean
@@ -245,14 +253,7 @@ fn cached_reshade_equals_the_full_render() {
         let a = read_exr(&d.join(format!("c/{k}.exr")));
         let b = read_exr(&d.join(format!("u/{k}.exr")));
         assert_eq!(a.len(), 64 * 36);
-        let mean: f64 = b.iter().flatten().map(|v| *v as f64).sum::<f64>() / (3 * b.len()) as f64;
-        let diff: f64 = a
-            .iter()
-            .flatten()
-            .zip(b.iter().flatten())
-            .map(|(x, y)| (*x as f64 - *y as f64).abs())
-            .sum::<f64>()
-            / (3 * b.len()) as f64;
+        let (mean, diff) = mean_and_mean_abs_diff(&a, &b);
         let max = a
             .iter()
             .flatten()
@@ -643,14 +644,7 @@ fn cached_reshade_follows_a_moving_camera_and_light_travel_time() {
     for k in 0..3 {
         let a = read_exr(&d.join(format!("c/{k}.exr")));
         let b = read_exr(&d.join(format!("u/{k}.exr")));
-        let mean: f64 = b.iter().flatten().map(|v| *v as f64).sum::<f64>() / (3 * b.len()) as f64;
-        let diff: f64 = a
-            .iter()
-            .flatten()
-            .zip(b.iter().flatten())
-            .map(|(x, y)| (*x as f64 - *y as f64).abs())
-            .sum::<f64>()
-            / (3 * b.len()) as f64;
+        let (mean, diff) = mean_and_mean_abs_diff(&a, &b);
         println!(
             "ship frame {k}: mean |diff| {:.2e} of the mean",
             diff / mean
