@@ -203,27 +203,16 @@ impl Renderer {
     pub fn render_row(&self, y: usize) -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Stats) {
         let n = self.strata;
         let spp = (n * n) as usize;
-        let mut starts = Vec::with_capacity(self.width * spp);
-        let mut energies = Vec::with_capacity(self.width * spp);
-        let mut dopplers = Vec::with_capacity(self.width * spp);
-        let mut slots = Vec::with_capacity(self.width * spp);
         let mut stats = Stats {
             spp: n * n,
             ..Default::default()
         };
-        for x in 0..self.width {
-            for s in 0..spp as u32 {
-                let (px, py) = self.sample_point(x, y, s);
-                if let Some(ray) = self.camera.ray(&self.spacetime, px, py) {
-                    energies.push(self.camera.energy(&ray.p));
-                    dopplers.push(self.camera.doppler(&ray.p));
-                    starts.push(ray);
-                    slots.push(x);
-                } else {
-                    *stats.fates.entry("error".into()).or_insert(0) += 1;
-                }
-            }
-        }
+        let RowLaunch {
+            starts,
+            energies,
+            dopplers,
+            slots,
+        } = self.launch_row(y, spp as u32, &mut stats);
         let mut observers: Vec<PixelObserver> =
             starts.iter().map(|ray| self.pixel_observer(ray)).collect();
         let results = trace_many(&self.spacetime, &starts, &self.options, &mut observers);
@@ -289,6 +278,33 @@ impl Renderer {
             .with_launch_time(ray.pos[0])
     }
 
+    /// The backward rays of row `y`, `spp` samples per pixel, with the camera's energy and
+    /// Doppler factor for each; a sample the camera cannot launch is counted in `stats` as
+    /// an `error`.
+    pub(crate) fn launch_row(&self, y: usize, spp: u32, stats: &mut Stats) -> RowLaunch {
+        let n = self.width * spp as usize;
+        let mut launch = RowLaunch {
+            starts: Vec::with_capacity(n),
+            energies: Vec::with_capacity(n),
+            dopplers: Vec::with_capacity(n),
+            slots: Vec::with_capacity(n),
+        };
+        for x in 0..self.width {
+            for s in 0..spp {
+                let (px, py) = self.sample_point(x, y, s);
+                if let Some(ray) = self.camera.ray(&self.spacetime, px, py) {
+                    launch.energies.push(self.camera.energy(&ray.p));
+                    launch.dopplers.push(self.camera.doppler(&ray.p));
+                    launch.starts.push(ray);
+                    launch.slots.push(x);
+                } else {
+                    *stats.fates.entry("error".into()).or_insert(0) += 1;
+                }
+            }
+        }
+        launch
+    }
+
     /// Renders rows `rows` in parallel, calling `progress(rows_done)` as rows finish.
     pub fn render_rows(
         &self,
@@ -317,6 +333,15 @@ impl Renderer {
         }
         frame
     }
+}
+
+/// The rays of one row as launched: initial states, the camera's energy k·u and Doppler
+/// factor for each, and the pixel column each belongs to.
+pub(crate) struct RowLaunch {
+    pub starts: Vec<spacetime::RayState>,
+    pub energies: Vec<f64>,
+    pub dopplers: Vec<f64>,
+    pub slots: Vec<usize>,
 }
 
 /// Adds one set of counts to another.

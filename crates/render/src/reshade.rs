@@ -29,7 +29,7 @@
 
 use crate::emitters::{Accumulated, Emitters, PixelObserver, VolumeDisk, MIN_TRANSMITTANCE};
 use crate::noise_lanes::{LaneNoise, LANES};
-use crate::renderer::{finish_row, merge, Frame, Renderer, Stats};
+use crate::renderer::{finish_row, merge, Frame, Renderer, RowLaunch, Stats};
 use crate::sky::Sky;
 use scene::{Scene, SceneError};
 use spacetime::{trace_many, Fate, RayState, StepObserver};
@@ -322,23 +322,12 @@ impl ShadingCache {
         tolerance: f64,
     ) -> RowCache {
         let mut row = RowCache::default();
-        let mut starts = Vec::new();
-        let mut energies = Vec::new();
-        let mut dopplers = Vec::new();
-        let mut slots = Vec::new();
-        for x in 0..renderer.width() {
-            for s in 0..spp {
-                let (px, py) = renderer.sample_point(x, y, s);
-                if let Some(ray) = renderer.camera.ray(&renderer.spacetime, px, py) {
-                    energies.push(renderer.camera.energy(&ray.p));
-                    dopplers.push(renderer.camera.doppler(&ray.p));
-                    starts.push(ray);
-                    slots.push(x);
-                } else {
-                    *row.stats.fates.entry("error".into()).or_insert(0) += 1;
-                }
-            }
-        }
+        let RowLaunch {
+            starts,
+            energies,
+            dopplers,
+            slots,
+        } = renderer.launch_row(y, spp, &mut row.stats);
         let mut observers: Vec<Recorder> = starts
             .iter()
             .map(|ray| Recorder {
