@@ -41,6 +41,23 @@ fn v3(v: &[f64; 3]) -> [f32; 4] {
     [v[0] as f32, v[1] as f32, v[2] as f32, 0.0]
 }
 
+/// Appends a radial table sampled at equal steps from `r_in` to `r_out` (its two values
+/// per radius) with the Keplerian Ω at each radius beside them.
+fn push_radial(
+    tables: &mut Vec<[f32; 4]>,
+    rows: &[[f64; 2]],
+    r_in: f64,
+    r_out: f64,
+    st: &Spacetime,
+    direction: Direction,
+) {
+    let cells = (rows.len() - 1).max(1) as f64;
+    for (i, row) in rows.iter().enumerate() {
+        let r = r_in + (r_out - r_in) * i as f64 / cells;
+        tables.push([row[0] as f32, row[1] as f32, omega(st, r, direction), 0.0]);
+    }
+}
+
 fn omega(spacetime: &Spacetime, r: f64, direction: Direction) -> f32 {
     spacetime.keplerian_omega(r, direction).unwrap_or(0.0) as f32
 }
@@ -184,15 +201,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
         let d: VolumeDiskData = vol.data();
         let cells = d.table.len() - 1;
         p.vol_cells = cells as u32;
-        for (i, row) in d.table.iter().enumerate() {
-            let r = d.r_in + (d.r_max - d.r_in) * i as f64 / cells as f64;
-            tables.push([
-                row[0] as f32,
-                row[1] as f32,
-                omega(st, r, em.direction),
-                0.0,
-            ]);
-        }
+        push_radial(&mut tables, &d.table, d.r_in, d.r_max, st, em.direction);
         p.vol_r_in = d.r_in as f32;
         p.vol_r_max = d.r_max as f32;
         p.vol_thickness = d.thickness as f32;
@@ -233,15 +242,8 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
         let d = thin.data();
         p.thin_offset = tables.len() as u32;
         p.thin_cells = THIN_CELLS as u32;
-        for (i, row) in thin.flux_table(THIN_CELLS).iter().enumerate() {
-            let r = d.r_in + (d.r_out - d.r_in) * i as f64 / THIN_CELLS as f64;
-            tables.push([
-                row[0] as f32,
-                row[1] as f32,
-                omega(st, r, em.direction),
-                0.0,
-            ]);
-        }
+        let flux = thin.flux_table(THIN_CELLS);
+        push_radial(&mut tables, &flux, d.r_in, d.r_out, st, em.direction);
         p.thin_r_in = d.r_in as f32;
         p.thin_r_out = d.r_out as f32;
         p.thin_temperature = d.temperature as f32;
