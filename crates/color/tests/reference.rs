@@ -33,8 +33,41 @@ fn planckian_chromaticity_1nm_and_5nm_tables() {
                 "{t} K {obs:?}: {xy:?} vs ({x}, {y})"
             );
         }
-        assert_eq!(blackbody_chromaticity(t), xyz_to_xy(blackbody_xyz(t)));
     }
+}
+
+/// The Planckian locus in the cubic-spline approximation of Kim et al. 2002 (US patent
+/// 7 024 034; also Kang et al., J. Korean Phys. Soc. 41, 865), valid 1667–25 000 K and
+/// derived independently of any matching-function table the crate holds.
+fn planckian_locus_kim(t: f64) -> [f64; 2] {
+    let (t1, t2, t3) = (1e3 / t, 1e6 / (t * t), 1e9 / (t * t * t));
+    let x = if t <= 4000.0 {
+        -0.266_123_9 * t3 - 0.234_358_9 * t2 + 0.877_695_6 * t1 + 0.179_910
+    } else {
+        -3.025_846_9 * t3 + 2.107_037_9 * t2 + 0.222_634_7 * t1 + 0.240_390
+    };
+    let y = if t <= 2222.0 {
+        -1.106_381_4 * x.powi(3) - 1.348_110_20 * x * x + 2.185_558_32 * x - 0.202_196_83
+    } else if t <= 4000.0 {
+        -0.954_947_6 * x.powi(3) - 1.374_185_93 * x * x + 2.091_370_15 * x - 0.167_488_67
+    } else {
+        3.081_758_0 * x.powi(3) - 5.873_386_70 * x * x + 3.751_129_97 * x - 0.370_014_83
+    };
+    [x, y]
+}
+
+#[test]
+fn chromaticity_follows_the_planckian_locus() {
+    // The fit's own accuracy is a few 10⁻⁴ against the CIE locus over its range.
+    let mut worst: f64 = 0.0;
+    for t in log_temperatures(1700.0, 25_000.0, 1.05) {
+        let xy = blackbody_chromaticity(t);
+        let fit = planckian_locus_kim(t);
+        let d = (xy[0] - fit[0]).abs().max((xy[1] - fit[1]).abs());
+        worst = worst.max(d);
+        assert!(d < 1.5e-3, "{t} K: {xy:?} vs the Kim et al. locus {fit:?}");
+    }
+    println!("chromaticity vs Kim et al. 2002 Planckian locus, 1700–25 000 K: worst {worst:.1e}");
 }
 
 #[test]
@@ -220,7 +253,13 @@ fn table_clamps_and_raw_access() {
         for k in 0..3 {
             assert!((a[k] - b[k]).abs() <= 1e-5 * b.iter().fold(0.0f64, |m, v| m.max(v.abs())));
         }
-        assert_eq!(tb.luminance(t), luminance(t));
+        // Y(T) against ∫ B_λ ȳ dλ from the definition (own Planck, Simpson on 5 nm rows).
+        let y = shifted_luminance_from_definition(t, 1.0);
+        assert!(
+            (tb.luminance(t) / y - 1.0).abs() < 1e-3,
+            "{t} K: {} vs {y}",
+            tb.luminance(t)
+        );
     }
     // A custom table.
     let small = BlackbodyTable::new(1000.0, 10_000.0, 2);

@@ -482,39 +482,7 @@ pub fn apply_overrides(
     Ok(notes)
 }
 
-/// Levenshtein distance, for did-you-mean suggestions.
-pub fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, cb) in b.iter().enumerate() {
-            cur[j + 1] = (prev[j] + usize::from(ca != *cb))
-                .min(prev[j + 1] + 1)
-                .min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
-}
-
-/// The closest of `candidates` to `word`, if it is close enough to be a likely typo.
-pub fn did_you_mean<'a>(
-    word: &str,
-    candidates: impl IntoIterator<Item = &'a str>,
-) -> Option<&'a str> {
-    // A likely typo: a few edits away, or an abbreviation (a prefix of three or more letters).
-    candidates
-        .into_iter()
-        .map(|c| {
-            let d = edit_distance(word, c);
-            let abbreviation = word.len() >= 3 && c.starts_with(word);
-            (if abbreviation { d.min(1) } else { d }, c)
-        })
-        .filter(|(d, c)| *d <= 2.max(c.len() / 3))
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, c)| c)
-}
+pub use spacetime::suggest::did_you_mean;
 
 /// Turns a serde error at `path` into a message naming the full key, with a did-you-mean.
 fn deserialize_error(err: serde_path_to_error::Error<toml::de::Error>) -> SceneError {

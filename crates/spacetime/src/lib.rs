@@ -31,6 +31,7 @@ pub mod linalg;
 pub mod observer;
 pub mod orbits;
 mod spacetime;
+pub mod suggest;
 
 pub use integrate::{
     trace, trace_many, Fate, NullObserver, PathRecorder, RayResult, RayState, StepObserver,

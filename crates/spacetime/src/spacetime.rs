@@ -387,8 +387,27 @@ impl Spacetime {
         }
     }
 
+    /// The circumference radius (equatorial circumference / 2π) of the circle at
+    /// `radius`, where `radius` is in the radial coordinate every radius of this API is
+    /// given in — the one [`Spacetime::radius`] measures: Boyer–Lindquist r for the
+    /// Kerr–Newman family (r = √(r² + a² + (2Mr − Q²)a²/r²) only at a = 0), the signed
+    /// proper radial distance ℓ for the Ellis wormhole (√(ℓ² + b₀²): the throat ℓ = 0
+    /// has circumference radius b₀), the equatorial chart's r for typed-in metrics.
+    /// For a static orbit of photons the critical impact parameter is this radius over
+    /// √(−g_tt) there (tested against 3√3 M, 4 M and b₀).
+    pub fn circumference_radius(&self, radius: f64) -> f64 {
+        match self {
+            Spacetime::Flat => radius.abs(),
+            Spacetime::Ellis(e) => radius.hypot(e.throat),
+            Spacetime::KerrNewman(kn) => kn.equatorial(radius).g_phiphi.max(0.0).sqrt(),
+            Spacetime::Custom(c) => c.equatorial(radius).g_phiphi.max(0.0).sqrt(),
+        }
+    }
+
     /// Radius of the circular equatorial photon orbit, where one exists outside the
-    /// horizon (or the singularity).
+    /// horizon (or the singularity), in the radial coordinate of [`Spacetime::radius`]
+    /// like every radius here (horizons, ISCO): for the Ellis wormhole the throat, ℓ = 0
+    /// (its circumference radius is b₀: [`Spacetime::circumference_radius`]).
     pub fn photon_orbit(&self, direction: Direction) -> Option<f64> {
         match self {
             Spacetime::Flat => None,

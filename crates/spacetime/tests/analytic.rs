@@ -354,6 +354,38 @@ fn schwarzschild_critical_impact_parameter() {
     assert_close(b, 3.0 * 3f64.sqrt(), 1e-5, "b_c");
 }
 
+/// Every radius of the API is in the coordinate of `Spacetime::radius`; converted to a
+/// circumference radius and divided by √(−g_tt), the photon orbit gives the textbook
+/// critical impact parameter in each spacetime: 3√3 M (Schwarzschild), 4 M (extremal
+/// Reissner–Nordström), b₀ (the Ellis throat, where ℓ = 0 and g_tt = −1).
+#[test]
+fn photon_orbit_radii_share_one_radial_coordinate() {
+    let cases = [
+        (Spacetime::schwarzschild(1.0), 3.0 * 3f64.sqrt()),
+        (Spacetime::KerrNewman(kn(1.0, 0.0, 1.0)), 4.0),
+        (
+            Spacetime::Ellis(spacetime::ellis::EllisWormhole { throat: 1.3 }),
+            1.3,
+        ),
+    ];
+    for (st, b_c) in cases {
+        let r = st.photon_orbit(Direction::Prograde).unwrap();
+        let g_tt = st.equatorial(r).map_or(-1.0, |m| m.g_tt);
+        assert_close(
+            st.circumference_radius(r) / (-g_tt).sqrt(),
+            b_c,
+            1e-9,
+            st.name(),
+        );
+        // The point at that radius on the x axis measures the same radius.
+        let x = match &st {
+            Spacetime::Ellis(e) => e.isotropic_radius(r),
+            _ => r,
+        };
+        assert_close(st.radius(&[0.0, x, 0.0, 0.0], 1.0), r, 1e-12, st.name());
+    }
+}
+
 #[test]
 fn reissner_nordstrom_extremal_critical_impact_parameter() {
     // Q = 1: photon sphere r = 2, b_c = r²/√(r² − 2r + Q²) = 4.

@@ -1,0 +1,289 @@
+//! The closed-form ray as a driver of step observers: the same states a numerical
+//! integration would hand to a [`crate::StepObserver`], at exact points of the ray.
+
+use super::*;
+
+/// Which way rays are followed (`integrator.method` of a scene).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Method {
+    /// Closed form where it applies ([`applies`]), numerical integration elsewhere.
+    #[default]
+    Auto,
+    Numerical,
+    Analytic,
+}
+
+impl Method {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Auto => "auto",
+            Method::Numerical => "numerical",
+            Method::Analytic => "analytic",
+        }
+    }
+    /// Whether rays in `spacetime` are followed in closed form with this method.
+    pub fn uses_closed_form(&self, spacetime: &crate::Spacetime) -> bool {
+        !matches!(self, Method::Numerical) && applies(spacetime)
+    }
+}
+
+/// The closed form applies: Kerr with M > 0 and |a| < M (a = 0 included), no charge.
+pub fn applies(spacetime: &crate::Spacetime) -> bool {
+    match spacetime {
+        crate::Spacetime::KerrNewman(kn) => {
+            kn.mass > 0.0 && kn.charge == 0.0 && kn.extremality() > 0.0
+        }
+        _ => false,
+    }
+}
+
+/// Longest chord, as a fraction of r, between two states where the observer sets no cap
+/// inside the radius it samples (see [`trace_closed_form`]).
+const CHORD_FRACTION: f64 = 0.05;
+
+/// Follows `start` along its closed form, feeding `observer` the states a numerical
+/// integration would: the observer's `max_step` caps every step (converted from affine
+/// parameter to Mino time at the step's start) wherever it is finite. Where it is
+/// infinite, the ray jumps to its next event beyond the radius the observer asked for
+/// (`StepObserver::closed_form`), and within it steps by at most [`CHORD_FRACTION`] of
+/// the radius. Events are: every equatorial crossing — a state exactly on
+/// the plane, its z set to the smallest normal number on the side the ray moves to, so
+/// that the step into it straddles the plane and the one out of it does not (between
+/// two crossings with nothing else a midpoint is added) —, the crossings of that radius,
+/// and the end: the escape radius on the way out, or on the final plunge the larger of
+/// `capture_inside` and the horizon's margin (the integrator's rules). The states are
+/// exact points of the ray (position, covariant momentum, t̄); `dlambda` is the exact
+/// affine distance between them.
+pub fn trace_closed_form<O: crate::StepObserver>(
+    spacetime: &crate::Spacetime,
+    start: crate::RayState,
+    options: &crate::TraceOptions,
+    observer: &mut O,
+) -> Result<crate::RayResult, NotAnalytic> {
+    use crate::{Fate, RayResult};
+    let crate::Spacetime::KerrNewman(kn) = spacetime else {
+        return Err(NotAnalytic("not a Kerr spacetime"));
+    };
+    if !applies(spacetime) {
+        return Err(NotAnalytic("needs Kerr with M > 0, |a| < M and no charge"));
+    }
+    let ray = KerrRay::new(kn, &start)?;
+    let sampled = observer.closed_form();
+    // An observer that samples nothing (radius 0) or reads no time gets positions and
+    // momenta only (`StepObserver::needs_time`).
+    let positional = sampled <= 0.0 || !observer.needs_time();
+    let r_start = linalg::norm3(&linalg::spatial(&start.pos));
+    let scale = spacetime.scale();
+    let s_stop = match ray.fate {
+        AnalyticFate::Escaped { .. } => {
+            let r_esc = options
+                .escape_radius
+                .unwrap_or_else(|| (1e4 * scale).max(2.0 * r_start))
+                .max(ray.r0 * (1.0 + 1e-9));
+            ray.mino_at_radius(r_esc).unwrap_or(ray.mino_end)
+        }
+        AnalyticFate::Horizon => {
+            let floor = ray.r_plus + spacetime.horizon_margin();
+            let r_stop = options.capture_inside.min(ray.r0).max(floor);
+            if r_stop >= ray.r0 {
+                0.0
+            } else {
+                ray.mino_at_radius(r_stop).unwrap_or(ray.mino_end)
+            }
+        }
+    };
+    // Events: crossings (true) and the crossings of the sampled radius (false).
+    let mut events: Vec<(f64, bool)> = ray
+        .crossing_minos()
+        .into_iter()
+        .filter(|s| *s < s_stop)
+        .map(|s| (s, true))
+        .collect();
+    if sampled.is_finite() && sampled > 0.0 {
+        // A little inside the radius, so that the state there is within it for the
+        // observer too (whose own tests may use |x| ≥ r).
+        for s in ray.minos_at_radius(sampled * (1.0 - 1e-3)) {
+            if s > 0.0 && s < s_stop {
+                events.push((s, false));
+            }
+        }
+        events.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    let mut result = RayResult {
+        fate: Fate::MaxSteps,
+        steps: 0,
+        rejected: 0,
+        start,
+        end: start,
+        min_radius: ray.r0,
+        hamiltonian: 0.0,
+        max_hamiltonian: 0.0,
+        affine: 0.0,
+    };
+    let mut state = start;
+    let mut s = 0.0;
+    let mut r = ray.r0;
+    let mut affine = 0.0;
+    let mut base: Option<RadialBase> = None;
+    let mut sigma = ray.r0 * ray.r0 + ray.spin * ray.spin * (start.pos[3] / ray.r0).powi(2);
+    let mut next_event = 0;
+    let mut at_crossing = false;
+    let mut absorbed = false;
+    let near_plane = |x: &crate::RayState| {
+        x.pos[3].abs() <= 1e-9 * (x.pos[1].abs() + x.pos[2].abs() + x.pos[3].abs())
+    };
+    while s < s_stop {
+        let (vel, _, _) = kn.hamilton(&state.pos, &state.p, 1.0);
+        let mut cap = observer.max_step(&state, &vel);
+        if !(cap < f64::INFINITY) && r <= sampled {
+            // Within the sampled radius but where the observer sets no cap (the hole
+            // inside a volume, or an observer that gives no radius): short chords, as
+            // the integrator's error control makes them — a twentieth of the radius
+            // (or its own cap, if smaller) — so that no straight chord between two
+            // states cuts across what the curved ray passes.
+            let v = (vel[1] * vel[1] + vel[2] * vel[2] + vel[3] * vel[3]).sqrt();
+            cap = options.max_step_fraction.min(CHORD_FRACTION) * r / v.max(1e-300);
+        }
+        while next_event < events.len() && events[next_event].0 <= s {
+            next_event += 1;
+        }
+        let (event, is_crossing) = events.get(next_event).copied().unwrap_or((s_stop, false));
+        if next_event >= events.len() && !(cap < f64::INFINITY) && r > sampled {
+            // Nothing left to see: the ray ends here, its fate known (the integrator's
+            // end state would be at the escape radius or the capture radius).
+            break;
+        }
+        let mut s_next = event;
+        let mut crossing = is_crossing;
+        if cap.is_finite() && cap > 0.0 && s + cap * ray.energy / sigma < s_next {
+            s_next = s + cap * ray.energy / sigma;
+            crossing = false;
+        } else if is_crossing && (at_crossing || near_plane(&state)) {
+            // Two crossings in a row, or a launch within rounding of the plane (which the
+            // crossing test cannot tell from the plane): a state between them.
+            s_next = 0.5 * (s + event);
+            crossing = false;
+        }
+        if !(s_next > s) {
+            s_next = s_stop.min(s + 1e-12 * s_stop.max(1.0));
+            crossing = false;
+        }
+        let p = if positional {
+            let (mut p, b) = ray.point_positional_from(s_next, base);
+            if b.is_some() {
+                base = b;
+            }
+            // The affine step by the trapezoid rule (used by nothing that samples).
+            let sigma_next = p.r * p.r + ray.spin * ray.spin * p.cos_theta * p.cos_theta;
+            p.affine = affine + 0.5 * (sigma + sigma_next) * (s_next - s) / ray.energy;
+            p
+        } else {
+            let (p, b) = ray.point_from(s_next, base);
+            base = Some(b);
+            p
+        };
+        let mut next = ray.state(kn, &p);
+        if crossing {
+            // Exactly on the plane, on the side the ray moves to (dz/ds = −r sin θ dθ/ds).
+            let side = if p.dtheta < 0.0 { 1.0 } else { -1.0 };
+            next.pos[3] = side * f64::MIN_POSITIVE;
+        }
+        let dl = p.affine - affine;
+        result.steps += 1;
+        result.min_radius = result.min_radius.min(p.r);
+        let go_on = observer.accept(&state, &next, dl);
+        state = next;
+        s = s_next;
+        r = p.r;
+        at_crossing = crossing;
+        affine = p.affine;
+        sigma = p.r * p.r + ray.spin * ray.spin * p.cos_theta * p.cos_theta;
+        if !go_on {
+            absorbed = true;
+            break;
+        }
+    }
+    if let Some(st) = ray.mino_turn {
+        if st <= s {
+            result.min_radius = result.min_radius.min(ray.roots[3]);
+        }
+    }
+    result.end = state;
+    result.affine = affine;
+    result.fate = if absorbed {
+        Fate::Absorbed
+    } else {
+        match ray.fate {
+            AnalyticFate::Horizon => Fate::Horizon,
+            AnalyticFate::Escaped { direction, .. } => Fate::Escaped {
+                direction,
+                universe: 1,
+            },
+        }
+    };
+    Ok(result)
+}
+
+/// Traces rays with the chosen method: the closed form for every ray it covers (with
+/// `Auto` or `Analytic` in a Kerr spacetime), the numerical integrator for the rest
+/// ([`crate::trace_many`], lanes interleaved as ever). Returns the results and, per ray,
+/// whether the closed form followed it.
+pub fn trace_many_with<O: crate::StepObserver>(
+    method: Method,
+    spacetime: &crate::Spacetime,
+    starts: &[crate::RayState],
+    options: &crate::TraceOptions,
+    observers: &mut [O],
+) -> (Vec<crate::RayResult>, Vec<bool>) {
+    assert_eq!(starts.len(), observers.len(), "one observer per ray");
+    if !method.uses_closed_form(spacetime) {
+        return (
+            crate::trace_many(spacetime, starts, options, observers),
+            vec![false; starts.len()],
+        );
+    }
+    let mut results: Vec<Option<crate::RayResult>> = vec![None; starts.len()];
+    let mut rest = Vec::new();
+    for (i, (start, obs)) in starts.iter().zip(observers.iter_mut()).enumerate() {
+        match trace_closed_form(spacetime, *start, options, obs) {
+            Ok(r) => results[i] = Some(r),
+            Err(_) => rest.push(i),
+        }
+    }
+    let closed: Vec<bool> = results.iter().map(Option::is_some).collect();
+    if !rest.is_empty() {
+        // The numerical rays, each with its own observer, in their lanes.
+        // (One at a time: the observers stay in their slice.)
+        for &i in &rest {
+            results[i] = Some(crate::trace(
+                spacetime,
+                starts[i],
+                options,
+                &mut observers[i],
+            ));
+        }
+    }
+    (
+        results
+            .into_iter()
+            .map(|r| r.expect("every ray ends"))
+            .collect(),
+        closed,
+    )
+}
+
+/// One ray with the chosen method; `true` with it when the closed form followed it.
+pub fn trace_with<O: crate::StepObserver>(
+    method: Method,
+    spacetime: &crate::Spacetime,
+    start: crate::RayState,
+    options: &crate::TraceOptions,
+    observer: &mut O,
+) -> (crate::RayResult, bool) {
+    if method.uses_closed_form(spacetime) {
+        if let Ok(r) = trace_closed_form(spacetime, start, options, observer) {
+            return (r, true);
+        }
+    }
+    (crate::trace(spacetime, start, options, observer), false)
+}
