@@ -30,7 +30,6 @@ use render::Renderer;
 use scene::Scene;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -302,15 +301,6 @@ pub fn frame_scene(scene: &Scene, k: u32) -> Result<Scene, Failure> {
     Ok(scene.frame(k)?)
 }
 
-fn ffmpeg_available() -> bool {
-    Command::new("ffmpeg")
-        .arg("-version")
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
-}
-
 fn no_ffmpeg(frames: &str) -> Failure {
     Failure::runtime(format!(
         "ffmpeg was not found on the PATH, so no video can be written: install it (e.g. apt-get install ffmpeg), or write .gif, .apng or a frame sequence instead; the frames are kept as {frames}"
@@ -323,22 +313,7 @@ fn existing_frame_ok(path: &Path, width: usize, height: usize) -> Result<bool, F
     if !path.is_file() {
         return Ok(false);
     }
-    let size = match Format::from_path(path).map_err(Failure::input)? {
-        // The header is enough: frames are renamed into place only once complete.
-        Format::Png => image::image_dimensions(path)
-            .map(|(w, h)| (w as usize, h as usize))
-            .map_err(|e| e.to_string()),
-        Format::Exr => exr::meta::MetaData::read_from_file(path, false)
-            .map_err(|e| e.to_string())
-            .and_then(|m| {
-                m.headers
-                    .first()
-                    .map(|h| (h.layer_size.0, h.layer_size.1))
-                    .ok_or_else(|| "no layer".to_string())
-            }),
-        // Frame sequences are PNG or EXR (`Output::Sequence`).
-        Format::Fits => Err("frames are written as PNG or EXR, not FITS".to_string()),
-    };
+    let size = render::movie::frame_size(path);
     match size {
         Ok((w, h)) if (w, h) == (width, height) => Ok(true),
         Ok((w, h)) => Err(Failure::input(format!(
@@ -355,10 +330,7 @@ fn existing_frame_ok(path: &Path, width: usize, height: usize) -> Result<bool, F
 /// Where the manifest of a frame sequence lies: beside the frames.
 fn manifest_path(pattern: &str) -> Result<PathBuf, Failure> {
     let first = frame_path(pattern, 0);
-    let dir = first
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let dir = render::output::directory_of(&first);
     let (pre, _, post) = parse_pattern(pattern)?;
     let stem = pre.rsplit('/').next().unwrap_or("");
     Ok(dir.join(format!(".gargantua-animation-{stem}{post}.toml")))
@@ -368,11 +340,7 @@ fn manifest_path(pattern: &str) -> Result<PathBuf, Failure> {
 /// another scene does not silently keep stale frames.
 fn check_manifest(pattern: &str, scene: &Scene) -> Result<(), Failure> {
     let first = frame_path(pattern, 0);
-    let dir = first
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."))
-        .to_path_buf();
+    let dir = render::output::directory_of(&first).to_path_buf();
     std::fs::create_dir_all(&dir).map_err(|e| {
         Failure::runtime(format!(
             "cannot create the directory {}: {e}",
@@ -423,22 +391,11 @@ pub fn run(args: &AnimateArgs) -> Result<(), Failure> {
         Output::Sequence(p, _) => p.clone(),
         _ => frames_dir_pattern(&args.output),
     };
-    if matches!(kind, Output::Video(_)) && n == 1 && !ffmpeg_available() {
+    if matches!(kind, Output::Video(_)) && n == 1 && !render::movie::ffmpeg_available() {
         return Err(no_ffmpeg(&pattern));
     }
     if let Output::Video(_) | Output::Gif | Output::Apng = kind {
-        let dir = args
-            .output
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        if !dir.is_dir() {
-            return Err(Failure::input(format!(
-                "cannot write {}: the directory {} does not exist",
-                args.output.display(),
-                dir.display()
-            )));
-        }
+        render::output::check_output_directory(&args.output).map_err(Failure::input)?;
     }
     check_manifest(&pattern, &scene)?;
     let (width, height) = (scene.image.width as usize, scene.image.height as usize);
@@ -825,7 +782,7 @@ fn assemble_command(args: &AnimateArgs, kind: &Output, from: &str) -> Result<(),
         )));
     }
     if let Output::Video(_) = kind {
-        if !ffmpeg_available() {
+        if !render::movie::ffmpeg_available() {
             return Err(no_ffmpeg(&pattern));
         }
     }
@@ -844,13 +801,6 @@ fn assemble_command(args: &AnimateArgs, kind: &Output, from: &str) -> Result<(),
     Ok(())
 }
 
-fn read_rgb(path: &Path) -> Result<(u32, u32, Vec<u8>), Failure> {
-    let img = image::open(path)
-        .map_err(|e| Failure::runtime(format!("cannot read the frame {}: {e}", path.display())))?
-        .to_rgb8();
-    Ok((img.width(), img.height(), img.into_raw()))
-}
-
 /// Joins PNG frames 0..count into a GIF, APNG or video. An APNG carries `animation` (the
 /// resolved animation scene, so `gargantua animate` of it renders it again) and the back
 /// end frame 0 was rendered on, as its frames carry theirs.
@@ -865,117 +815,14 @@ fn assemble(
 ) -> Result<(), Failure> {
     let t = Instant::now();
     let fail = |e: String| Failure::runtime(format!("cannot write {}: {e}", output.display()));
+    let path = |k| frame_path(pattern, k);
+    let frames = render::movie::Frames { count, path: &path };
     match kind {
-        Output::Gif => write_atomically(output, |tmp| {
-            let (w, h, _) = read_rgb(&frame_path(pattern, 0)).map_err(|f| f.message)?;
-            if w > 65535 || h > 65535 {
-                return Err("a GIF is at most 65535 pixels across".into());
-            }
-            let file = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
-            let mut enc = gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &[])
-                .map_err(|e| e.to_string())?;
-            enc.set_repeat(gif::Repeat::Infinite)
-                .map_err(|e| e.to_string())?;
-            // GIF delays are in 1/100 s: round the running time, not each delay, so the
-            // length stays right at any fps.
-            let mut shown = 0u64;
-            for k in 0..count {
-                let (fw, fh, rgb) = read_rgb(&frame_path(pattern, k)).map_err(|f| f.message)?;
-                if (fw, fh) != (w, h) {
-                    return Err(format!("frame {k} is {fw} × {fh}, frame 0 is {w} × {h}"));
-                }
-                // NeuQuant palette per frame (speed 10 of 1..30: good colours, quick).
-                let mut frame = gif::Frame::from_rgb_speed(w as u16, h as u16, &rgb, 10);
-                let until = ((k as f64 + 1.0) * 100.0 / fps).round() as u64;
-                frame.delay = (until.saturating_sub(shown)).clamp(1, 65535) as u16;
-                shown = until.max(shown + 1);
-                enc.write_frame(&frame).map_err(|e| e.to_string())?;
-            }
-            Ok(())
-        })
-        .map_err(fail)?,
-        Output::Apng => write_atomically(output, |tmp| {
-            let (w, h, _) = read_rgb(&frame_path(pattern, 0)).map_err(|f| f.message)?;
-            let file = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
-            let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            match animation {
-                Some(scene) => {
-                    let backend = render::output::read_metadata(&frame_path(pattern, 0))
-                        .map(|m| m.backend)
-                        .unwrap_or_default();
-                    let meta = ImageMetadata {
-                        scene,
-                        software: render::output::SOFTWARE.to_string(),
-                        backend,
-                    };
-                    render::output::add_png_metadata(&mut enc, &meta);
-                }
-                None => enc
-                    .add_text_chunk("Software".into(), render::output::SOFTWARE.into())
-                    .map_err(|e| e.to_string())?,
-            }
-            enc.set_animated(count, 0).map_err(|e| e.to_string())?;
-            // Delay 1/fps s as a fraction of u16s.
-            let (num, den) = if fps.fract() == 0.0 && fps <= 65535.0 {
-                (1u16, fps as u16)
-            } else if fps * 1000.0 <= 65535.0 {
-                (1000u16, (fps * 1000.0).round() as u16)
-            } else {
-                (1u16, fps.round().min(65535.0) as u16)
-            };
-            enc.set_frame_delay(num, den.max(1))
-                .map_err(|e| e.to_string())?;
-            let mut writer = enc.write_header().map_err(|e| e.to_string())?;
-            for k in 0..count {
-                let (fw, fh, rgb) = read_rgb(&frame_path(pattern, k)).map_err(|f| f.message)?;
-                if (fw, fh) != (w, h) {
-                    return Err(format!("frame {k} is {fw} × {fh}, frame 0 is {w} × {h}"));
-                }
-                writer.write_image_data(&rgb).map_err(|e| e.to_string())?;
-            }
-            writer.finish().map_err(|e| e.to_string())
-        })
-        .map_err(fail)?,
-        Output::Video(container) => write_atomically(output, |tmp| {
-            let codec: &[&str] = if *container == "webm" {
-                &["-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "30"]
-            } else {
-                &["-c:v", "libx264", "-crf", "18", "-preset", "medium"]
-            };
-            let out = Command::new("ffmpeg")
-                .args(["-y", "-loglevel", "error", "-framerate"])
-                .arg(format!("{fps}"))
-                .args(["-start_number", "0", "-i"])
-                .arg(pattern)
-                .args(codec)
-                // yuv420p (what players expect) needs even sizes.
-                .args([
-                    "-vf",
-                    "pad=ceil(iw/2)*2:ceil(ih/2)*2",
-                    "-pix_fmt",
-                    "yuv420p",
-                ])
-                .args(if *container == "mp4" || *container == "mov" {
-                    &["-movflags", "+faststart"][..]
-                } else {
-                    &[][..]
-                })
-                .args(["-f", container])
-                .arg(tmp)
-                .output()
-                .map_err(|e| format!("cannot run ffmpeg: {e}"))?;
-            if out.status.success() {
-                Ok(())
-            } else {
-                Err(format!(
-                    "ffmpeg failed: {}",
-                    String::from_utf8_lossy(&out.stderr).trim()
-                ))
-            }
-        })
-        .map_err(fail)?,
+        Output::Gif => render::movie::write_gif(&frames, fps, output).map_err(fail)?,
+        Output::Apng => render::movie::write_apng(&frames, fps, animation, output).map_err(fail)?,
+        Output::Video(container) => {
+            render::movie::write_video(pattern, container, fps, output).map_err(fail)?
+        }
         Output::Sequence(..) => {}
     }
     if !quiet {

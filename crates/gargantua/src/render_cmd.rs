@@ -46,18 +46,7 @@ pub struct RenderRequest<'a> {
 
 pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
     Format::from_path(req.output).map_err(Failure::input)?;
-    let dir = req
-        .output
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !dir.is_dir() {
-        return Err(Failure::input(format!(
-            "cannot write {}: the directory {} does not exist",
-            req.output.display(),
-            dir.display()
-        )));
-    }
+    render::output::check_output_directory(req.output).map_err(Failure::input)?;
     let renderer = Renderer::new(scene).map_err(Failure::input)?;
     if Format::from_path(req.output) == Ok(Format::Fits) && renderer.physical_scale().is_none() {
         return Err(Failure::input(format!(

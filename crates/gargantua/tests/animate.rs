@@ -2,54 +2,11 @@
 //! the full render, shards and resume make exactly the frames of one plain run, bad
 //! keyframes are rejected, and the GIF/APNG/MP4 writers produce playable files.
 
+mod common;
+use common::*;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-}
-
-fn gargantua_env(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_gargantua"));
-    c.args(args).current_dir(root());
-    for k in [
-        "SLURM_ARRAY_TASK_ID",
-        "SLURM_ARRAY_TASK_COUNT",
-        "SLURM_ARRAY_TASK_MIN",
-        "JOB_COMPLETION_INDEX",
-        "GARGANTUA_SHARD_COUNT",
-    ] {
-        c.env_remove(k);
-    }
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("run gargantua")
-}
-
-fn gargantua(args: &[&str]) -> Output {
-    gargantua_env(args, &[])
-}
-
-fn ok(o: &Output) {
-    assert!(
-        o.status.success(),
-        "exit {:?}: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gargantua-animate-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn s(p: &Path) -> String {
-    p.display().to_string()
-}
+use std::process::Command;
 
 /// A small orbit: the camera moves (full render per frame) while the disk turns.
 const ORBIT: &str = r#"
@@ -144,33 +101,12 @@ fn mean_and_mean_abs_diff(a: &[[f32; 3]], b: &[[f32; 3]]) -> (f64, f64) {
     (mean, diff)
 }
 
-/// Linear RGB of an EXR frame.
-fn read_exr(path: &Path) -> Vec<[f32; 3]> {
-    use exr::prelude::*;
-    let img = read_all_flat_layers_from_file(path).expect("read exr");
-    let layer = &img.layer_data[0];
-    let (w, h) = (layer.size.0, layer.size.1);
-    let chan = |name: &str| -> Vec<f32> {
-        let c = layer
-            .channel_data
-            .list
-            .iter()
-            .find(|c| c.name.to_string() == name)
-            .unwrap_or_else(|| panic!("channel {name}"));
-        (0..w * h)
-            .map(|i| c.sample_data.value_by_flat_index(i).to_f32())
-            .collect()
-    };
-    let (r, g, b) = (chan("R"), chan("G"), chan("B"));
-    (0..w * h).map(|i| [r[i], g[i], b[i]]).collect()
-}
-
 #[test]
 fn frame_k_equals_a_still_render_at_the_same_time() {
-    let d = tmpdir("stills");
+    let d = fresh_dir("animate", "stills");
     let scene = write_scene(&d, "orbit.toml", ORBIT);
     let pattern = d.join("f/%02d.png");
-    ok(&gargantua(&[
+    assert_success(&gargantua(&[
         "animate",
         &s(&scene),
         "-o",
@@ -179,12 +115,12 @@ fn frame_k_equals_a_still_render_at_the_same_time() {
     ]));
     for k in 0..3 {
         let o = gargantua(&["scene", &s(&scene), "--frame", &k.to_string()]);
-        ok(&o);
+        assert_success(&o);
         let text = String::from_utf8(o.stdout).unwrap();
         assert!(!text.contains("[animation]"), "a frame is a still");
         let still_scene = write_scene(&d, &format!("still{k}.toml"), &text);
         let still = d.join(format!("still{k}.png"));
-        ok(&gargantua(&[
+        assert_success(&gargantua(&[
             "render",
             &s(&still_scene),
             "-o",
@@ -213,14 +149,14 @@ fn frame_k_equals_a_still_render_at_the_same_time() {
 
 #[test]
 fn cached_reshade_equals_the_full_render() {
-    let d = tmpdir("cache");
+    let d = fresh_dir("animate", "cache");
     let scene = write_scene(&d, "turning.toml", TURNING);
     let cached = d.join("c/%d.exr");
     let full = d.join("u/%d.exr");
     let o = gargantua(&["animate", &s(&scene), "-o", &s(&cached), "--cache", "on"]);
-    ok(&o);
+    assert_success(&o);
     assert!(String::from_utf8_lossy(&o.stderr).contains("ray cache"));
-    ok(&gargantua(&[
+    assert_success(&gargantua(&[
         "animate",
         &s(&scene),
         "-o",
@@ -231,7 +167,7 @@ fn cached_reshade_equals_the_full_render() {
     ]));
     // Every sample kept: only f32 rounding of the cached values and the f32 noise remain.
     let exact = d.join("e/%d.exr");
-    ok(&gargantua(&[
+    assert_success(&gargantua(&[
         "animate",
         &s(&scene),
         "-o",
@@ -243,8 +179,8 @@ fn cached_reshade_equals_the_full_render() {
         "--quiet",
     ]));
     for k in 0..3 {
-        let a = read_exr(&d.join(format!("e/{k}.exr")));
-        let b = read_exr(&d.join(format!("u/{k}.exr")));
+        let a = exr_rgb(&d.join(format!("e/{k}.exr")));
+        let b = exr_rgb(&d.join(format!("u/{k}.exr")));
         let (mean, diff) = mean_and_mean_abs_diff(&a, &b);
         println!(
             "frame {k}, every sample kept: mean |diff| {:.2e} of the mean",
@@ -254,8 +190,8 @@ fn cached_reshade_equals_the_full_render() {
     }
     let mut previous: Option<Vec<[f32; 3]>> = None;
     for k in 0..3 {
-        let a = read_exr(&d.join(format!("c/{k}.exr")));
-        let b = read_exr(&d.join(format!("u/{k}.exr")));
+        let a = exr_rgb(&d.join(format!("c/{k}.exr")));
+        let b = exr_rgb(&d.join(format!("u/{k}.exr")));
         assert_eq!(a.len(), 64 * 36);
         let (mean, diff) = mean_and_mean_abs_diff(&a, &b);
         let max = a
@@ -293,12 +229,12 @@ fn cached_reshade_equals_the_full_render() {
 
 #[test]
 fn sharded_runs_together_make_exactly_the_frames_of_one_run() {
-    let d = tmpdir("shards");
+    let d = fresh_dir("animate", "shards");
     let mut scene_text = TURNING.replace("frames = 3", "frames = 5");
     scene_text = scene_text.replace("width = 64\nheight = 36", "width = 32\nheight = 18");
     let scene = write_scene(&d, "turning.toml", &scene_text);
     let whole = d.join("whole/%03d.png");
-    ok(&gargantua(&[
+    assert_success(&gargantua(&[
         "animate",
         &s(&scene),
         "-o",
@@ -307,7 +243,7 @@ fn sharded_runs_together_make_exactly_the_frames_of_one_run() {
     ]));
     let parts = d.join("parts/%03d.png");
     // Shard 0 of 3 from the flag, 1 from SLURM (array 1-3), 2 from a Kubernetes index.
-    ok(&gargantua(&[
+    assert_success(&gargantua(&[
         "animate",
         &s(&scene),
         "-o",
@@ -324,7 +260,7 @@ fn sharded_runs_together_make_exactly_the_frames_of_one_run() {
         [true, false, false, true, false],
         "shard 0/3 renders 0 and 3"
     );
-    ok(&gargantua_env(
+    assert_success(&gargantua_env(
         &["animate", &s(&scene), "-o", &s(&parts), "--quiet"],
         &[
             ("SLURM_ARRAY_TASK_ID", "2"),
@@ -334,7 +270,7 @@ fn sharded_runs_together_make_exactly_the_frames_of_one_run() {
     ));
     assert!(d.join("parts/001.png").exists() && d.join("parts/004.png").exists());
     assert!(!d.join("parts/002.png").exists());
-    ok(&gargantua_env(
+    assert_success(&gargantua_env(
         &["animate", &s(&scene), "-o", &s(&parts), "--quiet"],
         &[
             ("JOB_COMPLETION_INDEX", "2"),
@@ -360,10 +296,10 @@ fn sharded_runs_together_make_exactly_the_frames_of_one_run() {
 
 #[test]
 fn a_rerun_skips_complete_frames_and_redoes_missing_ones() {
-    let d = tmpdir("resume");
+    let d = fresh_dir("animate", "resume");
     let scene = write_scene(&d, "orbit.toml", ORBIT);
     let pattern = d.join("f/%d.png");
-    ok(&gargantua(&[
+    assert_success(&gargantua(&[
         "animate",
         &s(&scene),
         "-o",
@@ -379,7 +315,7 @@ fn a_rerun_skips_complete_frames_and_redoes_missing_ones() {
     std::fs::write(&f1, &marked).unwrap();
     std::fs::remove_file(d.join("f/2.png")).unwrap();
     let o = gargantua(&["animate", &s(&scene), "-o", &s(&pattern)]);
-    ok(&o);
+    assert_success(&o);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("rendered 1 frame(s) of 3 (2 already complete"),
@@ -406,7 +342,7 @@ fn a_rerun_skips_complete_frames_and_redoes_missing_ones() {
 
 #[test]
 fn bad_keyframes_exit_with_code_2_and_name_the_key() {
-    let d = tmpdir("bad");
+    let d = fresh_dir("animate", "bad");
     let key = |k: &str, t: &str, v: &str| {
         format!("[[animation.keys]]\nkey = \"{k}\"\ntime = {t}\nvalue = {v}\n")
     };
@@ -471,11 +407,11 @@ fn bad_keyframes_exit_with_code_2_and_name_the_key() {
 
 #[test]
 fn gif_apng_and_video_outputs() {
-    let d = tmpdir("containers");
+    let d = fresh_dir("animate", "containers");
     let text = TURNING.replace("width = 64\nheight = 36", "width = 33\nheight = 19");
     let scene = write_scene(&d, "turning.toml", &text);
     let gif_path = d.join("a.gif");
-    ok(&gargantua(&[
+    assert_success(&gargantua(&[
         "animate",
         &s(&scene),
         "-o",
@@ -498,7 +434,7 @@ fn gif_apng_and_video_outputs() {
     assert_eq!(frames, 3);
 
     let apng = d.join("a.apng");
-    ok(&gargantua(&[
+    assert_success(&gargantua(&[
         "animate",
         &s(&scene),
         "-o",
@@ -516,7 +452,7 @@ fn gif_apng_and_video_outputs() {
     let mp4 = d.join("a.mp4");
     let have_ffmpeg = Command::new("ffmpeg").arg("-version").output().is_ok();
     for k in 0..2 {
-        ok(&gargantua(&[
+        assert_success(&gargantua(&[
             "animate",
             &s(&scene),
             "-o",
@@ -541,7 +477,7 @@ fn gif_apng_and_video_outputs() {
         eprintln!("SKIPPED: the MP4 part of this test (ffmpeg is not on the PATH)");
         return;
     }
-    ok(&gargantua(&[
+    assert_success(&gargantua(&[
         "animate",
         &s(&scene),
         "-o",
@@ -558,18 +494,18 @@ fn gif_apng_and_video_outputs() {
 #[test]
 fn scene_prints_the_animation_and_it_round_trips() {
     let o = gargantua(&["scene", "orbit"]);
-    ok(&o);
+    assert_success(&o);
     let text = String::from_utf8(o.stdout).unwrap();
     assert!(text.contains("[animation]") && text.contains("[[animation.keys]]"));
-    let d = tmpdir("roundtrip");
+    let d = fresh_dir("animate", "roundtrip");
     let p = write_scene(&d, "resolved.toml", &text);
     let o2 = gargantua(&["scene", &s(&p)]);
-    ok(&o2);
+    assert_success(&o2);
     assert_eq!(String::from_utf8(o2.stdout).unwrap(), text);
     // The presets render as stills too.
     for preset in ["orbit", "fly-in", "disk-turning"] {
         let out = d.join(format!("{preset}.png"));
-        ok(&gargantua(&[
+        assert_success(&gargantua(&[
             "render",
             preset,
             "--width",
@@ -619,15 +555,15 @@ speed = 20
 
 #[test]
 fn cached_reshade_follows_a_moving_camera_and_light_travel_time() {
-    let d = tmpdir("ship");
+    let d = fresh_dir("animate", "ship");
     let scene = write_scene(&d, "ship.toml", SHIP);
     // Frame 1's still has light-travel time on, as the animation's frames do.
     let o = gargantua(&["scene", &s(&scene), "--frame", "1"]);
-    ok(&o);
+    assert_success(&o);
     assert!(String::from_utf8_lossy(&o.stdout).contains("light_travel_time = true"));
     let cached = d.join("c/%d.exr");
     let full = d.join("u/%d.exr");
-    ok(&gargantua(&[
+    assert_success(&gargantua(&[
         "animate",
         &s(&scene),
         "-o",
@@ -638,7 +574,7 @@ fn cached_reshade_follows_a_moving_camera_and_light_travel_time() {
         "0",
         "--quiet",
     ]));
-    ok(&gargantua(&[
+    assert_success(&gargantua(&[
         "animate",
         &s(&scene),
         "-o",
@@ -648,8 +584,8 @@ fn cached_reshade_follows_a_moving_camera_and_light_travel_time() {
         "--quiet",
     ]));
     for k in 0..3 {
-        let a = read_exr(&d.join(format!("c/{k}.exr")));
-        let b = read_exr(&d.join(format!("u/{k}.exr")));
+        let a = exr_rgb(&d.join(format!("c/{k}.exr")));
+        let b = exr_rgb(&d.join(format!("u/{k}.exr")));
         let (mean, diff) = mean_and_mean_abs_diff(&a, &b);
         println!(
             "ship frame {k}: mean |diff| {:.2e} of the mean",
@@ -661,20 +597,6 @@ fn cached_reshade_follows_a_moving_camera_and_light_travel_time() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// Whether a GPU adapter exists (fails instead when GARGANTUA_REQUIRE_GPU=1).
-fn have_gpu() -> bool {
-    match gpu::Gpu::new() {
-        Ok(_) => true,
-        Err(e) => {
-            if std::env::var("GARGANTUA_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("GARGANTUA_REQUIRE_GPU=1 but {e}");
-            }
-            eprintln!("SKIPPED (no GPU adapter): {e}");
-            false
-        }
-    }
-}
-
 /// On the GPU back end (shaders compiled once, each frame's scene uploaded into them)
 /// frame k is byte for byte the still `render --backend gpu` of `scene --frame k`: for
 /// a moving camera and for a fixed one (which on the CPU would take the ray cache).
@@ -683,7 +605,7 @@ fn gpu_frames_equal_gpu_stills() {
     if !have_gpu() {
         return;
     }
-    let dir = tmpdir("gpu");
+    let dir = fresh_dir("animate", "gpu");
     for (name, text, frames) in [("orbit", ORBIT, [1, 2]), ("turning", TURNING, [0, 2])] {
         let scene = write_scene(&dir, &format!("{name}.toml"), text);
         let pattern = dir.join(format!("{name}/%04d.png"));
@@ -695,7 +617,7 @@ fn gpu_frames_equal_gpu_stills() {
             "-o",
             &s(&pattern),
         ]);
-        ok(&o);
+        assert_success(&o);
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains("on the GPU"), "{err}");
         assert!(
@@ -704,14 +626,14 @@ fn gpu_frames_equal_gpu_stills() {
         );
         for k in frames {
             let o = gargantua(&["scene", &s(&scene), "--frame", &k.to_string()]);
-            ok(&o);
+            assert_success(&o);
             let still = write_scene(
                 &dir,
                 &format!("{name}-{k}.toml"),
                 &String::from_utf8_lossy(&o.stdout),
             );
             let png = dir.join(format!("{name}-{k}.png"));
-            ok(&gargantua(&[
+            assert_success(&gargantua(&[
                 "render",
                 &s(&still),
                 "--backend",
@@ -791,7 +713,7 @@ fn cached_reshade_turns_with_the_camera_azimuth() {
     // full render at the new azimuth steps elsewhere along the same (turned) ray, so the
     // two differ by the sampling of the emission integral, as much as two full renders
     // at different integrator tolerances do. That spread is the bound.
-    let d = tmpdir("circling");
+    let d = fresh_dir("animate", "circling");
     let scene = write_scene(&d, "circling.toml", CIRCLING);
     let cached = d.join("c/%d.exr");
     let full = d.join("u/%d.exr");
@@ -805,9 +727,9 @@ fn cached_reshade_turns_with_the_camera_azimuth() {
         "--cache-tolerance",
         "0",
     ]);
-    ok(&o);
+    assert_success(&o);
     assert!(String::from_utf8_lossy(&o.stderr).contains("ray cache"));
-    ok(&gargantua(&[
+    assert_success(&gargantua(&[
         "animate",
         &s(&scene),
         "-o",
@@ -816,10 +738,10 @@ fn cached_reshade_turns_with_the_camera_azimuth() {
         "off",
         "--quiet",
     ]));
-    let first = read_exr(&d.join("u/0.exr"));
+    let first = exr_rgb(&d.join("u/0.exr"));
     for k in 0..3 {
-        let a = read_exr(&d.join(format!("c/{k}.exr")));
-        let b = read_exr(&d.join(format!("u/{k}.exr")));
+        let a = exr_rgb(&d.join(format!("c/{k}.exr")));
+        let b = exr_rgb(&d.join(format!("u/{k}.exr")));
         let (mean, diff) = mean_and_mean_abs_diff(&a, &b);
         assert!(mean > 0.0);
         if k == 0 {
@@ -830,10 +752,10 @@ fn cached_reshade_turns_with_the_camera_azimuth() {
         // The renderer's own spread at this frame: the still at tolerance 10⁻⁷.
         let still = d.join(format!("still{k}.toml"));
         let o = gargantua(&["scene", &s(&scene), "--frame", &k.to_string()]);
-        ok(&o);
+        assert_success(&o);
         std::fs::write(&still, &o.stdout).unwrap();
         let tight = d.join(format!("tight{k}.exr"));
-        ok(&gargantua(&[
+        assert_success(&gargantua(&[
             "render",
             &s(&still),
             "--set",
@@ -842,7 +764,7 @@ fn cached_reshade_turns_with_the_camera_azimuth() {
             &s(&tight),
             "--quiet",
         ]));
-        let (_, spread) = mean_and_mean_abs_diff(&read_exr(&tight), &b);
+        let (_, spread) = mean_and_mean_abs_diff(&exr_rgb(&tight), &b);
         println!(
             "circling frame {k}: cache vs full render {:.2e} of the mean; full render at \
              tolerance 1e-7 vs 1e-6 {:.2e}",

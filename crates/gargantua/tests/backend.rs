@@ -1,35 +1,10 @@
 //! `gargantua render --backend cpu|gpu|auto`: the GPU picture against the CPU's, and the
 //! messages and exit codes when there is no adapter or the scene needs the CPU.
 
-use std::process::{Command, Output};
+mod common;
+use common::*;
 
-fn gargantua(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_gargantua"));
-    c.args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("run gargantua")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Whether a GPU adapter exists (fails instead when GARGANTUA_REQUIRE_GPU=1).
-fn have_gpu() -> bool {
-    match gpu::Gpu::new() {
-        Ok(_) => true,
-        Err(e) => {
-            if std::env::var("GARGANTUA_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("GARGANTUA_REQUIRE_GPU=1 but {e}");
-            }
-            eprintln!("SKIPPED (no GPU adapter): {e}");
-            false
-        }
-    }
-}
+use std::process::Command;
 
 fn tmp(name: &str) -> String {
     let dir = std::env::temp_dir().join(format!("gargantua-backend-{}", std::process::id()));
@@ -45,7 +20,7 @@ fn without_an_adapter_gpu_fails_and_auto_falls_back() {
         ("VK_DRIVER_FILES", "/nonexistent.json"),
     ];
     let out = tmp("none.png");
-    let o = gargantua(
+    let o = gargantua_env(
         &[
             "render",
             "--backend",
@@ -62,7 +37,7 @@ fn without_an_adapter_gpu_fails_and_auto_falls_back() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("no GPU available"), "{}", stderr(&o));
     assert!(!std::path::Path::new(&out).exists(), "no output on failure");
-    let o = gargantua(
+    let o = gargantua_env(
         &[
             "render",
             "--backend",
@@ -105,12 +80,12 @@ fn gpu_render_matches_the_cpu_render() {
         "--set",
         "image.adaptive=false",
     ];
-    let o = gargantua(
+    let o = gargantua_env(
         &[&common[..], &["--backend", "cpu", "-o", &cpu]].concat(),
         &[],
     );
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = gargantua(
+    let o = gargantua_env(
         &[
             &common[..],
             &["--backend", "gpu", "-o", &gpu_png, "--stats", &stats],
@@ -152,7 +127,7 @@ fn gpu_refuses_what_only_the_cpu_does() {
         return;
     }
     let out = tmp("custom.png");
-    let o = gargantua(
+    let o = gargantua_env(
         &[
             "render",
             "scenes/custom-schwarzschild.toml",
@@ -169,7 +144,7 @@ fn gpu_refuses_what_only_the_cpu_does() {
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("custom"), "{}", stderr(&o));
-    let o = gargantua(&["render", "--backend", "gpu", "--resume", "-o", &out], &[]);
+    let o = gargantua_env(&["render", "--backend", "gpu", "--resume", "-o", &out], &[]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--resume"), "{}", stderr(&o));
 }

@@ -1,18 +1,9 @@
 //! End-to-end tests of the `gargantua` binary: output format and exit codes.
 
-use std::process::{Command, Output};
+mod common;
+use common::*;
 
-fn gargantua(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gargantua"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-        .output()
-        .expect("run gargantua")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use std::process::Command;
 
 #[test]
 fn trace_prints_the_report_as_json() {
@@ -114,12 +105,6 @@ fn help_explains_the_commands() {
     );
 }
 
-fn temp_dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("gargantua-cli-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 #[test]
 fn every_preset_renders_small_without_nan() {
     let o = gargantua(&["presets"]);
@@ -131,7 +116,7 @@ fn every_preset_renders_small_without_nan() {
         .collect();
     assert!(names.len() >= 19, "{list}");
     assert!(names.contains(&"interstellar"));
-    let dir = temp_dir("presets");
+    let dir = fresh_dir("cli", "presets");
     for name in names {
         let png = dir.join(format!("{name}.png"));
         let stats = dir.join(format!("{name}.json"));
@@ -171,7 +156,7 @@ fn every_preset_renders_small_without_nan() {
 
 #[test]
 fn bad_scene_files_exit_2_and_keep_the_old_output() {
-    let dir = temp_dir("bad");
+    let dir = fresh_dir("cli", "bad");
     let out = dir.join("keep.png");
     std::fs::write(&out, b"previous image").unwrap();
     for (text, needle) in [
@@ -243,7 +228,7 @@ fn bad_scene_files_exit_2_and_keep_the_old_output() {
 
 #[test]
 fn resolved_scene_renders_identically_and_exr_has_the_channels() {
-    let dir = temp_dir("roundtrip");
+    let dir = fresh_dir("cli", "roundtrip");
     let o = gargantua(&["scene", "kerr-6000k", "--set", "disk.noise.seed=5"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let resolved = dir.join("resolved.toml");
@@ -445,7 +430,7 @@ fn reference_render(
 
 #[test]
 fn a_render_killed_with_sigkill_resumes_to_the_identical_image() {
-    let dir = temp_dir("kill9");
+    let dir = fresh_dir("cli", "kill9");
     let (reference, out, checkpoint) = reference_render(&dir);
     let mut args: Vec<&str> = LONG.to_vec();
     args.extend(["-q", "-o", out.to_str().unwrap()]);
@@ -477,7 +462,7 @@ fn a_render_killed_with_sigkill_resumes_to_the_identical_image() {
 
 #[test]
 fn ctrl_c_stops_cleanly_and_keeps_the_work_for_resume() {
-    let dir = temp_dir("sigint");
+    let dir = fresh_dir("cli", "sigint");
     let (reference, out, checkpoint) = reference_render(&dir);
     let mut args: Vec<&str> = LONG.to_vec();
     args.extend(["-q", "-o", out.to_str().unwrap()]);
@@ -507,7 +492,7 @@ fn ctrl_c_stops_cleanly_and_keeps_the_work_for_resume() {
 
 #[test]
 fn killing_a_render_at_any_moment_never_clobbers_the_existing_output() {
-    let dir = temp_dir("clobber");
+    let dir = fresh_dir("cli", "clobber");
     let out = dir.join("keep.png");
     // An earlier, complete picture of another scene.
     let o = gargantua(&[

@@ -2,26 +2,11 @@
 //! EXR's `intensity` channel and to FITS, `--stats` reports the total flux, the GPU back
 //! end refuses it by name, and bad physical input is an error naming the key (exit 2).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::*;
 
-fn gargantua(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gargantua"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-        .output()
-        .expect("run gargantua")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gargantua-formula-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::path::Path;
+use std::process::Command;
 
 /// A FITS primary HDU read by hand (an independent reader of what cfitsio wrote): the
 /// header cards as (key, value text) and the BITPIX −32 data, bottom row first.
@@ -62,7 +47,7 @@ fn read_fits(path: &Path) -> (Vec<(String, String)>, Vec<f32>) {
 
 #[test]
 fn a_gold_preset_writes_i_nu_to_fits_and_exr_and_its_flux_to_the_stats() {
-    let dir = temp_dir("outputs");
+    let dir = fresh_dir("formula", "outputs");
     let (fits, exr, png) = (dir.join("g.fits"), dir.join("g.exr"), dir.join("g.png"));
     let stats = dir.join("s.json");
     let small = ["--width", "48", "--height", "32", "-q"];
@@ -102,7 +87,7 @@ fn a_gold_preset_writes_i_nu_to_fits_and_exr_and_its_flux_to_the_stats() {
     assert!((number("FLUX") / flux - 1.0).abs() < 1e-9);
     // FITS stores the bottom row first: the brighter approaching side is on the left in
     // both, and the rows are in reverse order of the EXR's.
-    let exr_i = read_exr_intensity(&exr);
+    let exr_i = exr_channel(&exr, "intensity");
     assert_eq!(exr_i.len(), data.len());
     for y in 0..32 {
         for x in 0..48 {
@@ -112,37 +97,9 @@ fn a_gold_preset_writes_i_nu_to_fits_and_exr_and_its_flux_to_the_stats() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The `intensity` channel of an EXR (rows top first).
-fn read_exr_intensity(path: &Path) -> Vec<f32> {
-    use exr::prelude::*;
-    let image = read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_file(path)
-        .expect("EXR");
-    let layer = image.layer_data;
-    let names: Vec<String> = layer
-        .channel_data
-        .list
-        .iter()
-        .map(|c| c.name.to_string())
-        .collect();
-    let i = names
-        .iter()
-        .position(|n| n == "intensity")
-        .unwrap_or_else(|| panic!("no intensity channel in {names:?}"));
-    layer.channel_data.list[i]
-        .sample_data
-        .values_as_f32()
-        .collect()
-}
-
 #[test]
 fn scenes_without_physical_units_have_no_intensity_and_no_fits() {
-    let dir = temp_dir("plain");
+    let dir = fresh_dir("formula", "plain");
     let fits = dir.join("x.fits");
     let o = gargantua(&[
         "render",
@@ -167,7 +124,7 @@ fn scenes_without_physical_units_have_no_intensity_and_no_fits() {
 
 #[test]
 fn bad_physical_input_names_the_key_and_exits_with_2() {
-    let dir = temp_dir("bad");
+    let dir = fresh_dir("formula", "bad");
     let out = dir.join("x.exr");
     let out = out.to_str().unwrap();
     for (set, key) in [
@@ -241,7 +198,7 @@ fn bad_physical_input_names_the_key_and_exits_with_2() {
 
 #[test]
 fn the_gpu_back_end_refuses_the_plasma_and_auto_renders_it_on_the_cpu() {
-    let dir = temp_dir("gpu");
+    let dir = fresh_dir("formula", "gpu");
     let out = dir.join("x.exr");
     let o = gargantua(&[
         "render",
@@ -308,7 +265,7 @@ fn astropy_reads_the_fits_image_with_its_units_scale_and_flux() {
         eprintln!("skipped: `{}` has no astropy", python());
         return;
     }
-    let dir = temp_dir("astropy");
+    let dir = fresh_dir("formula", "astropy");
     let (fits, stats) = (dir.join("g.fits"), dir.join("s.json"));
     let o = gargantua(&[
         "render",

@@ -3,38 +3,10 @@
 //! resolved scene and the program version, `gargantua scene IMAGE` prints that scene and
 //! `gargantua render IMAGE` renders the same bytes again.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::*;
 
-fn gargantua(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gargantua"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-        .output()
-        .expect("run gargantua")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Runs gargantua, asserts success, returns stdout.
-fn ok(args: &[&str]) -> String {
-    let o = gargantua(args);
-    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
-    String::from_utf8(o.stdout).unwrap()
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gargantua-outputs-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn s(p: &Path) -> String {
-    p.display().to_string()
-}
+use std::path::Path;
 
 fn bytes(p: &Path) -> Vec<u8> {
     std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
@@ -113,13 +85,13 @@ const SMALL: [&str; 12] = [
 
 #[test]
 fn renders_are_byte_identical_carry_their_scene_and_render_again() {
-    let d = temp_dir("render");
+    let d = fresh_dir("outputs", "render");
     let render_to = |out: &Path| {
         let mut args = vec!["render"];
         args.extend(SMALL);
         let out = s(out);
         args.extend(["-o", &out]);
-        ok(&args);
+        run_ok(&args);
     };
     for ext in ["png", "exr"] {
         let (a, b) = (d.join(format!("a.{ext}")), d.join(format!("b.{ext}")));
@@ -131,7 +103,7 @@ fn renders_are_byte_identical_carry_their_scene_and_render_again() {
 
     // The stored scene is what `gargantua scene` prints for the same scene and overrides,
     // with the size and spp actually used.
-    let expected = ok(&[
+    let expected = run_ok(&[
         "scene",
         "kerr-6000k",
         "--set",
@@ -152,8 +124,8 @@ fn renders_are_byte_identical_carry_their_scene_and_render_again() {
     assert_eq!(lookup(&attrs, "gargantua:scene"), Some(expected.as_str()));
     assert_eq!(lookup(&attrs, "software"), Some(VERSION));
     assert_eq!(lookup(&attrs, "gargantua:backend"), Some("cpu"));
-    assert_eq!(ok(&["scene", &s(&png)]), expected);
-    assert_eq!(ok(&["scene", &s(&exr)]), expected);
+    assert_eq!(run_ok(&["scene", &s(&png)]), expected);
+    assert_eq!(run_ok(&["scene", &s(&exr)]), expected);
     eprintln!(
         "metadata: scene {} bytes; PNG text chunks {} bytes of {}",
         expected.len(),
@@ -172,7 +144,7 @@ fn renders_are_byte_identical_carry_their_scene_and_render_again() {
         (&png, "cross.exr"),
     ] {
         let to = d.join(to);
-        ok(&["render", &s(from), "--backend", "cpu", "-q", "-o", &s(&to)]);
+        run_ok(&["render", &s(from), "--backend", "cpu", "-q", "-o", &s(&to)]);
         let original = if to.extension().unwrap() == "png" {
             &png
         } else {
@@ -187,7 +159,7 @@ fn renders_are_byte_identical_carry_their_scene_and_render_again() {
     }
     // Overrides apply on top of the stored scene.
     let warmer = d.join("warmer.png");
-    ok(&[
+    run_ok(&[
         "render",
         &s(&png),
         "--set",
@@ -200,7 +172,7 @@ fn renders_are_byte_identical_carry_their_scene_and_render_again() {
         "-o",
         &s(&warmer),
     ]);
-    let text = ok(&["scene", &s(&warmer)]);
+    let text = run_ok(&["scene", &s(&warmer)]);
     assert!(
         text.contains("temperature = 4000.0")
             && text.contains("width = 40")
@@ -212,8 +184,8 @@ fn renders_are_byte_identical_carry_their_scene_and_render_again() {
     // `trace` (and `geodesics`, which reads scenes the same way) take an image too.
     let toml = d.join("resolved.toml");
     std::fs::write(&toml, &expected).unwrap();
-    let from_image = ok(&["trace", &s(&png), "--alpha", "7"]);
-    assert_eq!(from_image, ok(&["trace", &s(&toml), "--alpha", "7"]));
+    let from_image = run_ok(&["trace", &s(&png), "--alpha", "7"]);
+    assert_eq!(from_image, run_ok(&["trace", &s(&toml), "--alpha", "7"]));
 
     // The viewer's Save image writes the same bytes as `gargantua render`.
     let scene = scene::Scene::from_toml_with_overrides(&expected, "test", &[]).unwrap();
@@ -235,7 +207,7 @@ fn renders_are_byte_identical_carry_their_scene_and_render_again() {
 
 #[test]
 fn images_without_a_scene_or_broken_ones_are_refused_with_exit_2() {
-    let d = temp_dir("foreign");
+    let d = fresh_dir("outputs", "foreign");
     let foreign = d.join("foreign.png");
     image::RgbImage::from_pixel(16, 8, image::Rgb([10, 20, 30]))
         .save(&foreign)
@@ -262,7 +234,7 @@ fn images_without_a_scene_or_broken_ones_are_refused_with_exit_2() {
     // A damaged Gargantua PNG (cut short inside its header chunks), an empty .exr and a
     // missing image: the message names the file.
     let good = d.join("good.png");
-    ok(&[
+    run_ok(&[
         "render",
         "--width",
         "8",
@@ -322,7 +294,7 @@ value = 60
 
 #[test]
 fn animation_frames_and_containers_are_byte_identical_and_carry_their_scene() {
-    let d = temp_dir("animate");
+    let d = fresh_dir("outputs", "animate");
     let scene = d.join("moving.toml");
     std::fs::write(&scene, MOVING).unwrap();
     let animate = |out: &Path, extra: &[&str]| {
@@ -330,7 +302,7 @@ fn animation_frames_and_containers_are_byte_identical_and_carry_their_scene() {
         args.extend(["--backend", "cpu", "-q"].map(String::from));
         args.extend(extra.iter().map(|a| a.to_string()));
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        ok(&args);
+        run_ok(&args);
     };
     for ext in ["png", "exr"] {
         animate(&d.join(format!("a/%d.{ext}")), &[]);
@@ -345,13 +317,13 @@ fn animation_frames_and_containers_are_byte_identical_and_carry_their_scene() {
                 "frame {k}.{ext} differs between runs"
             );
             // Frame k carries its still scene: time and keyed values of that frame.
-            let frame_scene = ok(&["scene", &s(&scene), "--frame", &k.to_string()]);
-            assert_eq!(ok(&["scene", &s(&a)]), frame_scene);
+            let frame_scene = run_ok(&["scene", &s(&scene), "--frame", &k.to_string()]);
+            assert_eq!(run_ok(&["scene", &s(&a)]), frame_scene);
         }
     }
     // `render FRAME` is that frame again.
     let again = d.join("again.png");
-    ok(&[
+    run_ok(&[
         "render",
         &s(&d.join("a/1.png")),
         "--backend",
@@ -369,7 +341,7 @@ fn animation_frames_and_containers_are_byte_identical_and_carry_their_scene() {
         animate(&b, &[]);
         assert!(bytes(&a) == bytes(&b), ".{ext} differs between runs");
     }
-    let animation = ok(&["scene", &s(&scene)]);
+    let animation = run_ok(&["scene", &s(&scene)]);
     assert!(animation.contains("[animation]"));
     let apng = d.join("a.apng");
     assert_eq!(
@@ -377,10 +349,10 @@ fn animation_frames_and_containers_are_byte_identical_and_carry_their_scene() {
         Some(animation.as_str())
     );
     assert_eq!(lookup(&png_text(&apng), "Software"), Some(VERSION));
-    assert_eq!(ok(&["scene", &s(&apng)]), animation);
+    assert_eq!(run_ok(&["scene", &s(&apng)]), animation);
     // ... so `animate` of it renders it again.
     let c = d.join("c.apng");
-    ok(&["animate", &s(&apng), "-o", &s(&c), "--backend", "cpu", "-q"]);
+    run_ok(&["animate", &s(&apng), "-o", &s(&c), "--backend", "cpu", "-q"]);
     assert!(bytes(&c) == bytes(&apng));
 
     // A fixed camera is re-shaded from the ray cache: the frames say so.
@@ -391,7 +363,7 @@ fn animation_frames_and_containers_are_byte_identical_and_carry_their_scene() {
         .replace("value = 60", "value = 7000");
     std::fs::write(&turning, fixed).unwrap();
     let cached = d.join("cached/%d.png");
-    ok(&[
+    run_ok(&[
         "animate",
         &s(&turning),
         "-o",
@@ -417,7 +389,7 @@ fn gpu_renders_are_byte_identical_on_one_device() {
         eprintln!("SKIPPED (no GPU adapter): {e}");
         return;
     }
-    let d = temp_dir("gpu");
+    let d = fresh_dir("outputs", "gpu");
     for ext in ["png", "exr"] {
         let (a, b) = (d.join(format!("a.{ext}")), d.join(format!("b.{ext}")));
         for out in [&a, &b] {
@@ -425,7 +397,7 @@ fn gpu_renders_are_byte_identical_on_one_device() {
             args.extend(&SMALL[..9]);
             let out = s(out);
             args.extend(["--backend", "gpu", "-q", "-o", &out]);
-            ok(&args);
+            run_ok(&args);
         }
         assert!(bytes(&a) == bytes(&b), "two GPU renders to .{ext} differ");
     }
@@ -434,7 +406,7 @@ fn gpu_renders_are_byte_identical_on_one_device() {
     assert!(backend.starts_with("gpu: "), "{backend}");
     // Rendered again on the GPU from the file: the same bytes.
     let again = d.join("again.png");
-    ok(&[
+    run_ok(&[
         "render",
         &s(&d.join("a.png")),
         "--backend",

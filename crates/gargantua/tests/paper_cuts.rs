@@ -1,19 +1,8 @@
 //! What a newcomer meets first (issue 17): `--set spacetime.kind=...` on a preset with
 //! parameters of another kind, and `disk_crossings` of a ray in the equatorial plane.
 
-use std::process::{Command, Output};
-
-fn gargantua(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gargantua"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-        .output()
-        .expect("run gargantua")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::*;
 
 const NOTE: &str = "note: `spacetime.spin` (0.9, from preset interstellar) does not apply to spacetime.kind = \"schwarzschild\"; left out";
 

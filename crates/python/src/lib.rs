@@ -36,7 +36,7 @@ use render::output::{Format, ImageMetadata};
 use render::{Frame, Renderer};
 use scene::Scene;
 use std::ffi::CString;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -586,17 +586,7 @@ impl PyScene {
         backend: Option<&str>,
     ) -> PyResult<()> {
         Format::from_path(&path).map_err(PyValueError::new_err)?;
-        let dir = path
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        if !dir.is_dir() {
-            return Err(PyFileNotFoundError::new_err(format!(
-                "cannot write {}: the directory {} does not exist",
-                path.display(),
-                dir.display()
-            )));
-        }
+        render::output::check_output_directory(&path).map_err(PyFileNotFoundError::new_err)?;
         let last = self.last.as_ref().map(|p| {
             (
                 p.asked,

@@ -18,6 +18,7 @@ pub mod fits;
 pub mod formula;
 pub mod gas;
 pub mod hydrogen;
+pub mod movie;
 pub mod noise;
 pub mod noise_lanes;
 pub mod output;

@@ -397,11 +397,29 @@ pub fn channels_for(format: Format, post: &PostSection) -> crate::renderer::Chan
 
 fn temp_path(path: &Path) -> PathBuf {
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-    let dir = path
-        .parent()
+    directory_of(path).join(format!(".{name}.partial-{}", std::process::id()))
+}
+
+/// The directory a file named `path` goes in (`.` for a bare file name).
+pub fn directory_of(path: &Path) -> &Path {
+    path.parent()
         .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    dir.join(format!(".{name}.partial-{}", std::process::id()))
+        .unwrap_or(Path::new("."))
+}
+
+/// An error naming `path` unless its directory exists: checked before a render starts,
+/// so a long render is not lost to a typo in the output's directory.
+pub fn check_output_directory(path: &Path) -> Result<(), String> {
+    let dir = directory_of(path);
+    if dir.is_dir() {
+        Ok(())
+    } else {
+        Err(format!(
+            "cannot write {}: the directory {} does not exist",
+            path.display(),
+            dir.display()
+        ))
+    }
 }
 
 /// Writes `write` to a temporary file next to `path` and renames it into place.
@@ -409,17 +427,7 @@ pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&Path) -> Result<(), String>,
 ) -> Result<(), String> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !dir.is_dir() {
-        return Err(format!(
-            "cannot write {}: the directory {} does not exist",
-            path.display(),
-            dir.display()
-        ));
-    }
+    check_output_directory(path)?;
     let tmp = temp_path(path);
     match write(&tmp) {
         Ok(()) => std::fs::rename(&tmp, path).map_err(|e| {
@@ -497,59 +505,43 @@ pub fn write_processed(
                 .insert(text(SCENE_KEY), AttributeValue::Text(text(&meta.scene)));
             let backend = (text(BACKEND_KEY), AttributeValue::Text(text(&meta.backend)));
             let size = (frame.width, frame.height);
+            // The colour and the three physical maps, and I_ν (erg s⁻¹ cm⁻² sr⁻¹ Hz⁻¹; f32
+            // holds it with room to spare) where the scene has it: one channel builder, and
+            // the pixel tuple of the six extended by the seventh.
+            let six_channels = || {
+                SpecificChannels::build()
+                    .with_channel("R")
+                    .with_channel("G")
+                    .with_channel("B")
+                    .with_channel("bolometric")
+                    .with_channel("redshift")
+                    .with_channel("radius")
+            };
+            let six = |p: Vec2<usize>| {
+                let i = p.1 * w + p.0;
+                let c = frame.rgb[i];
+                let pixel = (c[0], c[1], c[2], frame.bolometric[i], frame.redshift[i]);
+                (pixel, frame.radius[i], i)
+            };
+            // The channel tuples differ in type, so the layer is written by a macro.
+            macro_rules! write_layer {
+                ($channels:expr) => {{
+                    let layer = Layer::new(size, layer_attributes, encoding, $channels);
+                    let mut image = Image::from_layer(layer);
+                    image.attributes.other.insert(backend.0, backend.1);
+                    image.write().to_file(tmp)
+                }};
+            }
             let written = match &frame.intensity {
-                None => {
-                    let pixels = SpecificChannels::build()
-                        .with_channel("R")
-                        .with_channel("G")
-                        .with_channel("B")
-                        .with_channel("bolometric")
-                        .with_channel("redshift")
-                        .with_channel("radius")
-                        .with_pixel_fn(|p: Vec2<usize>| {
-                            let i = p.1 * w + p.0;
-                            let c = frame.rgb[i];
-                            (
-                                c[0],
-                                c[1],
-                                c[2],
-                                frame.bolometric[i],
-                                frame.redshift[i],
-                                frame.radius[i],
-                            )
-                        });
-                    let layer = Layer::new(size, layer_attributes, encoding, pixels);
-                    let mut image = Image::from_layer(layer);
-                    image.attributes.other.insert(backend.0, backend.1);
-                    image.write().to_file(tmp)
-                }
+                None => write_layer!(six_channels().with_pixel_fn(|p| {
+                    let ((r, g, b, bol, z), rad, _) = six(p);
+                    (r, g, b, bol, z, rad)
+                })),
                 Some(plane) => {
-                    // I_ν in erg s⁻¹ cm⁻² sr⁻¹ Hz⁻¹ (f32 holds it with room to spare).
-                    let pixels = SpecificChannels::build()
-                        .with_channel("R")
-                        .with_channel("G")
-                        .with_channel("B")
-                        .with_channel("bolometric")
-                        .with_channel("redshift")
-                        .with_channel("radius")
-                        .with_channel("intensity")
-                        .with_pixel_fn(|p: Vec2<usize>| {
-                            let i = p.1 * w + p.0;
-                            let c = frame.rgb[i];
-                            (
-                                c[0],
-                                c[1],
-                                c[2],
-                                frame.bolometric[i],
-                                frame.redshift[i],
-                                frame.radius[i],
-                                plane.values[i],
-                            )
-                        });
-                    let layer = Layer::new(size, layer_attributes, encoding, pixels);
-                    let mut image = Image::from_layer(layer);
-                    image.attributes.other.insert(backend.0, backend.1);
-                    image.write().to_file(tmp)
+                    write_layer!(six_channels().with_channel("intensity").with_pixel_fn(|p| {
+                        let ((r, g, b, bol, z), rad, i) = six(p);
+                        (r, g, b, bol, z, rad, plane.values[i])
+                    }))
                 }
             };
             written.map_err(|e| format!("cannot write {}: {e}", path.display()))

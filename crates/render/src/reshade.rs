@@ -31,7 +31,7 @@
 
 use crate::emitters::{Accumulated, Emitters, PixelObserver, VolumeDisk, MIN_TRANSMITTANCE};
 use crate::noise_lanes::{LaneNoise, LANES};
-use crate::renderer::{finish_row, merge, Frame, Renderer, RowLaunch, Stats};
+use crate::renderer::{finish_row, merge, Channels, Frame, Renderer, RowLaunch, Stats};
 use crate::sky::Sky;
 use scene::{Scene, SceneError};
 use spacetime::{Fate, RayState, StepObserver};
@@ -508,23 +508,10 @@ impl ShadingCache {
                 (a, b, stats)
             })
             .collect();
-        let mut frame = Frame {
-            width: w,
-            height: h,
-            rgb: Vec::with_capacity(w * h),
-            bolometric: Vec::with_capacity(w * h),
-            redshift: Vec::with_capacity(w * h),
-            radius: Vec::with_capacity(w * h),
-            intensity: None,
-            stats: self.stats.clone(),
-        };
-        for (rgb, ch, st) in rows {
-            frame.rgb.extend_from_slice(&rgb);
-            for c in ch {
-                frame.bolometric.push(c[0]);
-                frame.redshift.push(c[1]);
-                frame.radius.push(c[2]);
-            }
+        let mut frame = Frame::empty(w, h, self.stats.spp, Channels::All);
+        frame.stats = self.stats.clone();
+        for (y, (rgb, ch, st)) in rows.into_iter().enumerate() {
+            frame.put_row(y, &rgb, &ch);
             frame.stats.nan_pixels += st.nan_pixels;
         }
         Ok(frame)

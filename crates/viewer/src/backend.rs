@@ -277,19 +277,78 @@ pub fn to_display(mut frame: Frame, scene: &Scene) -> (Vec<u8>, Stats) {
     )
 }
 
+/// The newest request for a frame source's worker thread, and the signal that the source
+/// is gone. A newer request replaces one not yet taken up (the window asks on every mouse
+/// move; only the newest picture matters).
+pub(crate) struct JobQueue {
+    job: Mutex<Option<(u64, FrameRequest)>>,
+    wake: Condvar,
+    closed: std::sync::atomic::AtomicBool,
+}
+
+impl JobQueue {
+    pub(crate) fn new() -> Self {
+        JobQueue {
+            job: Mutex::new(None),
+            wake: Condvar::new(),
+            closed: std::sync::atomic::AtomicBool::new(false),
+        }
+    }
+
+    /// Posts request `generation`; `under_lock` runs while the queue is locked, so the
+    /// worker cannot take the job in between (a stop meant for the frame in flight must
+    /// not hit the next one).
+    pub(crate) fn post(&self, generation: u64, request: FrameRequest, under_lock: impl FnOnce()) {
+        let mut job = self.job.lock().unwrap();
+        *job = Some((generation, request));
+        under_lock();
+        drop(job);
+        self.wake.notify_all();
+    }
+
+    /// Ends the worker's [`JobQueue::wait`].
+    pub(crate) fn close(&self) {
+        self.closed.store(true, Ordering::SeqCst);
+        self.wake.notify_all();
+    }
+
+    pub(crate) fn is_closed(&self) -> bool {
+        self.closed.load(Ordering::SeqCst)
+    }
+
+    /// Blocks until a request is posted and takes it (`on_take` runs under the lock), or
+    /// returns `None` once the queue is closed. `on_idle` runs, under the lock, whenever
+    /// the worker finds nothing to do before it sleeps.
+    pub(crate) fn wait(
+        &self,
+        on_take: impl Fn(&FrameRequest),
+        on_idle: impl Fn(),
+    ) -> Option<(u64, FrameRequest)> {
+        let mut job = self.job.lock().unwrap();
+        loop {
+            if self.is_closed() {
+                return None;
+            }
+            if let Some(j) = job.take() {
+                on_take(&j.1);
+                return Some(j);
+            }
+            on_idle();
+            job = self.wake.wait(job).unwrap();
+        }
+    }
+}
+
 struct Shared {
     /// Bumped by every request; rows of older requests are skipped.
     generation: AtomicU64,
-    job: Mutex<Option<(u64, FrameRequest)>>,
-    wake: Condvar,
+    queue: JobQueue,
     done: Mutex<Option<DisplayFrame>>,
     progress: Mutex<Progress>,
     rows_done: AtomicUsize,
     error: Mutex<Option<String>>,
     /// Preview height that fits the time budget on this machine (adapted as frames come).
     preview_height: AtomicUsize,
-    /// Set when the source is dropped: the worker ends.
-    closed: std::sync::atomic::AtomicBool,
     /// Whether still pictures get the supersampled stage.
     final_pass: std::sync::atomic::AtomicBool,
 }
@@ -308,14 +367,12 @@ impl CpuProgressive {
     pub fn new(settings: PreviewSettings, on_frame: Box<dyn Fn() + Send + Sync>) -> Self {
         let shared = Arc::new(Shared {
             generation: AtomicU64::new(0),
-            job: Mutex::new(None),
-            wake: Condvar::new(),
+            queue: JobQueue::new(),
             done: Mutex::new(None),
             progress: Mutex::new(Progress::default()),
             rows_done: AtomicUsize::new(0),
             error: Mutex::new(None),
             preview_height: AtomicUsize::new(settings.min_height),
-            closed: std::sync::atomic::AtomicBool::new(false),
             final_pass: std::sync::atomic::AtomicBool::new(true),
         });
         let worker_shared = shared.clone();
@@ -338,9 +395,8 @@ impl CpuProgressive {
 
 impl Drop for CpuProgressive {
     fn drop(&mut self) {
-        self.shared.closed.store(true, Ordering::SeqCst);
         self.shared.generation.fetch_add(1, Ordering::SeqCst);
-        self.shared.wake.notify_all();
+        self.shared.queue.close();
         if let Some(w) = self.worker.take() {
             let _ = w.join();
         }
@@ -360,8 +416,7 @@ impl FrameSource for CpuProgressive {
         let generation = self.next_generation;
         // Publish the generation first: rows of the old job stop as soon as they see it.
         self.shared.generation.store(generation, Ordering::SeqCst);
-        *self.shared.job.lock().unwrap() = Some((generation, request));
-        self.shared.wake.notify_all();
+        self.shared.queue.post(generation, request, || {});
         generation
     }
 
@@ -383,23 +438,14 @@ impl FrameSource for CpuProgressive {
 
 fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn() + Send + Sync)) {
     loop {
-        let (generation, request) = {
-            let mut job = shared.job.lock().unwrap();
-            loop {
-                if shared.closed.load(Ordering::SeqCst) {
-                    return;
-                }
-                if let Some(j) = job.take() {
-                    break j;
-                }
-                *shared.progress.lock().unwrap() = Progress::default();
-                job = shared.wake.wait(job).unwrap();
-            }
+        let Some((generation, request)) = shared.queue.wait(
+            |_| {},
+            || *shared.progress.lock().unwrap() = Progress::default(),
+        ) else {
+            return;
         };
-        let keep_going = || {
-            shared.generation.load(Ordering::Relaxed) == generation
-                && !shared.closed.load(Ordering::Relaxed)
-        };
+        let keep_going =
+            || shared.generation.load(Ordering::Relaxed) == generation && !shared.queue.is_closed();
         *shared.error.lock().unwrap() = None;
         let scene = &request.scene;
         let mut plan = plan_stages(
@@ -441,7 +487,7 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
             // faster than previews can be rendered, and cancelling each one would show
             // nothing at all. The newest request is taken up when this one is done, so
             // the picture lags by at most one preview. Refinement stages stop at once.
-            let open = || !shared.closed.load(Ordering::Relaxed);
+            let open = || !shared.queue.is_closed();
             let go: &(dyn Fn() -> bool + Sync) = if step.stage == Stage::Preview {
                 &open
             } else {

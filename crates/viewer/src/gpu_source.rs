@@ -20,11 +20,12 @@
 //! that lasts.
 
 use crate::backend::{
-    CpuProgressive, DisplayFrame, FrameRequest, FrameSource, PreviewSettings, Progress, Stage,
+    CpuProgressive, DisplayFrame, FrameRequest, FrameSource, JobQueue, PreviewSettings, Progress,
+    Stage,
 };
 use render::Renderer;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
-use std::sync::{Arc, Condvar, Mutex};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 type Repaint = Arc<dyn Fn() + Send + Sync>;
@@ -40,8 +41,7 @@ struct Fallback {
 
 struct Shared {
     /// The newest request not yet taken up by the worker.
-    job: Mutex<Option<(u64, FrameRequest)>>,
-    wake: Condvar,
+    queue: JobQueue,
     /// Raised by a request that supersedes the frame in flight (checked between bands).
     stop: AtomicBool,
     /// Whether the frame in flight was asked for while interacting (then it is finished).
@@ -55,7 +55,6 @@ struct Shared {
     fallback: Mutex<Option<Fallback>>,
     /// How many renderers were built (each compiles the shaders), for tests and the UI.
     builds: AtomicUsize,
-    closed: AtomicBool,
     /// Handed to the CPU fallback (the device renders the scene's spp in one pass).
     final_pass: AtomicBool,
 }
@@ -74,8 +73,7 @@ impl GpuSource {
     pub fn new(gpu: gpu::Gpu, on_frame: Box<dyn Fn() + Send + Sync>) -> Self {
         let device = gpu.describe();
         let shared = Arc::new(Shared {
-            job: Mutex::new(None),
-            wake: Condvar::new(),
+            queue: JobQueue::new(),
             stop: AtomicBool::new(false),
             in_flight_interacting: AtomicBool::new(false),
             latest: AtomicU64::new(0),
@@ -85,7 +83,6 @@ impl GpuSource {
             error: Mutex::new(None),
             fallback: Mutex::new(None),
             builds: AtomicUsize::new(0),
-            closed: AtomicBool::new(false),
             final_pass: AtomicBool::new(true),
         });
         let repaint: Repaint = Arc::from(on_frame);
@@ -121,9 +118,8 @@ impl GpuSource {
 
 impl Drop for GpuSource {
     fn drop(&mut self) {
-        self.shared.closed.store(true, Ordering::SeqCst);
         self.shared.stop.store(true, Ordering::SeqCst);
-        self.shared.wake.notify_all();
+        self.shared.queue.close();
         if let Some(w) = self.worker.take() {
             let _ = w.join();
         }
@@ -145,15 +141,13 @@ impl FrameSource for GpuSource {
         self.next_generation += 1;
         let generation = self.next_generation;
         self.shared.latest.store(generation, Ordering::SeqCst);
-        let mut job = self.shared.job.lock().unwrap();
-        *job = Some((generation, request));
         // Under the job lock: the worker clears the flag when it takes a job, so a stop
         // meant for the frame in flight never hits the next one.
-        if !self.shared.in_flight_interacting.load(Ordering::SeqCst) {
-            self.shared.stop.store(true, Ordering::SeqCst);
-        }
-        drop(job);
-        self.shared.wake.notify_all();
+        self.shared.queue.post(generation, request, || {
+            if !self.shared.in_flight_interacting.load(Ordering::SeqCst) {
+                self.shared.stop.store(true, Ordering::SeqCst);
+            }
+        });
         generation
     }
 
@@ -194,23 +188,19 @@ impl FrameSource for GpuSource {
 fn worker_loop(shared: &Shared, gpu: &gpu::Gpu, repaint: &Repaint) {
     let mut renderer: Option<gpu::GpuRenderer> = None;
     loop {
-        let (generation, request) = {
-            let mut job = shared.job.lock().unwrap();
-            loop {
-                if shared.closed.load(Ordering::SeqCst) {
-                    return;
-                }
-                if let Some(j) = job.take() {
-                    shared.stop.store(false, Ordering::SeqCst);
-                    shared
-                        .in_flight_interacting
-                        .store(j.1.interacting, Ordering::SeqCst);
-                    break j;
-                }
+        let Some((generation, request)) = shared.queue.wait(
+            |request| {
+                shared.stop.store(false, Ordering::SeqCst);
+                shared
+                    .in_flight_interacting
+                    .store(request.interacting, Ordering::SeqCst);
+            },
+            || {
                 shared.in_flight_interacting.store(false, Ordering::SeqCst);
                 *shared.progress.lock().unwrap() = Progress::default();
-                job = shared.wake.wait(job).unwrap();
-            }
+            },
+        ) else {
+            return;
         };
         let scene = &request.scene;
         let start = Instant::now();

@@ -1,0 +1,119 @@
+//! What every end-to-end test of the binary needs: running it from the workspace root,
+//! its output, fresh temporary directories, whether a GPU is there, and EXR channels
+//! read with the `exr` crate alone (independently of the renderer's writer).
+#![allow(dead_code)] // each test binary uses its own part
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The workspace root, where the tests run the binary (scene paths are relative to it).
+pub fn root() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+/// The command, from the workspace root, without the shard variables of a batch system
+/// (`gargantua animate` reads them) that the test's own environment may hold.
+pub fn command(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_gargantua"));
+    c.args(args).current_dir(root());
+    for k in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_COUNT",
+        "SLURM_ARRAY_TASK_MIN",
+        "JOB_COMPLETION_INDEX",
+        "GARGANTUA_SHARD_COUNT",
+    ] {
+        c.env_remove(k);
+    }
+    c
+}
+
+/// Runs the binary with extra environment variables.
+pub fn gargantua_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = command(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run gargantua")
+}
+
+pub fn gargantua(args: &[&str]) -> Output {
+    gargantua_env(args, &[])
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Panics with the exit code and stderr unless the run succeeded.
+pub fn assert_success(o: &Output) {
+    assert!(
+        o.status.success(),
+        "exit {:?}: {}",
+        o.status.code(),
+        stderr(o)
+    );
+}
+
+/// Runs the binary, asserts success, returns stdout.
+pub fn run_ok(args: &[&str]) -> String {
+    let o = gargantua(args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+/// An empty directory of this test process: `gargantua-{suite}-{name}-{pid}`.
+pub fn fresh_dir(suite: &str, name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gargantua-{suite}-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+pub fn s(p: &Path) -> String {
+    p.display().to_string()
+}
+
+/// Whether a GPU adapter exists (fails instead when GARGANTUA_REQUIRE_GPU=1).
+pub fn have_gpu() -> bool {
+    match gpu::Gpu::new() {
+        Ok(_) => true,
+        Err(e) => {
+            if std::env::var("GARGANTUA_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("GARGANTUA_REQUIRE_GPU=1 but {e}");
+            }
+            eprintln!("SKIPPED (no GPU adapter): {e}");
+            false
+        }
+    }
+}
+
+/// One channel of an EXR file's first layer, by name, as f32 (row-major, top row first).
+pub fn exr_channel(path: &Path, name: &str) -> Vec<f32> {
+    use exr::prelude::*;
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let list = image.layer_data.channel_data.list;
+    let names: Vec<String> = list.iter().map(|c| c.name.to_string()).collect();
+    let i = names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("no {name} channel in {names:?}"));
+    list[i].sample_data.values_as_f32().collect()
+}
+
+/// Linear RGB of an EXR frame.
+pub fn exr_rgb(path: &Path) -> Vec<[f32; 3]> {
+    let (r, g, b) = (
+        exr_channel(path, "R"),
+        exr_channel(path, "G"),
+        exr_channel(path, "B"),
+    );
+    (0..r.len()).map(|i| [r[i], g[i], b[i]]).collect()
+}
