@@ -22,6 +22,7 @@
 pub mod custom;
 pub mod elliptic;
 pub mod ellis;
+pub mod equatorial;
 pub mod expr;
 pub mod integrate;
 pub mod kerr_newman;
