@@ -15,6 +15,8 @@ pub mod adaptive;
 pub mod camera;
 pub mod emitters;
 pub mod fits;
+#[cfg(feature = "figure")]
+pub mod figure;
 pub mod formula;
 pub mod gas;
 pub mod hydrogen;
