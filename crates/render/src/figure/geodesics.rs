@@ -698,27 +698,22 @@ impl Figure<'_> {
                 ));
             }
         }
-        for &(d, _, r) in &f.photon {
-            let name = match d {
-                None => "photon sphere",
-                Some(Direction::Prograde) => "prograde photon orbit",
-                Some(Direction::Retrograde) => "retrograde photon orbit",
-            };
-            circles.push((
-                line(PHOTON.of(d), 0.95, 1.8 * s, Stroke::Dashed),
-                format!("{name}  r = {} M", fmt_num(r)),
-            ));
-        }
-        for &(d, _, r) in &f.isco {
-            let name = match d {
-                None => "ISCO",
-                Some(Direction::Prograde) => "prograde ISCO",
-                Some(Direction::Retrograde) => "retrograde ISCO",
-            };
-            circles.push((
-                line(ISCO.of(d), 0.95, ISCO_WIDTH * s, Stroke::Dotted),
-                format!("{name}  r = {} M", fmt_num(r)),
-            ));
+        let orbits = [
+            (&f.photon, "photon orbit", "photon sphere", &PHOTON, 1.8, Stroke::Dashed),
+            (&f.isco, "ISCO", "ISCO", &ISCO, ISCO_WIDTH, Stroke::Dotted),
+        ];
+        for (list, kind, single, colors, width, stroke) in orbits {
+            for &(d, _, r) in list {
+                let name = match d {
+                    None => single.to_string(),
+                    Some(Direction::Prograde) => format!("prograde {kind}"),
+                    Some(Direction::Retrograde) => format!("retrograde {kind}"),
+                };
+                circles.push((
+                    line(colors.of(d), 0.95, width * s, stroke),
+                    format!("{name}  r = {} M", fmt_num(r)),
+                ));
+            }
         }
         if matches!(self.spacetime, Spacetime::KerrNewman(kn) if kn.spin != 0.0)
             && !circles.is_empty()

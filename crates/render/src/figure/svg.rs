@@ -58,7 +58,8 @@ impl SvgCanvas {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}">"#,
+            // xml:space keeps the titles' double spaces, which XML would collapse.
+            r#"<svg xmlns="http://www.w3.org/2000/svg" xml:space="preserve" width="{w}" height="{h}" viewBox="0 0 {w} {h}">"#,
             w = self.width,
             h = self.height
         );
