@@ -49,6 +49,7 @@
 //! Limits: 1 ≤ n ≤ 12 (the normalisation uses factorials up to 23!, and higher shells are
 //! too large to be a useful test scene), 0 ≤ l < n, |m| ≤ l.
 
+use crate::quadrature::GaussLegendre;
 use std::f64::consts::PI;
 
 /// Largest principal quantum number accepted by [`Orbital::new`].
@@ -414,63 +415,6 @@ fn maximise_on_grid(f: impl Fn(f64) -> f64, a: f64, b: f64, samples: usize) -> f
     best.max(f(x))
 }
 
-/// Gauss–Legendre nodes and weights on [−1, 1], by Newton's method on P_n.
-struct GaussLegendre {
-    nodes: Vec<f64>,
-    weights: Vec<f64>,
-}
-
-impl GaussLegendre {
-    fn new(order: usize) -> Self {
-        let mut nodes = Vec::with_capacity(order);
-        let mut weights = Vec::with_capacity(order);
-        let nf = order as f64;
-        for i in 0..order {
-            // Tricomi's initial guess, then Newton.
-            let mut x = (PI * (i as f64 + 0.75) / (nf + 0.5)).cos();
-            let mut derivative = 1.0;
-            for _ in 0..100 {
-                let (p, dp) = legendre_and_derivative(order, x);
-                derivative = dp;
-                let dx = p / dp;
-                x -= dx;
-                if dx.abs() < 1e-16 {
-                    break;
-                }
-            }
-            let (_, dp) = legendre_and_derivative(order, x);
-            derivative = if dp.is_finite() { dp } else { derivative };
-            nodes.push(x);
-            weights.push(2.0 / ((1.0 - x * x) * derivative * derivative));
-        }
-        GaussLegendre { nodes, weights }
-    }
-
-    fn integrate(&self, a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
-        let half = 0.5 * (b - a);
-        let mid = 0.5 * (a + b);
-        self.nodes
-            .iter()
-            .zip(&self.weights)
-            .map(|(&x, &w)| w * f(mid + half * x))
-            .sum::<f64>()
-            * half
-    }
-}
-
-/// (P_n(x), P_n'(x)) by Bonnet's recurrence, for |x| < 1.
-fn legendre_and_derivative(order: usize, x: f64) -> (f64, f64) {
-    let (mut p0, mut p1) = (1.0, x);
-    for k in 2..=order {
-        let kf = k as f64;
-        let p2 = ((2.0 * kf - 1.0) * x * p1 - (kf - 1.0) * p0) / kf;
-        p0 = p1;
-        p1 = p2;
-    }
-    let nf = order as f64;
-    (p1, nf * (x * p1 - p0) / (x * x - 1.0))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -607,13 +551,9 @@ mod tests {
             let orbital = Orbital::new(n, l, 0, OrbitalKind::Complex).unwrap();
             let r_max = orbital.radius_containing(1.0 - 1e-12) * 1.5;
             let panels = (r_max / 0.25).ceil() as usize;
-            let width = r_max / panels as f64;
-            let mean: f64 = (0..panels)
-                .map(|i| {
-                    let a = i as f64 * width;
-                    rule.integrate(a, a + width, |r| r * orbital.radial_probability(r))
-                })
-                .sum();
+            let mean = rule.integrate_panels(0.0, r_max, panels, |r| {
+                r * orbital.radial_probability(r)
+            });
             let expected = (3.0 * (n * n) as f64 - (l * (l + 1)) as f64) / 2.0;
             assert!(
                 (mean - expected).abs() < 1e-8 * expected,
@@ -797,15 +737,7 @@ mod tests {
         for (n, l) in [(1, 0), (2, 1), (3, 2), (5, 0), (12, 11)] {
             let orbital = Orbital::new(n, l, 0, OrbitalKind::Real).unwrap();
             let radius = orbital.extent();
-            let panels = 4000;
-            let inside: f64 = (0..panels)
-                .map(|i| {
-                    let a = radius * i as f64 / panels as f64;
-                    rule.integrate(a, a + radius / panels as f64, |r| {
-                        orbital.radial_probability(r)
-                    })
-                })
-                .sum();
+            let inside = rule.integrate_panels(0.0, radius, 4000, |r| orbital.radial_probability(r));
             assert!(
                 (inside - EXTENT_FRACTION).abs() < 1e-10,
                 "n = {n}, l = {l}: {inside}"

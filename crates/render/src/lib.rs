@@ -8,7 +8,7 @@
 //! Modules: [`camera`] (pinhole in the observer's tetrad), [`emitters`] (volumetric and
 //! thin disks, hydrogen orbitals, radiative transfer), [`formula`] (the EHT code
 //! comparison's plasma in cgs units), [`sky`], [`noise`] (Perlin),
-//! [`shift`] (what a shift g does to blackbody light), [`thin_disk`] (Page–Thorne flux), [`hydrogen`] (|ψ_nlm|²), [`post`] (bloom,
+//! [`shift`] (what a shift g does to blackbody light), [`thin_disk`] (Page–Thorne flux), [`hydrogen`] (|ψ_nlm|²), [`quadrature`] (Gauss–Legendre), [`post`] (bloom,
 //! exposure), [`renderer`] (the parallel driver), [`output`] (PNG/EXR).
 
 pub mod adaptive;
@@ -23,6 +23,7 @@ pub mod noise_lanes;
 pub mod output;
 pub mod page_thorne;
 pub mod post;
+pub mod quadrature;
 pub mod renderer;
 pub mod reshade;
 pub mod shift;

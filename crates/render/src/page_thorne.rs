@@ -227,17 +227,15 @@ impl DiskFlux {
         r_in: f64,
         r_out: f64,
     ) -> Result<DiskFlux, String> {
-        if let Spacetime::KerrNewman(kn) = spacetime {
-            if kn.charge == 0.0 && kn.mass > 0.0 && kn.spin.abs() < kn.mass {
-                let spin = match direction {
-                    Direction::Prograde => kn.spin,
-                    Direction::Retrograde => -kn.spin,
-                } / kn.mass;
-                return ThinDisk::new(spin, Some(r_in / kn.mass)).map(|disk| DiskFlux::Kerr {
-                    disk,
-                    mass: kn.mass,
-                });
-            }
+        if let Some(kn) = spacetime.kerr_hole() {
+            let spin = match direction {
+                Direction::Prograde => kn.spin,
+                Direction::Retrograde => -kn.spin,
+            } / kn.mass;
+            return ThinDisk::new(spin, Some(r_in / kn.mass)).map(|disk| DiskFlux::Kerr {
+                disk,
+                mass: kn.mass,
+            });
         }
         let scale = spacetime.scale();
         PageThorneTable::new(|r| spacetime.equatorial(r), direction, r_in, r_out)
@@ -269,6 +267,7 @@ impl DiskFlux {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::quadrature::GaussLegendre;
 
     #[test]
     fn kerr_table_matches_the_closed_form() {
@@ -346,36 +345,9 @@ mod tests {
             let [e, l, om] = rn_orbit(r, q);
             (e.re - om.re * l.re) * l.eps
         };
-        let gauss16 = |a: f64, b: f64| {
-            // Nodes of P₁₆ by Newton's method.
-            let mut sum = 0.0;
-            for i in 0..16 {
-                let mut x = (PI * (i as f64 + 0.75) / 16.5).cos();
-                let mut dp = 1.0;
-                for _ in 0..100 {
-                    let (mut p0, mut p1) = (1.0, x);
-                    for k in 2..=16 {
-                        let kf = k as f64;
-                        (p0, p1) = (p1, ((2.0 * kf - 1.0) * x * p1 - (kf - 1.0) * p0) / kf);
-                    }
-                    dp = 16.0 * (x * p1 - p0) / (x * x - 1.0);
-                    let dx = p1 / dp;
-                    x -= dx;
-                    if dx.abs() < 1e-16 {
-                        break;
-                    }
-                }
-                let w = 2.0 / ((1.0 - x * x) * dp * dp);
-                sum += w * integrand(0.5 * (a + b) + 0.5 * (b - a) * x);
-            }
-            0.5 * (b - a) * sum
-        };
+        let rule = GaussLegendre::new(16);
         let exact = |r: f64| {
-            let panels = 400;
-            let h = (r - isco) / panels as f64;
-            let integral: f64 = (0..panels)
-                .map(|i| gauss16(isco + h * i as f64, isco + h * (i + 1) as f64))
-                .sum();
+            let integral = rule.integrate_panels(isco, r, 400, &integrand);
             let [e, l, om] = rn_orbit(r, q);
             -om.eps / (4.0 * PI * r * (e.re - om.re * l.re).powi(2)) * integral
         };

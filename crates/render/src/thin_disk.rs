@@ -50,6 +50,29 @@ pub fn isco_radius(spin: f64) -> f64 {
     3.0 + z2 - a.signum() * ((3.0 - z1).max(0.0) * (3.0 + z1 + 2.0 * z2)).sqrt()
 }
 
+/// The Newtonian (Shakura & Sunyaev 1973) flux shape r⁻³ (1 − √(r_in/r)), unnormalised:
+/// F = 3GMṀ/(8π r³) (1 − √(r_in/r)) with zero torque at r_in, the large-r limit of
+/// Page–Thorne. Negative inside r_in (callers clamp or cut there).
+pub fn shakura_sunyaev_shape(r: f64, r_in: f64) -> f64 {
+    r.powi(-3) * (1.0 - (r_in / r).sqrt())
+}
+
+/// Radius of the Shakura–Sunyaev flux maximum:
+/// d/dr [r⁻³(1 − √(r_in/r))] = 0 ⇔ 3 = (7/2)√(r_in/r) ⇔ r = 49 r_in/36.
+pub fn shakura_sunyaev_peak_radius(r_in: f64) -> f64 {
+    49.0 / 36.0 * r_in
+}
+
+/// The Shakura–Sunyaev flux F/F_max: 1 at [`shakura_sunyaev_peak_radius`], zero at and
+/// inside r_in.
+pub fn shakura_sunyaev_flux(r: f64, r_in: f64) -> f64 {
+    if r <= r_in {
+        0.0
+    } else {
+        shakura_sunyaev_shape(r, r_in) / shakura_sunyaev_shape(shakura_sunyaev_peak_radius(r_in), r_in)
+    }
+}
+
 /// Shape of the Newtonian (Shakura–Sunyaev) effective temperature,
 /// T ∝ [r⁻³ (1 − √(r_in/r))]^{1/4}, normalised to 1 at its peak r = 49 r_in/36; zero
 /// inside r_in. Any length unit, as long as r and r_in share it.
@@ -57,10 +80,7 @@ pub fn shakura_sunyaev_profile(r: f64, r_in: f64) -> f64 {
     if r.is_nan() || r_in.is_nan() || r <= r_in || r_in <= 0.0 {
         return 0.0;
     }
-    let shape = |radius: f64| (1.0 - (r_in / radius).sqrt()) / radius.powi(3);
-    // d/dr [r⁻³(1 − √(r_in/r))] = 0 ⇔ 3 = (7/2)√(r_in/r) ⇔ r = 49 r_in/36.
-    let peak = shape(49.0 * r_in / 36.0);
-    (shape(r) / peak).powf(0.25)
+    shakura_sunyaev_flux(r, r_in).powf(0.25)
 }
 
 /// A Novikov–Thorne disk around a Kerr hole of mass M = 1, from `r_in` outwards.
@@ -228,131 +248,36 @@ impl ThinDisk {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Forward-mode dual number: exact first derivatives of the orbit functions for the
-    /// integral form of the flux, so the check does not lean on finite differences.
-    #[derive(Clone, Copy, Debug)]
-    struct Dual {
-        v: f64,
-        d: f64,
-    }
-
-    impl Dual {
-        fn var(v: f64) -> Self {
-            Dual { v, d: 1.0 }
-        }
-        fn c(v: f64) -> Self {
-            Dual { v, d: 0.0 }
-        }
-        fn sqrt(self) -> Self {
-            let s = self.v.sqrt();
-            Dual {
-                v: s,
-                d: self.d / (2.0 * s),
-            }
-        }
-        fn powf(self, p: f64) -> Self {
-            Dual {
-                v: self.v.powf(p),
-                d: p * self.v.powf(p - 1.0) * self.d,
-            }
-        }
-    }
-
-    impl std::ops::Add for Dual {
-        type Output = Dual;
-        fn add(self, o: Dual) -> Dual {
-            Dual {
-                v: self.v + o.v,
-                d: self.d + o.d,
-            }
-        }
-    }
-    impl std::ops::Sub for Dual {
-        type Output = Dual;
-        fn sub(self, o: Dual) -> Dual {
-            Dual {
-                v: self.v - o.v,
-                d: self.d - o.d,
-            }
-        }
-    }
-    impl std::ops::Mul for Dual {
-        type Output = Dual;
-        fn mul(self, o: Dual) -> Dual {
-            Dual {
-                v: self.v * o.v,
-                d: self.d * o.v + self.v * o.d,
-            }
-        }
-    }
-    impl std::ops::Div for Dual {
-        type Output = Dual;
-        fn div(self, o: Dual) -> Dual {
-            Dual {
-                v: self.v / o.v,
-                d: (self.d * o.v - self.v * o.d) / (o.v * o.v),
-            }
-        }
-    }
+    use crate::quadrature::GaussLegendre;
+    use num_dual::{Dual64, DualNum};
 
     /// (E, L, Ω) of the circular equatorial Kerr orbit at r (Bardeen, Press & Teukolsky
     /// 1972 eqs. 2.12–2.13, upper signs, signed a), with their r-derivatives.
-    fn orbit(r: f64, a: f64) -> (Dual, Dual, Dual) {
-        let r = Dual::var(r);
-        let a = Dual::c(a);
+    /// Forward-mode dual numbers give exact first derivatives of the orbit functions for
+    /// the integral form of the flux, so the check does not lean on finite differences.
+    fn orbit(r: f64, a: f64) -> (Dual64, Dual64, Dual64) {
+        let c = Dual64::from_re;
+        let r = Dual64::from_re(r).derivative();
+        let a = c(a);
         let r12 = r.sqrt();
         let r32 = r * r12;
-        let root = (r32 - Dual::c(3.0) * r12 + Dual::c(2.0) * a).sqrt();
+        let root = (r32 - c(3.0) * r12 + c(2.0) * a).sqrt();
         let denom = r.powf(0.75) * root;
-        let e = (r32 - Dual::c(2.0) * r12 + a) / denom;
-        let l = (r * r - Dual::c(2.0) * a * r12 + a * a) / denom;
-        let omega = Dual::c(1.0) / (r32 + a);
+        let e = (r32 - c(2.0) * r12 + a) / denom;
+        let l = (r * r - c(2.0) * a * r12 + a * a) / denom;
+        let omega = c(1.0) / (r32 + a);
         (e, l, omega)
-    }
-
-    /// 16-point Gauss–Legendre on [a, b], nodes by Newton's method.
-    fn gauss_legendre(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
-        const ORDER: usize = 16;
-        let mut total = 0.0;
-        for i in 0..ORDER {
-            let mut x = (PI * (i as f64 + 0.75) / (ORDER as f64 + 0.5)).cos();
-            let mut dp = 1.0;
-            for _ in 0..100 {
-                let (mut p0, mut p1) = (1.0, x);
-                for k in 2..=ORDER {
-                    let kf = k as f64;
-                    (p0, p1) = (p1, ((2.0 * kf - 1.0) * x * p1 - (kf - 1.0) * p0) / kf);
-                }
-                dp = ORDER as f64 * (x * p1 - p0) / (x * x - 1.0);
-                let dx = p1 / dp;
-                x -= dx;
-                if dx.abs() < 1e-16 {
-                    break;
-                }
-            }
-            let w = 2.0 / ((1.0 - x * x) * dp * dp);
-            total += w * f(0.5 * (a + b) + 0.5 * (b - a) * x);
-        }
-        total * 0.5 * (b - a)
     }
 
     /// Page & Thorne eq. 11b integrated numerically from the orbit functions.
     fn flux_by_integral(a: f64, r_in: f64, r: f64) -> f64 {
-        let panels = 200;
-        let h = (r - r_in) / panels as f64;
-        let integral: f64 = (0..panels)
-            .map(|i| {
-                let lo = r_in + h * i as f64;
-                gauss_legendre(lo, lo + h, |s| {
-                    let (e, l, omega) = orbit(s, a);
-                    (e.v - omega.v * l.v) * l.d
-                })
-            })
-            .sum();
+        let integral = GaussLegendre::new(16).integrate_panels(r_in, r, 200, |s| {
+            let (e, l, omega) = orbit(s, a);
+            (e.re - omega.re * l.re) * l.eps
+        });
         let (e, l, omega) = orbit(r, a);
-        let redshift = e.v - omega.v * l.v;
-        -omega.d / (redshift * redshift) * integral / (4.0 * PI * r)
+        let redshift = e.re - omega.re * l.re;
+        -omega.eps / (redshift * redshift) * integral / (4.0 * PI * r)
     }
 
     fn relative(a: f64, b: f64) -> f64 {
@@ -375,7 +300,7 @@ mod tests {
             assert!((1.0 / (r.powf(1.5) + a) - omega).abs() < 1e-6, "a = {a}");
             // The ISCO is where E(r) is smallest.
             let e = |s: f64| orbit(s, a).0;
-            assert!(e(r).d.abs() < 1e-6, "a = {a}: dE/dr = {}", e(r).d);
+            assert!(e(r).eps.abs() < 1e-6, "a = {a}: dE/dr = {}", e(r).eps);
         }
         assert!((isco_radius(1.0) - 1.0).abs() < 1e-12);
         assert!((isco_radius(-1.0) - 9.0).abs() < 1e-12);
@@ -453,19 +378,12 @@ mod tests {
         for a in [0.0, 0.9, 0.998, -0.9] {
             let disk = ThinDisk::new(a, None).unwrap();
             let (lo, hi) = (disk.r_in().ln(), (disk.r_in() * 1e8).ln());
-            let panels = 2000;
-            let h = (hi - lo) / panels as f64;
-            let emitted: f64 = (0..panels)
-                .map(|i| {
-                    let u0 = lo + h * i as f64;
-                    gauss_legendre(u0, u0 + h, |u| {
-                        let r = u.exp();
-                        4.0 * PI * r * orbit(r, a).0.v * disk.flux(r) * r
-                    })
-                })
-                .sum::<f64>()
+            let emitted = GaussLegendre::new(16).integrate_panels(lo, hi, 2000, |u| {
+                let r = u.exp();
+                4.0 * PI * r * orbit(r, a).0.re * disk.flux(r) * r
+            })
                 + 1.5 / (disk.r_in() * 1e8); // Newtonian tail, ∫ 3/(2r²) dr
-            let binding = 1.0 - orbit(disk.r_in(), a).0.v;
+            let binding = 1.0 - orbit(disk.r_in(), a).0.re;
             assert!(
                 relative(emitted, binding) < 1e-6,
                 "a = {a}: {emitted} vs {binding}"

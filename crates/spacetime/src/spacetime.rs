@@ -238,6 +238,20 @@ impl Spacetime {
         })
     }
 
+    /// The Kerr black hole this spacetime is, if it is one: M > 0, no charge and a
+    /// horizon (|a| < M, with the rounding margin of [`KerrNewman::extremality`]) —
+    /// where Kerr's closed forms (Page–Thorne's flux, the closed-form ray tracer) apply.
+    pub fn kerr_hole(&self) -> Option<&KerrNewman> {
+        match self {
+            Spacetime::KerrNewman(kn)
+                if kn.mass > 0.0 && kn.charge == 0.0 && kn.extremality() > 0.0 =>
+            {
+                Some(kn)
+            }
+            _ => None,
+        }
+    }
+
     /// A short name of the family, for messages.
     pub fn name(&self) -> &'static str {
         match self {
