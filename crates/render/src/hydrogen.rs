@@ -551,9 +551,8 @@ mod tests {
             let orbital = Orbital::new(n, l, 0, OrbitalKind::Complex).unwrap();
             let r_max = orbital.radius_containing(1.0 - 1e-12) * 1.5;
             let panels = (r_max / 0.25).ceil() as usize;
-            let mean = rule.integrate_panels(0.0, r_max, panels, |r| {
-                r * orbital.radial_probability(r)
-            });
+            let mean =
+                rule.integrate_panels(0.0, r_max, panels, |r| r * orbital.radial_probability(r));
             let expected = (3.0 * (n * n) as f64 - (l * (l + 1)) as f64) / 2.0;
             assert!(
                 (mean - expected).abs() < 1e-8 * expected,
@@ -737,7 +736,8 @@ mod tests {
         for (n, l) in [(1, 0), (2, 1), (3, 2), (5, 0), (12, 11)] {
             let orbital = Orbital::new(n, l, 0, OrbitalKind::Real).unwrap();
             let radius = orbital.extent();
-            let inside = rule.integrate_panels(0.0, radius, 4000, |r| orbital.radial_probability(r));
+            let inside =
+                rule.integrate_panels(0.0, radius, 4000, |r| orbital.radial_probability(r));
             assert!(
                 (inside - EXTENT_FRACTION).abs() < 1e-10,
                 "n = {n}, l = {l}: {inside}"

@@ -87,11 +87,24 @@ mod tests {
         let inner = ((3.0 - 2.0 * (6.0f64 / 5.0).sqrt()) / 7.0).sqrt();
         let outer = ((3.0 + 2.0 * (6.0f64 / 5.0).sqrt()) / 7.0).sqrt();
         let (w_inner, w_outer) = ((18.0 + 30f64.sqrt()) / 36.0, (18.0 - 30f64.sqrt()) / 36.0);
-        let mut nodes: Vec<(f64, f64)> = rule.nodes.iter().copied().zip(rule.weights.iter().copied()).collect();
+        let mut nodes: Vec<(f64, f64)> = rule
+            .nodes
+            .iter()
+            .copied()
+            .zip(rule.weights.iter().copied())
+            .collect();
         nodes.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let expected = [(-outer, w_outer), (-inner, w_inner), (inner, w_inner), (outer, w_outer)];
+        let expected = [
+            (-outer, w_outer),
+            (-inner, w_inner),
+            (inner, w_inner),
+            (outer, w_outer),
+        ];
         for ((x, w), (ex, ew)) in nodes.iter().zip(expected) {
-            assert!((x - ex).abs() < 1e-15 && (w - ew).abs() < 1e-15, "{x}, {w} vs {ex}, {ew}");
+            assert!(
+                (x - ex).abs() < 1e-15 && (w - ew).abs() < 1e-15,
+                "{x}, {w} vs {ex}, {ew}"
+            );
         }
     }
 

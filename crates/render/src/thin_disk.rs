@@ -69,7 +69,8 @@ pub fn shakura_sunyaev_flux(r: f64, r_in: f64) -> f64 {
     if r <= r_in {
         0.0
     } else {
-        shakura_sunyaev_shape(r, r_in) / shakura_sunyaev_shape(shakura_sunyaev_peak_radius(r_in), r_in)
+        shakura_sunyaev_shape(r, r_in)
+            / shakura_sunyaev_shape(shakura_sunyaev_peak_radius(r_in), r_in)
     }
 }
 
@@ -381,8 +382,7 @@ mod tests {
             let emitted = GaussLegendre::new(16).integrate_panels(lo, hi, 2000, |u| {
                 let r = u.exp();
                 4.0 * PI * r * orbit(r, a).0.re * disk.flux(r) * r
-            })
-                + 1.5 / (disk.r_in() * 1e8); // Newtonian tail, ∫ 3/(2r²) dr
+            }) + 1.5 / (disk.r_in() * 1e8); // Newtonian tail, ∫ 3/(2r²) dr
             let binding = 1.0 - orbit(disk.r_in(), a).0.re;
             assert!(
                 relative(emitted, binding) < 1e-6,

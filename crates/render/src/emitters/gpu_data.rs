@@ -1,4 +1,3 @@
-
 //! Plain data for other back ends: the GPU crate uploads exactly these numbers and
 //! tables, so both back ends work from one set of emitter parameters.
 

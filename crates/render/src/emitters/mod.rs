@@ -42,8 +42,8 @@ pub use observer::{gas_redshift, PixelObserver};
 pub use orbital::OrbitalEmitter;
 pub use thin::ThinEmitter;
 pub use transfer::Accumulated;
-pub(crate) use volume::VolumeSample;
 pub use volume::VolumeDisk;
+pub(crate) use volume::VolumeSample;
 
 use crate::formula::FormulaPlasma;
 use crate::gas::GasMotion;

@@ -2,8 +2,8 @@
 //! ([`PixelObserver`]'s `max_step`), what each accepted step adds (`accept`), and the
 //! redshift factor g of the gas (Cunningham & Bardeen 1973; [`gas_redshift`]).
 
-use super::{lerp4, midplane_crossing, Accumulated, Emitters, VolumeDisk, VolumeSample};
 use super::MIN_TRANSMITTANCE;
+use super::{lerp4, midplane_crossing, Accumulated, Emitters, VolumeDisk, VolumeSample};
 use crate::gas::GasMotion;
 use spacetime::linalg::Vec4;
 use spacetime::{RayState, Spacetime, StepObserver};
@@ -68,7 +68,6 @@ impl GasShift {
         g.is_finite().then_some(g)
     }
 }
-
 
 /// Follows one backward ray: accumulates emission, limits steps inside emitters.
 pub struct PixelObserver<'a> {

@@ -131,16 +131,26 @@ mod tests {
         type Density = fn(f64, f64) -> f64;
         let states: [(u32, u32, i32, &str, Density); 4] = [
             (1, 0, 0, "real", |r, _| (-2.0 * r).exp() / PI),
-            (2, 1, 0, "real", |r, c| r * r * (-r).exp() * c * c / (32.0 * PI)),
-            (2, 1, 1, "complex", |r, c| r * r * (-r).exp() * (1.0 - c * c) / (64.0 * PI)),
+            (2, 1, 0, "real", |r, c| {
+                r * r * (-r).exp() * c * c / (32.0 * PI)
+            }),
+            (2, 1, 1, "complex", |r, c| {
+                r * r * (-r).exp() * (1.0 - c * c) / (64.0 * PI)
+            }),
             (3, 2, 0, "real", |r, c| {
-                let psi = r * r * (-r / 3.0).exp() * (3.0 * c * c - 1.0) / (81.0 * (6.0f64 * PI).sqrt());
+                let psi =
+                    r * r * (-r / 3.0).exp() * (3.0 * c * c - 1.0) / (81.0 * (6.0f64 * PI).sqrt());
                 psi * psi
             }),
         ];
         for (n, l, m, kind, density) in states {
             let orb = emitter(n, l, m, kind, bohr);
-            let points: [[f64; 3]; 4] = [[0.3, 0.4, 1.2], [2.0, -1.0, 0.5], [-3.5, 0.2, -4.0], [0.0, 0.0, 6.0]];
+            let points: [[f64; 3]; 4] = [
+                [0.3, 0.4, 1.2],
+                [2.0, -1.0, 0.5],
+                [-3.5, 0.2, -4.0],
+                [0.0, 0.0, 6.0],
+            ];
             for x in points {
                 let r = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
                 let expected = density(r, x[2] / r);
@@ -179,7 +189,11 @@ mod tests {
             x -= step;
         }
         let (s, tau) = (orb.brightness / orb.opacity, orb.opacity);
-        assert!((acc.transmittance / (-tau).exp() - 1.0).abs() < 1e-3, "{}", acc.transmittance);
+        assert!(
+            (acc.transmittance / (-tau).exp() - 1.0).abs() < 1e-3,
+            "{}",
+            acc.transmittance
+        );
         assert!((acc.bolometric - s * (1.0 - acc.transmittance)).abs() < 1e-12);
     }
 }

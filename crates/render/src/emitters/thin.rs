@@ -144,7 +144,10 @@ mod tests {
     /// F(12) = 1.168421e−5 in units of Ṁ c⁶/(G²M²); T_eff ∝ F^{1/4}.
     #[test]
     fn schwarzschild_flux_matches_page_thorne_values() {
-        let e = emitters(SpacetimeKind::Schwarzschild, InnerEdge::Named("isco".into()));
+        let e = emitters(
+            SpacetimeKind::Schwarzschild,
+            InnerEdge::Named("isco".into()),
+        );
         let thin = e.thin.as_ref().unwrap();
         assert!((thin.r_in - 6.0).abs() < 1e-9);
         assert!((thin.physical_flux(9.0) / 1.346312e-5 - 1.0).abs() < 1e-6);
@@ -182,7 +185,10 @@ mod tests {
     /// brightness under the bolometric law is F/F_max · g⁴, and nothing behind is seen.
     #[test]
     fn a_hit_adds_g_to_the_fourth_times_f_over_pi_and_ends_the_ray() {
-        let e = emitters(SpacetimeKind::Schwarzschild, InnerEdge::Named("isco".into()));
+        let e = emitters(
+            SpacetimeKind::Schwarzschild,
+            InnerEdge::Named("isco".into()),
+        );
         let thin = e.thin.as_ref().unwrap();
         let mut acc = Accumulated {
             transmittance: 0.5,
@@ -197,6 +203,9 @@ mod tests {
         // The colour is unit luminance (Rec. 709 weights) times the brightness.
         let luminance = 0.2126 * acc.rgb[0] + 0.7152 * acc.rgb[1] + 0.0722 * acc.rgb[2];
         let bright = 0.5 * thin.flux_and_temperature(9.0).0 * g.powi(4);
-        assert!((luminance / bright - 1.0).abs() < 1e-3, "{luminance} vs {bright}");
+        assert!(
+            (luminance / bright - 1.0).abs() < 1e-3,
+            "{luminance} vs {bright}"
+        );
     }
 }

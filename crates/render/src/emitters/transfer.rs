@@ -139,9 +139,15 @@ mod tests {
                 acc.add(source, 4.0, tau / n as f64, 0.8, 9.0);
             }
             let expected_t = (-tau as f64).exp();
-            assert!((acc.transmittance - expected_t).abs() < 1e-13, "τ = {tau}, n = {n}");
+            assert!(
+                (acc.transmittance - expected_t).abs() < 1e-13,
+                "τ = {tau}, n = {n}"
+            );
             for (c, s) in acc.rgb.iter().zip(source) {
-                assert!((c - s * (1.0 - expected_t)).abs() < 1e-12, "τ = {tau}, n = {n}");
+                assert!(
+                    (c - s * (1.0 - expected_t)).abs() < 1e-12,
+                    "τ = {tau}, n = {n}"
+                );
             }
             assert!((acc.bolometric - 4.0 * (1.0 - expected_t)).abs() < 1e-12);
             // The redshift and radius channels are weighted by the light added.
@@ -165,7 +171,10 @@ mod tests {
             }
             let expected = s * -(-tau as f64).exp_m1();
             for (acc, value) in [(phys, phys.intensity), (colour, colour.bolometric)] {
-                assert!((value / expected - 1.0).abs() < 1e-12, "τ = {tau}: {value} vs {expected}");
+                assert!(
+                    (value / expected - 1.0).abs() < 1e-12,
+                    "τ = {tau}: {value} vs {expected}"
+                );
                 assert!((acc.transmittance - (-tau as f64).exp()).abs() < 1e-14);
             }
             assert!((colour.rgb[0] - 0.5 * expected).abs() < 1e-12 * expected);

@@ -10,7 +10,6 @@ use crate::thin_disk::{shakura_sunyaev_peak_radius, shakura_sunyaev_shape};
 use scene::{CrossfadeBlend, Scene, TemperatureProfile};
 use spacetime::{Direction, Spacetime};
 
-
 /// The volumetric disk.
 #[derive(Clone, Debug)]
 pub struct VolumeDisk {
@@ -382,10 +381,16 @@ mod tests {
             let h = height(r);
             assert!((d.height(r) / h - 1.0).abs() < 1e-14, "H({r})");
             let exact = d.radial_exact(r)[0] * (-0.5 * zh * zh).exp();
-            assert!((exact / expected - 1.0).abs() < 1e-13, "r = {r}: {exact} vs {expected}");
+            assert!(
+                (exact / expected - 1.0).abs() < 1e-13,
+                "r = {r}: {exact} vs {expected}"
+            );
             // The interpolated table the renderer reads (4096 cells from r_in to r_max).
             let (smooth, _) = d.smooth_density(r, zh * h);
-            assert!((smooth / expected - 1.0).abs() < 1e-4, "r = {r}: {smooth} vs {expected}");
+            assert!(
+                (smooth / expected - 1.0).abs() < 1e-4,
+                "r = {r}: {smooth} vs {expected}"
+            );
         }
         assert_eq!(d.smooth_density(5.9, 0.0).0, 0.0);
         assert_eq!(d.smooth_density(20.0 + 3.0 * 4.0 + 0.1, 0.0).0, 0.0);
