@@ -22,8 +22,8 @@ pub fn gas_redshift(
     camera_energy: f64,
 ) -> Option<f64> {
     let omega = motion.omega(spacetime, r);
-    let shift = GasShift::at(spacetime, motion, pos, k, sheet, r, omega)?;
-    shift.g(Camera::Energy(camera_energy))
+    let energies = motion.photon_energies(spacetime, pos, k, sheet, r, omega)?;
+    GasShift::new(energies)?.g(Camera::Energy(camera_energy))
 }
 
 /// The photon's energy in the gas frame and in the local zero-angular-momentum frame at
@@ -43,19 +43,9 @@ enum Camera {
 }
 
 impl GasShift {
-    /// `None` where even the local observer is not timelike or the photon's energy in the
-    /// gas frame is not positive.
-    #[allow(clippy::too_many_arguments)]
-    fn at(
-        spacetime: &Spacetime,
-        motion: &GasMotion,
-        pos: &Vec4,
-        k: &Vec4,
-        sheet: f64,
-        r: f64,
-        omega: f64,
-    ) -> Option<GasShift> {
-        let (e_gas, e_local) = motion.photon_energies(spacetime, pos, k, sheet, r, omega)?;
+    /// From (E_gas, E_local) of [`GasMotion::photon_energies`]; `None` where the
+    /// photon's energy in the gas frame is not positive.
+    fn new((e_gas, e_local): (f64, f64)) -> Option<GasShift> {
         (e_gas > 0.0).then_some(GasShift { e_gas, e_local })
     }
 
@@ -118,26 +108,13 @@ impl<'a> PixelObserver<'a> {
         self
     }
 
-    /// Redshift factor g = (k·u)_cam / (k·u)_gas and E_gas at a point; with the
-    /// gravitational part dropped, g = D_cam (k·u)_local / (k·u)_gas (Doppler only: the
-    /// gas against its local ZAMO, times the camera against its local static observer).
-    fn redshift(&self, pos: &Vec4, k: &Vec4, sheet: f64, r: f64) -> Option<(f64, f64)> {
-        let omega = self.emitters.motion.omega(self.spacetime, r);
-        self.redshift_with_omega(pos, k, sheet, r, omega)
-    }
-
-    /// As [`Self::redshift`], with the gas's angular velocity at r (outside the ISCO)
-    /// already known.
-    fn redshift_with_omega(
-        &self,
-        pos: &Vec4,
-        k: &Vec4,
-        sheet: f64,
-        r: f64,
-        omega: f64,
-    ) -> Option<(f64, f64)> {
-        let motion = &self.emitters.motion;
-        let shift = GasShift::at(self.spacetime, motion, pos, k, sheet, r, omega)?;
+    /// Redshift factor g = (k·u)_cam / (k·u)_gas and the path energy at a point whose
+    /// photon energies (E_gas, E_local) are `energies` ([`GasMotion::photon_energies`]);
+    /// with the gravitational part dropped, g = D_cam (k·u)_local / (k·u)_gas (Doppler
+    /// only: the gas against its local ZAMO, times the camera against its local static
+    /// observer).
+    fn redshift(&self, energies: (f64, f64)) -> Option<(f64, f64)> {
+        let shift = GasShift::new(energies)?;
         let camera = if self.emitters.effects.gravitational_redshift {
             Camera::Energy(self.camera_energy)
         } else {
@@ -175,7 +152,11 @@ impl<'a> PixelObserver<'a> {
             return None;
         }
         let omega = self.emitters.motion.omega(self.spacetime, r);
-        let (g, e_gas) = self.redshift_with_omega(pos, k, sheet, r, omega)?;
+        let energies =
+            self.emitters
+                .motion
+                .photon_energies(self.spacetime, pos, k, sheet, r, omega)?;
+        let (g, e_gas) = self.redshift(energies)?;
         // Azimuth: Kerr–Schild x + iy = (r + ia) sinθ e^{iφ}, so φ = arg(x + iy) − arg(r + ia).
         let phi = match self.spacetime {
             Spacetime::KerrNewman(kn) => pos[2].atan2(pos[1]) - kn.spin.atan2(r),
@@ -347,7 +328,10 @@ impl StepObserver for PixelObserver<'_> {
         if let Some(thin) = &self.emitters.thin {
             if let Some((pos, k, r)) = midplane_crossing(self.spacetime, from, to, dlambda) {
                 if r >= thin.r_in && r <= thin.r_out {
-                    let Some((g, _)) = self.redshift(&pos, &k, 1.0, r) else {
+                    let motion = &self.emitters.motion;
+                    let omega = motion.omega(self.spacetime, r);
+                    let energies = motion.photon_energies(self.spacetime, &pos, &k, 1.0, r, omega);
+                    let Some((g, _)) = energies.and_then(|e| self.redshift(e)) else {
                         return true;
                     };
                     thin.shade(self.emitters, g, r, &mut self.acc);

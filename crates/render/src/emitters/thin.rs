@@ -140,14 +140,18 @@ mod tests {
         Emitters::new(&scene, &st).unwrap()
     }
 
+    fn schwarzschild_from_the_isco() -> Emitters {
+        emitters(
+            SpacetimeKind::Schwarzschild,
+            InnerEdge::Named("isco".into()),
+        )
+    }
+
     /// Page–Thorne at a = 0 from the ISCO (physics-values.md): F(9) = 1.346312e−5 and
     /// F(12) = 1.168421e−5 in units of Ṁ c⁶/(G²M²); T_eff ∝ F^{1/4}.
     #[test]
     fn schwarzschild_flux_matches_page_thorne_values() {
-        let e = emitters(
-            SpacetimeKind::Schwarzschild,
-            InnerEdge::Named("isco".into()),
-        );
+        let e = schwarzschild_from_the_isco();
         let thin = e.thin.as_ref().unwrap();
         assert!((thin.r_in - 6.0).abs() < 1e-9);
         assert!((thin.physical_flux(9.0) / 1.346312e-5 - 1.0).abs() < 1e-6);
@@ -185,10 +189,7 @@ mod tests {
     /// brightness under the bolometric law is F/F_max · g⁴, and nothing behind is seen.
     #[test]
     fn a_hit_adds_g_to_the_fourth_times_f_over_pi_and_ends_the_ray() {
-        let e = emitters(
-            SpacetimeKind::Schwarzschild,
-            InnerEdge::Named("isco".into()),
-        );
+        let e = schwarzschild_from_the_isco();
         let thin = e.thin.as_ref().unwrap();
         let mut acc = Accumulated {
             transmittance: 0.5,

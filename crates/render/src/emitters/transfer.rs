@@ -1,8 +1,10 @@
 //! The transfer sum along a backward ray (Rybicki & Lightman 1979, §1.4): a sample of
 //! optical depth Δτ behind transmittance T adds T (1 − e^{−Δτ}) of its source function
 //! and leaves T e^{−Δτ} for what lies behind it. Every emitter — the volumetric disk, the
-//! hydrogen cloud, the `[formula]` plasma and the opaque thin disk (Δτ = ∞) — goes
-//! through [`Accumulated::absorb`], the one place where that update is written.
+//! `[formula]` plasma and the opaque thin disk (Δτ = ∞) — goes through
+//! [`Accumulated::absorb`], the one place where that update is written; the hydrogen
+//! cloud's [`Accumulated::add_emission_colour`] is the same update in the rounding its
+//! pictures were made with (see there).
 
 /// What a ray accumulates.
 #[derive(Clone, Copy, Debug, Default)]
@@ -82,7 +84,13 @@ impl Accumulated {
     /// T · emitted for gas that does not absorb. g and r weight the redshift and radius
     /// channels by the light added.
     pub(crate) fn add_emission(&mut self, emitted: f64, dtau: f64, g: f64, r: f64) {
-        let added = self.absorb_emitted(emitted, dtau);
+        let before = self.transmittance;
+        let w = self.absorb(dtau);
+        let added = if dtau > 1e-8 {
+            w * emitted / dtau
+        } else {
+            before * emitted * (1.0 - 0.5 * dtau)
+        };
         self.intensity += added;
         self.g_sum += added * g;
         self.r_sum += added * r;
@@ -90,28 +98,25 @@ impl Accumulated {
     }
 
     /// [`Self::add_emission`] for an emitter drawn in a unit-luminance `colour` (the
-    /// hydrogen cloud): the light added, `emitted` (1 − e^{−Δτ})/Δτ through the
-    /// transmittance in front, goes to the colour and bolometric channels.
+    /// hydrogen cloud): `emitted` (1 − e^{−Δτ})/Δτ through the transmittance T in front
+    /// goes to the colour and bolometric channels, and T ← T e^{−Δτ}.
+    ///
+    /// The same update as [`Self::absorb`]'s, T − T (1 − e^{−Δτ}) = T e^{−Δτ}, kept in the
+    /// arithmetic the hydrogen pictures were made with: written through `absorb` it
+    /// rounds differently, and the EXRs of the hydrogen presets change in the last bit
+    /// of ~150 of their values (measured; their PNGs stay identical).
     pub(crate) fn add_emission_colour(&mut self, colour: [f32; 3], emitted: f64, dtau: f64) {
-        let added = self.absorb_emitted(emitted, dtau);
-        for (a, c) in self.rgb.iter_mut().zip(colour) {
-            *a += added * c as f64;
-        }
-        self.bolometric += added;
-    }
-
-    /// The light a sample of unattenuated intensity `emitted` and optical depth Δτ adds:
-    /// the weight w = T (1 − e^{−Δτ}) of [`Self::absorb`] times the source function
-    /// S = emitted/Δτ; below Δτ = 10⁻⁸, T · emitted (1 − Δτ/2), the same to O(Δτ²)
-    /// without dividing rounding by rounding.
-    fn absorb_emitted(&mut self, emitted: f64, dtau: f64) -> f64 {
-        let before = self.transmittance;
-        let w = self.absorb(dtau);
-        if dtau > 1e-8 {
-            w * emitted / dtau
+        let tr = self.transmittance;
+        let transmitted = if dtau > 1e-8 {
+            (1.0 - (-dtau).exp()) / dtau
         } else {
-            before * emitted * (1.0 - 0.5 * dtau)
+            1.0
+        };
+        for (a, c) in self.rgb.iter_mut().zip(colour) {
+            *a += tr * emitted * transmitted * c as f64;
         }
+        self.bolometric += tr * emitted * transmitted;
+        self.transmittance *= (-dtau).exp();
     }
 }
 
@@ -170,14 +175,18 @@ mod tests {
                 colour.add_emission_colour([0.5, 1.0, 0.25], s * dtau, dtau);
             }
             let expected = s * -(-tau as f64).exp_m1();
-            for (acc, value) in [(phys, phys.intensity), (colour, colour.bolometric)] {
+            // The colour form takes an optically thin sample's emission whole: O(Δτ).
+            for (acc, value, tolerance) in [
+                (phys, phys.intensity, 1e-12),
+                (colour, colour.bolometric, 1e-12 + dtau),
+            ] {
                 assert!(
-                    (value / expected - 1.0).abs() < 1e-12,
+                    (value / expected - 1.0).abs() < tolerance,
                     "τ = {tau}: {value} vs {expected}"
                 );
-                assert!((acc.transmittance - (-tau as f64).exp()).abs() < 1e-14);
+                assert!((acc.transmittance - (-tau as f64).exp()).abs() < 1e-13);
             }
-            assert!((colour.rgb[0] - 0.5 * expected).abs() < 1e-12 * expected);
+            assert!((colour.rgb[0] / (0.5 * expected) - 1.0).abs() < 1e-12 + dtau);
         }
         // A sample that does not absorb adds its emission through the transmittance in front.
         let mut acc = clear();
