@@ -878,3 +878,26 @@ fn mat3_vec(m: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
         m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
     ]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kerr_hole_is_kerr_with_a_horizon_and_nothing_else() {
+        assert!(Spacetime::kerr(1.0, 0.9).kerr_hole().is_some());
+        assert!(Spacetime::schwarzschild(2.0).kerr_hole().is_some());
+        assert!(Spacetime::kerr(1.0, -0.99).kerr_hole().is_some());
+        // Extremal (within rounding), over-spun, negative mass, charged, not Kerr–Newman.
+        assert!(Spacetime::kerr(1.0, 1.0).kerr_hole().is_none());
+        assert!(Spacetime::kerr(1.0, 1.5).kerr_hole().is_none());
+        assert!(Spacetime::kerr(-1.0, 0.0).kerr_hole().is_none());
+        let charged = KerrNewman {
+            mass: 1.0,
+            spin: 0.3,
+            charge: 0.2,
+        };
+        assert!(Spacetime::KerrNewman(charged).kerr_hole().is_none());
+        assert!(Spacetime::Flat.kerr_hole().is_none());
+    }
+}
