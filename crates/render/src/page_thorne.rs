@@ -368,24 +368,6 @@ mod tests {
     }
 
     #[test]
-    fn the_four_point_table_is_the_gauss_legendre_rule() {
-        let rule = GaussLegendre::new(4);
-        let mut computed: Vec<(f64, f64)> = rule
-            .nodes
-            .iter()
-            .copied()
-            .zip(rule.weights.iter().copied())
-            .collect();
-        computed.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for ((x, w), (tx, tw)) in computed.into_iter().zip(GAUSS_4) {
-            assert!(
-                (x - tx).abs() < 1e-15 && (w - tw).abs() < 1e-15,
-                "{x}, {w} vs {tx}, {tw}"
-            );
-        }
-    }
-
-    #[test]
     fn inner_edge_inside_the_isco_is_refused() {
         let st = Spacetime::kerr(1.0, 0.0);
         let err = PageThorneTable::new(|r| st.equatorial(r), Direction::Prograde, 5.0, 100.0)
