@@ -238,6 +238,20 @@ impl Spacetime {
         })
     }
 
+    /// The Kerr black hole this spacetime is, if it is one: M > 0, no charge and a
+    /// horizon (|a| < M, with the rounding margin of [`KerrNewman::extremality`]) —
+    /// where Kerr's closed forms (Page–Thorne's flux, the closed-form ray tracer) apply.
+    pub fn kerr_hole(&self) -> Option<&KerrNewman> {
+        match self {
+            Spacetime::KerrNewman(kn)
+                if kn.mass > 0.0 && kn.charge == 0.0 && kn.extremality() > 0.0 =>
+            {
+                Some(kn)
+            }
+            _ => None,
+        }
+    }
+
     /// A short name of the family, for messages.
     pub fn name(&self) -> &'static str {
         match self {
@@ -882,4 +896,27 @@ fn mat3_vec(m: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
         m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
         m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kerr_hole_is_kerr_with_a_horizon_and_nothing_else() {
+        assert!(Spacetime::kerr(1.0, 0.9).kerr_hole().is_some());
+        assert!(Spacetime::schwarzschild(2.0).kerr_hole().is_some());
+        assert!(Spacetime::kerr(1.0, -0.99).kerr_hole().is_some());
+        // Extremal (within rounding), over-spun, negative mass, charged, not Kerr–Newman.
+        assert!(Spacetime::kerr(1.0, 1.0).kerr_hole().is_none());
+        assert!(Spacetime::kerr(1.0, 1.5).kerr_hole().is_none());
+        assert!(Spacetime::kerr(-1.0, 0.0).kerr_hole().is_none());
+        let charged = KerrNewman {
+            mass: 1.0,
+            spin: 0.3,
+            charge: 0.2,
+        };
+        assert!(Spacetime::KerrNewman(charged).kerr_hole().is_none());
+        assert!(Spacetime::Flat.kerr_hole().is_none());
+    }
 }
