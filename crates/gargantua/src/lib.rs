@@ -111,9 +111,18 @@ pub fn stats_json(
         "rays": st.rays, "steps_total": st.steps,
         "steps_mean": if st.rays > 0 { st.steps as f64 / st.rays as f64 } else { 0.0 },
         "seconds": seconds, "rays_per_second": st.rays as f64 / seconds.max(1e-9),
-        "nan_pixels": st.nan_pixels, "fates": st.fates, "notes": notes,
+        "nan_pixels": st.nan_pixels, "fates": fates_json(&st.fates), "notes": notes,
         "refined_pixels": st.refined, "refined_spp": st.refined_spp,
     })
+}
+
+/// The fates met, as a JSON object from name to count (kinds no ray met are left out).
+fn fates_json(fates: &render::FateCounts) -> serde_json::Value {
+    fates
+        .met()
+        .map(|(kind, n)| (kind.name().to_string(), serde_json::Value::from(n)))
+        .collect::<serde_json::Map<_, _>>()
+        .into()
 }
 
 /// Which back end renders.

@@ -307,37 +307,13 @@ mod tests {
 
     #[test]
     fn post_shader_compiles() {
-        let source = crate::shaders::post_source();
-        let module = match naga::front::wgsl::parse_str(&source) {
-            Ok(m) => m,
-            Err(e) => panic!("{}", e.emit_to_string(&source)),
-        };
-        if let Err(e) = naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::default(),
-        )
-        .validate(&module)
-        {
-            panic!("{}", e.emit_to_string(&source));
-        }
+        crate::shaders::validated(&crate::shaders::post_source());
     }
 
     /// The offsets naga assigns when it compiles the real shader source.
     #[test]
     fn naga_agrees_with_the_rust_offsets() {
-        let source = crate::shaders::trace_source();
-        let module = match naga::front::wgsl::parse_str(&source) {
-            Ok(m) => m,
-            Err(e) => panic!("{}", e.emit_to_string(&source)),
-        };
-        if let Err(e) = naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::default(),
-        )
-        .validate(&module)
-        {
-            panic!("{}", e.emit_to_string(&source));
-        }
+        let module = crate::shaders::validated(&crate::shaders::trace_source());
         let mut checked = 0;
         for (_, ty) in module.types.iter() {
             let (Some(name), naga::TypeInner::Struct { members, span }) = (&ty.name, &ty.inner)

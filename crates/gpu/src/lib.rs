@@ -24,6 +24,7 @@
 //! - User-typed (custom) metrics are not supported here: [`GpuRenderer::new`] returns
 //!   [`GpuError::Unsupported`], and the caller renders on the CPU.
 
+pub mod constants;
 pub mod layout;
 pub mod probe;
 pub mod scene_data;

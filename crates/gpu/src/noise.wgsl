@@ -11,11 +11,11 @@ var<private> GRADIENTS: array<vec3<f32>, 16> = array<vec3<f32>, 16>(
     vec3<f32>(1.0, 1.0, 0.0), vec3<f32>(0.0, -1.0, 1.0), vec3<f32>(-1.0, 1.0, 0.0), vec3<f32>(0.0, -1.0, -1.0),
 );
 
-// render::noise::OCTAVE_OFFSET (f32-exact constants).
-const OCTAVE_OFFSET: vec3<f32> = vec3<f32>(0.618034, 0.38196602, 0.7548777);
+// OCTAVE_OFFSET (render::noise::OCTAVE_OFFSET) and PERMUTATION_MASK come from
+// crates/gpu/src/constants.rs.
 
 fn perm(i: u32) -> u32 {
-    let j = i & 255u;
+    let j = i & PERMUTATION_MASK;
     let word = P.perm[j >> 4u][(j >> 2u) & 3u];
     return (word >> ((j & 3u) * 8u)) & 255u;
 }
@@ -73,7 +73,9 @@ fn noise_periodic_x(p: vec3<f32>, period: i32) -> f32 {
     let iy = i32(fl.y);
     let iz = i32(fl.z);
     let frac = p - fl;
-    return lattice(frac, u32(x0 & 255), u32(x1 & 255), u32(iy & 255), u32(iz & 255));
+    // u32(i32) keeps the bits (two's complement), so the mask wraps negative cells too.
+    let m = PERMUTATION_MASK;
+    return lattice(frac, u32(x0) & m, u32(x1) & m, u32(iy) & m, u32(iz) & m);
 }
 
 // Normalised fBm, periodic in x: octave i samples noise(p·λ^i + i·OCTAVE_OFFSET) with

@@ -49,7 +49,7 @@ fn bright_pass(px: vec3<f32>) -> vec3<f32> {
     return c * w;
 }
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WORKGROUP_SIZE, WORKGROUP_SIZE, 1)
 fn prepare(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = pixel_index(gid);
     if (i < 0) {
@@ -64,7 +64,7 @@ fn prepare(@builtin(global_invocation_id) gid: vec3<u32>) {
     bloom_a[i] = vec4<f32>(bright_pass(c), 0.0);
 }
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WORKGROUP_SIZE, WORKGROUP_SIZE, 1)
 fn blur_h(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = pixel_index(gid);
     if (i < 0) {
@@ -82,7 +82,7 @@ fn blur_h(@builtin(global_invocation_id) gid: vec3<u32>) {
     bloom_b[i] = vec4<f32>(sum, 0.0);
 }
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WORKGROUP_SIZE, WORKGROUP_SIZE, 1)
 fn blur_v(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = pixel_index(gid);
     if (i < 0) {
@@ -132,10 +132,10 @@ fn clip_to_unit_cube(c: vec3<f32>) -> vec3<f32> {
 }
 
 fn tone_map(c: vec3<f32>) -> vec3<f32> {
-    if (Q.tone == 0u) {
+    if (Q.tone == TONE_ACES) {
         return vec3<f32>(aces(c.x), aces(c.y), aces(c.z));
     }
-    if (Q.tone == 1u) {
+    if (Q.tone == TONE_REINHARD) {
         let l = rec709_luminance(c);
         if (!(l > 0.0)) {
             return vec3<f32>(0.0);
@@ -148,7 +148,7 @@ fn tone_map(c: vec3<f32>) -> vec3<f32> {
     return clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
 }
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WORKGROUP_SIZE, WORKGROUP_SIZE, 1)
 fn combine(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = pixel_index(gid);
     if (i < 0) {

@@ -1,10 +1,14 @@
 //! The GPU renderer: buffers, pipelines, tiled dispatch, read-back, post-processing.
 
+use crate::constants::{
+    COUNTERS, COUNTER_NAN, COUNTER_STEPS, TONE_ACES, TONE_NONE, TONE_REINHARD, WORKGROUP_SIZE,
+};
 use crate::context::{Gpu, GpuError};
 use crate::layout::{Params, PostParams, Tile};
 use crate::scene_data::{self, SceneData};
 use render::renderer::{Frame, Stats};
 use scene::{Channel, PostSection, ToneMapKind};
+use spacetime::FateKind;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 use wgpu::util::DeviceExt;
@@ -14,6 +18,11 @@ use wgpu::util::DeviceExt;
 const TARGET_DISPATCH: Duration = Duration::from_millis(150);
 /// Rows of the first band, before the first timing is known.
 const FIRST_BAND_RAYS: usize = 4096;
+/// Bytes of the trace's counters (`constants::COUNTERS` words).
+const COUNTER_BYTES: u64 = COUNTERS as u64 * 4;
+
+/// The counters of one band, indexed as the shader's `counters`.
+type Counters = [u32; COUNTERS as usize];
 
 /// How a render ended.
 pub enum Outcome {
@@ -100,23 +109,42 @@ fn bind(
     })
 }
 
-fn storage(device: &wgpu::Device, label: &str, data: &[[f32; 4]]) -> wgpu::Buffer {
+/// A buffer holding `contents` from the start.
+fn upload(
+    device: &wgpu::Device,
+    label: &str,
+    contents: &[u8],
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
     device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some(label),
-        contents: bytemuck::cast_slice(data),
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        contents,
+        usage,
     })
 }
 
-fn film_buffer(device: &wgpu::Device, label: &str, pixels: usize) -> wgpu::Buffer {
+fn storage(device: &wgpu::Device, label: &str, data: &[[f32; 4]]) -> wgpu::Buffer {
+    let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+    upload(device, label, bytemuck::cast_slice(data), usage)
+}
+
+/// A buffer of `bytes`, not initialised.
+fn buffer(device: &wgpu::Device, label: &str, bytes: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
-        size: (pixels.max(1) * 16) as u64,
-        usage: wgpu::BufferUsages::STORAGE
-            | wgpu::BufferUsages::COPY_SRC
-            | wgpu::BufferUsages::COPY_DST,
+        size: bytes,
+        usage,
         mapped_at_creation: false,
     })
+}
+
+/// Storage the device writes and the host copies from and to.
+const STORAGE_RW: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
+    .union(wgpu::BufferUsages::COPY_SRC)
+    .union(wgpu::BufferUsages::COPY_DST);
+
+fn film_buffer(device: &wgpu::Device, label: &str, pixels: usize) -> wgpu::Buffer {
+    buffer(device, label, (pixels.max(1) * 16) as u64, STORAGE_RW)
 }
 
 fn pipelines(
@@ -173,36 +201,18 @@ impl GpuRenderer {
                 limit >> 20
             )));
         }
-        let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("params"),
-            contents: bytemuck::bytes_of(&data.params),
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        });
-        let tile_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("tile"),
-            size: std::mem::size_of::<Tile>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+        let params = upload(&device, "params", bytemuck::bytes_of(&data.params), uniform);
+        let tile_size = std::mem::size_of::<Tile>() as u64;
+        let tile_buffer = buffer(&device, "tile", tile_size, uniform);
         let tables = storage(&device, "tables", &data.tables);
         let blackbody = storage(&device, "blackbody", &data.blackbody);
         let sky = storage(&device, "sky", &data.sky_pixels);
         let film_rgb = film_buffer(&device, "film rgb", pixels);
         let film_aux = film_buffer(&device, "film aux", pixels);
-        let counters = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("counters"),
-            size: 32,
-            usage: wgpu::BufferUsages::STORAGE
-                | wgpu::BufferUsages::COPY_SRC
-                | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let counters_read = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("counters read"),
-            size: 32,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let counters = buffer(&device, "counters", COUNTER_BYTES, STORAGE_RW);
+        let read_back = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
+        let counters_read = buffer(&device, "counters read", COUNTER_BYTES, read_back);
         let trace_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("trace"),
             entries: &[
@@ -343,7 +353,7 @@ impl GpuRenderer {
     }
 
     /// Traces one band of rows and waits for it; returns the band's counters.
-    fn trace_band(&self, y0: usize, rows: usize, refine: u32) -> Result<[u32; 8], GpuError> {
+    fn trace_band(&self, y0: usize, rows: usize, refine: u32) -> Result<Counters, GpuError> {
         let tile = Tile {
             y0: y0 as u32,
             rows: rows as u32,
@@ -364,15 +374,15 @@ impl GpuRenderer {
             pass.set_pipeline(&self.trace_pipeline);
             pass.set_bind_group(0, &self.trace_bind, &[]);
             pass.dispatch_workgroups(
-                (self.width as u32).div_ceil(8),
-                (rows as u32).div_ceil(8),
+                (self.width as u32).div_ceil(WORKGROUP_SIZE),
+                (rows as u32).div_ceil(WORKGROUP_SIZE),
                 1,
             );
         }
-        enc.copy_buffer_to_buffer(&self.counters, 0, &self.counters_read, 0, 32);
+        enc.copy_buffer_to_buffer(&self.counters, 0, &self.counters_read, 0, COUNTER_BYTES);
         self.queue.submit([enc.finish()]);
-        let words = self.read(&self.counters_read, 32)?;
-        let mut out = [0u32; 8];
+        let words = self.read(&self.counters_read, COUNTER_BYTES)?;
+        let mut out: Counters = [0; COUNTERS as usize];
         out.copy_from_slice(&words);
         Ok(out)
     }
@@ -400,12 +410,8 @@ impl GpuRenderer {
     /// Copies a device buffer of `pixels` vec4 texels back to the host.
     fn read_texels(&self, src: &wgpu::Buffer) -> Result<Vec<[f32; 4]>, GpuError> {
         let bytes = (self.width * self.height).max(1) as u64 * 16;
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("staging"),
-            size: bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let read_back = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
+        let staging = buffer(&self.device, "staging", bytes, read_back);
         let mut enc = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
@@ -446,14 +452,6 @@ impl GpuRenderer {
             spp: self.spp,
             ..Default::default()
         };
-        let names = [
-            "horizon",
-            "escaped",
-            "singularity",
-            "max_steps",
-            "absorbed",
-            "error",
-        ];
         let mut y = 0;
         while y < self.height {
             if stop.load(Ordering::Relaxed) {
@@ -475,20 +473,19 @@ impl GpuRenderer {
             let ideal = (TARGET_DISPATCH.as_secs_f64() / per_row.max(1e-9)) as usize;
             self.band_rows
                 .set(ideal.clamp(1, (4 * rows).max(1)).min(self.height.max(1)));
-            for (i, name) in names.iter().enumerate() {
-                if c[i] > 0 {
-                    *stats.fates.entry((*name).into()).or_insert(0) += c[i] as u64;
-                }
+            // The first counters are the rays by fate code (`counters[res.fate]`).
+            let mut band = render::FateCounts::default();
+            for kind in FateKind::ALL {
+                band[kind] = c[kind.code()] as u64;
             }
-            let counted = c[..6].iter().map(|&v| v as u64).sum::<u64>();
+            let counted = band.total();
             // A ray that never reached its fate (a driver cut its loop short) counts as
             // an error, so the statistics show it.
-            if counted < want {
-                *stats.fates.entry("error".into()).or_insert(0) += want - counted;
-            }
+            band[FateKind::Error] += want.saturating_sub(counted);
+            stats.fates.add(&band);
             stats.rays += counted.max(want);
-            stats.steps += c[6] as u64;
-            stats.nan_pixels += c[7] as u64;
+            stats.steps += c[COUNTER_STEPS as usize] as u64;
+            stats.nan_pixels += c[COUNTER_NAN as usize] as u64;
             y += rows;
             progress(y);
         }
@@ -605,9 +602,9 @@ impl GpuRenderer {
             height: self.height as u32,
             kernel_len: kernel.len() as u32,
             tone: match post.tone_map {
-                ToneMapKind::Aces => 0,
-                ToneMapKind::Reinhard => 1,
-                ToneMapKind::None => 2,
+                ToneMapKind::Aces => TONE_ACES,
+                ToneMapKind::Reinhard => TONE_REINHARD,
+                ToneMapKind::None => TONE_NONE,
             },
             exposure_scale: (post.exposure as f32).exp2(),
             threshold: b.threshold as f32,
@@ -623,20 +620,18 @@ impl GpuRenderer {
             _pad1: 0,
         };
         let pixels = self.width * self.height;
-        let uniform = self
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("post params"),
-                contents: bytemuck::bytes_of(&q),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-        let kernel_buf = self
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("kernel"),
-                contents: bytemuck::cast_slice(&kernel),
-                usage: wgpu::BufferUsages::STORAGE,
-            });
+        let uniform = upload(
+            &self.device,
+            "post params",
+            bytemuck::bytes_of(&q),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let kernel_buf = upload(
+            &self.device,
+            "kernel",
+            bytemuck::cast_slice(&kernel),
+            wgpu::BufferUsages::STORAGE,
+        );
         let base = film_buffer(&self.device, "base", pixels);
         let bloom_a = film_buffer(&self.device, "bloom a", pixels);
         let bloom_b = film_buffer(&self.device, "bloom b", pixels);
@@ -656,8 +651,8 @@ impl GpuRenderer {
             ],
         );
         let (gx, gy) = (
-            (self.width as u32).div_ceil(8),
-            (self.height as u32).div_ceil(8),
+            (self.width as u32).div_ceil(WORKGROUP_SIZE),
+            (self.height as u32).div_ceil(WORKGROUP_SIZE),
         );
         let mut enc = self
             .device

@@ -2,6 +2,7 @@
 //! (`render::Renderer`: its camera, emitters, skies and integration settings), so the
 //! two back ends start from the very same numbers.
 
+use crate::constants::*;
 use crate::layout::Params;
 use crate::GpuError;
 use render::emitters::{VolumeDiskData, T_REF};
@@ -125,15 +126,15 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
     let st = &renderer.spacetime;
     let mut p: Params = bytemuck::Zeroable::zeroed();
     match st {
-        Spacetime::Flat => p.metric = 0,
+        Spacetime::Flat => p.metric = METRIC_FLAT,
         Spacetime::KerrNewman(kn) => {
-            p.metric = 1;
+            p.metric = METRIC_KERR_NEWMAN;
             p.mass = kn.mass as f32;
             p.spin = kn.spin as f32;
             p.charge = kn.charge as f32;
         }
         Spacetime::Ellis(e) => {
-            p.metric = 2;
+            p.metric = METRIC_ELLIS;
             p.throat = e.throat as f32;
         }
         Spacetime::Custom(_) => unreachable!("refused by `unsupported`"),
@@ -213,13 +214,13 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
     p.t_ref = T_REF as f32;
     let mut flags = 0u32;
     if em.effects.beaming {
-        flags |= 8;
+        flags |= FLAG_BEAMING;
     }
     if em.effects.color_shift {
-        flags |= 16;
+        flags |= FLAG_COLOR_SHIFT;
     }
     if em.effects.gravitational_redshift {
-        flags |= 32;
+        flags |= FLAG_GRAV_REDSHIFT;
     }
     // The sky's shift uses the same three switches as the emitters (Renderer::render_row).
     if renderer.sky_effects()
@@ -234,7 +235,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
         ));
     }
     if em.effects.shift_law == scene::ShiftLaw::Spectral {
-        flags |= 256; // FLAG_SPECTRAL
+        flags |= FLAG_SPECTRAL;
     }
     let grey = table.lookup(render::sky::GREY_SKY_KELVIN);
     let grey_ln_y = table.ln_luminance_interp(render::sky::GREY_SKY_KELVIN);
@@ -242,7 +243,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
     p.vol_ln_y_ref = table.ln_luminance_interp(T_REF) as f32;
     let mut tables: Vec<[f32; 4]> = Vec::new();
     if let Some(vol) = &em.volume {
-        flags |= 1;
+        flags |= FLAG_VOLUME;
         let d: VolumeDiskData = vol.data();
         let cells = d.table.len() - 1;
         p.vol_cells = cells as u32;
@@ -269,7 +270,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
         if d.light_travel_time && d.rotate && d.noise.is_some() {
             // Crossfade::new at t_camera + Δt, split so that f32 only carries Δt:
             // floor(k(t + Δt)) = floor(kt) + floor(frac(kt) + kΔt) exactly.
-            flags |= 128;
+            flags |= FLAG_LIGHT_TRAVEL;
             let kt = d.crossfade_rate * d.time;
             p.ltt_rate = d.crossfade_rate as f32;
             p.ltt_frac = (kt - kt.floor()) as f32;
@@ -277,7 +278,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
             p.ltt_linear = (d.crossfade_blend == scene::CrossfadeBlend::Linear) as u32;
         }
         if let Some(n) = &d.noise {
-            flags |= 64;
+            flags |= FLAG_NOISE;
             p.noise_octaves = n.octaves;
             p.noise_cells_phi = n.cells_phi;
             p.noise_scale_r = n.scale_r as f32;
@@ -291,7 +292,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
         }
     }
     if let Some(thin) = &em.thin {
-        flags |= 2;
+        flags |= FLAG_THIN;
         let d = thin.data();
         p.thin_offset = tables.len() as u32;
         p.thin_cells = THIN_CELLS as u32;
@@ -310,7 +311,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
         p.thin_brightness = d.brightness as f32;
     }
     if let Some(orb) = &em.orbital {
-        flags |= 4;
+        flags |= FLAG_ORBITAL;
         let d = orb.data(table);
         p.orb_n = d.n;
         p.orb_l = d.l;
@@ -342,9 +343,9 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
     let mut sky_pixels: Vec<[f32; 4]> = Vec::new();
     for (k, sky) in renderer.skies().iter().enumerate() {
         match sky.data() {
-            SkyData::Black => p.sky_kind[k] = 0,
+            SkyData::Black => p.sky_kind[k] = SKY_BLACK,
             SkyData::Uniform(b) => {
-                p.sky_kind[k] = 1;
+                p.sky_kind[k] = SKY_UNIFORM;
                 p.sky_brightness[k] = b as f32;
             }
             SkyData::Stars {
@@ -354,7 +355,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
                 seed,
                 brightness,
             } => {
-                p.sky_kind[k] = 2;
+                p.sky_kind[k] = SKY_STARS;
                 p.sky_cells[k] = cells;
                 p.sky_probability[k] = probability as f32;
                 p.sky_sigma[k] = sigma as f32;
@@ -367,7 +368,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
                 pixels,
                 brightness,
             } => {
-                p.sky_kind[k] = 3;
+                p.sky_kind[k] = SKY_IMAGE;
                 p.sky_width[k] = width as u32;
                 p.sky_height[k] = height as u32;
                 p.sky_offset[k] = sky_pixels.len() as u32;

@@ -542,8 +542,8 @@ fn ill_conditioned_observers_within_the_cpus_own_spread() {
         let fates_differ: u64 = cpu
             .stats
             .fates
-            .iter()
-            .map(|(k, &v)| v.abs_diff(*gpu_film.stats.fates.get(k).unwrap_or(&0)))
+            .met()
+            .map(|(k, v)| v.abs_diff(gpu_film.stats.fates[k]))
             .sum();
         assert!(
             fates_differ * 1000 <= cpu.stats.rays,

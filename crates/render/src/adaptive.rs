@@ -18,7 +18,7 @@
 //! value is their mean. Both back ends apply the same rule to the same first pass.
 
 use scene::{Scene, ToneMapKind};
-use spacetime::Fate;
+use spacetime::{Fate, FateKind};
 
 /// The refinement of one picture.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -87,22 +87,18 @@ pub fn strata_of(spp: u32) -> u32 {
     (spp as f64).sqrt().ceil() as u32
 }
 
-/// One bit per fate, so that a pixel's samples' fates form a set (`u8`).
+/// The bit of an escape into the second universe (the other sky, through a wormhole or
+/// a Kerr–Newman ring): the first after the kinds' bits, so that the edge between the
+/// two skies is refined like any edge between fates.
+pub const SECOND_UNIVERSE_BIT: u32 = FateKind::COUNT as u32;
+const _: () = assert!(SECOND_UNIVERSE_BIT < u8::BITS, "a pixel's fates are a u8");
+
+/// One bit per fate, so that a pixel's samples' fates form a set (`u8`): bit
+/// `FateKind::code`, or [`SECOND_UNIVERSE_BIT`].
 pub fn fate_bit(fate: &Fate) -> u8 {
     1 << match fate {
-        Fate::Horizon => 0,
-        Fate::Escaped { universe, .. } => {
-            if *universe < 0 {
-                7
-            } else {
-                1
-            }
-        }
-        Fate::Singularity => 2,
-        Fate::MaxSteps => 3,
-        Fate::Absorbed => 4,
-        Fate::Error(_) => 5,
-        Fate::Trapped => 6,
+        Fate::Escaped { universe, .. } if *universe < 0 => SECOND_UNIVERSE_BIT,
+        _ => fate.kind().code() as u32,
     }
 }
 
@@ -116,6 +112,29 @@ mod tests {
             threshold: 0.04,
             exposure: 0.0,
             tone_map: ToneMapKind::None,
+        }
+    }
+
+    /// The sets are stored in checkpoints (a u32 per pixel) and carried by the GPU's
+    /// film_rgb.w: each fate keeps its bit.
+    #[test]
+    fn fate_bits_are_the_stored_ones() {
+        let escaped = |universe| Fate::Escaped {
+            direction: [0.0, 0.0, 1.0],
+            universe,
+        };
+        let bits = [
+            (Fate::Horizon, 1),
+            (escaped(1), 2),
+            (Fate::Singularity, 4),
+            (Fate::MaxSteps, 8),
+            (Fate::Absorbed, 16),
+            (Fate::Error(String::new()), 32),
+            (Fate::Trapped, 64),
+            (escaped(-1), 128),
+        ];
+        for (fate, bit) in bits {
+            assert_eq!(fate_bit(&fate), bit, "{fate:?}");
         }
     }
 

@@ -30,4 +30,4 @@ pub mod sky;
 pub mod thin_disk;
 pub mod tiles;
 
-pub use renderer::{Channels, Frame, IntensityPlane, Renderer, Stats};
+pub use renderer::{Channels, FateCounts, Frame, IntensityPlane, Renderer, Stats};

@@ -11,8 +11,7 @@ use crate::emitters::{Emitters, PixelObserver};
 use crate::sky::Sky;
 use scene::Scene;
 use spacetime::kerr_rays::{trace_many_with, Method};
-use spacetime::{Fate, Spacetime, TraceOptions};
-use std::collections::BTreeMap;
+use spacetime::{Fate, FateKind, Spacetime, TraceOptions};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The float film of a render: linear HDR colour and the physical channels.
@@ -133,12 +132,64 @@ impl Frame {
     }
 }
 
+/// Rays counted by fate: an array indexed by [`FateKind`].
+#[derive(Clone, Copy, Default, PartialEq, Eq)]
+pub struct FateCounts(pub [u64; FateKind::COUNT]);
+
+/// As a map from the names of the kinds met to their counts, as `--stats` lists them.
+impl std::fmt::Debug for FateCounts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_map()
+            .entries(self.met().map(|(k, n)| (k.name(), n)))
+            .finish()
+    }
+}
+
+impl FateCounts {
+    /// The kinds met (count > 0) with their counts, in code order: what `--stats` lists.
+    pub fn met(&self) -> impl Iterator<Item = (FateKind, u64)> + '_ {
+        FateKind::ALL
+            .iter()
+            .map(|&k| (k, self[k]))
+            .filter(|&(_, n)| n > 0)
+    }
+
+    /// All rays counted.
+    pub fn total(&self) -> u64 {
+        self.0.iter().sum()
+    }
+
+    /// Adds another set of counts to this one.
+    pub fn add(&mut self, other: &FateCounts) {
+        for (a, b) in self.0.iter_mut().zip(&other.0) {
+            *a += b;
+        }
+    }
+}
+
+impl std::ops::Index<FateKind> for FateCounts {
+    type Output = u64;
+    fn index(&self, kind: FateKind) -> &u64 {
+        &self.0[kind.code()]
+    }
+}
+
+impl std::ops::IndexMut<FateKind> for FateCounts {
+    fn index_mut(&mut self, kind: FateKind) -> &mut u64 {
+        &mut self.0[kind.code()]
+    }
+}
+
+/// What the sample index of a refinement pass's strata is xor-ed with before hashing
+/// (`Renderer::stratified_point`; the GPU's `render_tile` uses the same).
+pub const REFINEMENT_SALT: u32 = 0x5bd1_e995;
+
 /// Counts for `--stats`.
 #[derive(Clone, Debug, Default)]
 pub struct Stats {
     pub rays: u64,
     pub steps: u64,
-    pub fates: BTreeMap<String, u64>,
+    pub fates: FateCounts,
     /// Pixels that came out non-finite and were set to 0 (always expected to be 0).
     pub nan_pixels: u64,
     /// Samples per pixel of the first pass.
@@ -301,7 +352,7 @@ impl Renderer {
         if n == 1 {
             return (x as f64 + 0.5, y as f64 + 0.5);
         }
-        let salt = if n == self.strata { 0 } else { 0x5bd1_e995 };
+        let salt = if n == self.strata { 0 } else { REFINEMENT_SALT };
         let h = hash2((y * self.width + x) as u32, s ^ salt);
         let jx = (h & 0xffff) as f64 / 65536.0;
         let jy = (h >> 16) as f64 / 65536.0;
@@ -388,7 +439,7 @@ impl Renderer {
         {
             stats.rays += 1;
             stats.steps += res.steps as u64;
-            *stats.fates.entry(res.fate.name().into()).or_insert(0) += 1;
+            stats.fates[res.fate.kind()] += 1;
             fates[x] |= fate_bit(&res.fate);
             launched[x] += 1;
             let acc = &obs.acc;
@@ -488,7 +539,7 @@ impl Renderer {
                     launch.starts.push(ray);
                     launch.slots.push(slot);
                 } else {
-                    *stats.fates.entry("error".into()).or_insert(0) += 1;
+                    stats.fates[FateKind::Error] += 1;
                 }
             }
         }
@@ -630,9 +681,7 @@ pub fn merge(into: &mut Stats, from: &Stats) {
     into.nan_pixels += from.nan_pixels;
     into.refined += from.refined;
     into.refined_spp = into.refined_spp.max(from.refined_spp);
-    for (k, v) in &from.fates {
-        *into.fates.entry(k.clone()).or_insert(0) += v;
-    }
+    into.fates.add(&from.fates);
 }
 
 /// Averages a row's per-pixel sums over its samples: linear colour (non-finite pixels

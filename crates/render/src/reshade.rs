@@ -388,7 +388,7 @@ impl ShadingCache {
             let (g_color, g_beam) = renderer.sky_shift(e_cam, doppler, res.end.p[0]);
             row.stats.rays += 1;
             row.stats.steps += res.steps as u64;
-            *row.stats.fates.entry(res.fate.name().into()).or_insert(0) += 1;
+            row.stats.fates[res.fate.kind()] += 1;
             let sky = match (&res.fate, obs.opaque) {
                 (
                     Fate::Escaped {

@@ -16,8 +16,8 @@
 //! is bit-identical to an uninterrupted one. The checkpoint is removed once the output
 //! has been written.
 
-use crate::renderer::{merge, Channels, Frame, Renderer, Stats};
-use std::collections::BTreeMap;
+use crate::renderer::{merge, Channels, FateCounts, Frame, Renderer, Stats};
+use spacetime::FateKind;
 use std::fs::{File, OpenOptions};
 use std::io::{BufReader, Read, Write};
 use std::path::{Path, PathBuf};
@@ -29,17 +29,9 @@ pub const TILE_ROWS: usize = 8;
 /// Version 4: I_ν, fates per pixel and refinement records (adaptive anti-aliasing);
 /// version 2 added the fate "trapped".
 const MAGIC: &[u8; 8] = b"GARGCKP4";
-const FATES: [&str; 7] = [
-    "horizon",
-    "escaped",
-    "singularity",
-    "max_steps",
-    "absorbed",
-    "error",
-    "trapped",
-];
-/// rays, steps, NaN pixels, refined pixels, then one count per fate.
-const COUNTS: usize = 4 + FATES.len();
+/// rays, steps, NaN pixels, refined pixels, then one count per fate in `FateKind` code
+/// order (the codes are stored, so existing checkpoints keep their meaning).
+const COUNTS: usize = 4 + FateKind::COUNT;
 /// Floats a pixel: R, G, B, bolometric, redshift, radius, I_ν.
 const FLOATS: usize = 7;
 /// Bytes per pixel of either kind of record: the floats and one u32.
@@ -87,19 +79,13 @@ fn header(scene_hash: u64, width: usize, height: usize) -> Vec<u8> {
 fn counts(stats: &Stats) -> [u64; COUNTS] {
     let mut c = [0; COUNTS];
     c[..4].copy_from_slice(&[stats.rays, stats.steps, stats.nan_pixels, stats.refined]);
-    for (i, name) in FATES.iter().enumerate() {
-        c[4 + i] = stats.fates.get(*name).copied().unwrap_or(0);
-    }
+    c[4..].copy_from_slice(&stats.fates.0);
     c
 }
 
 fn stats_from(c: &[u64; COUNTS], spp: u32) -> Stats {
-    let mut fates = BTreeMap::new();
-    for (i, name) in FATES.iter().enumerate() {
-        if c[4 + i] > 0 {
-            fates.insert(name.to_string(), c[4 + i]);
-        }
-    }
+    let mut fates = FateCounts::default();
+    fates.0.copy_from_slice(&c[4..]);
     Stats {
         rays: c[0],
         steps: c[1],

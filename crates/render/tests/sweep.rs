@@ -15,6 +15,7 @@ use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use render::{Frame, Renderer};
 use scene::Scene;
+use spacetime::FateKind;
 
 const SEED: u64 = 20_261_212;
 const SCENES: usize = 200;
@@ -360,8 +361,7 @@ fn problems(frame: &Frame) -> Option<String> {
     let g = count(&mut frame.redshift.iter().copied());
     let r = count(&mut frame.radius.iter().copied());
     let fates = &frame.stats.fates;
-    let bad_rays =
-        fates.get("max_steps").copied().unwrap_or(0) + fates.get("error").copied().unwrap_or(0);
+    let bad_rays = fates[FateKind::MaxSteps] + fates[FateKind::Error];
     if rgb + bol + g + r == 0 && frame.stats.nan_pixels == 0 && bad_rays == 0 {
         return None;
     }
@@ -665,6 +665,6 @@ fn barely_naked_kerr_renders_as_a_naked_singularity() {
             panic!("{p}\n    scene: {list:?}");
         }
         let fates = &frame.stats.fates;
-        assert!(!fates.contains_key("horizon"), "{model}: {fates:?}");
+        assert_eq!(fates[FateKind::Horizon], 0, "{model}: {fates:?}");
     }
 }

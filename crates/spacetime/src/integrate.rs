@@ -88,16 +88,75 @@ pub enum Fate {
 }
 
 impl Fate {
+    /// The fate without its data.
+    pub fn kind(&self) -> FateKind {
+        match self {
+            Fate::Horizon => FateKind::Horizon,
+            Fate::Escaped { .. } => FateKind::Escaped,
+            Fate::Singularity => FateKind::Singularity,
+            Fate::MaxSteps => FateKind::MaxSteps,
+            Fate::Absorbed => FateKind::Absorbed,
+            Fate::Trapped => FateKind::Trapped,
+            Fate::Error(_) => FateKind::Error,
+        }
+    }
+
     /// The fate's name as printed in JSON.
     pub fn name(&self) -> &'static str {
+        self.kind().name()
+    }
+}
+
+/// The kinds of [`Fate`], the index of every per-fate count (render statistics, the
+/// GPU's counters, the checkpoint's counts). The codes are stored: the checkpoint
+/// (`render::tiles`, GARGCKP4) writes its counts in code order, `render::adaptive::fate_bit`
+/// sets bit `code`, and the shader's `FATE_*` constants are these codes, so a kind keeps
+/// its code for ever and a new one takes the next.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[repr(u8)]
+pub enum FateKind {
+    Horizon = 0,
+    Escaped = 1,
+    Singularity = 2,
+    MaxSteps = 3,
+    Absorbed = 4,
+    Error = 5,
+    Trapped = 6,
+}
+
+impl FateKind {
+    /// Every kind, in code order (`ALL[k.code()] == k`).
+    pub const ALL: [FateKind; 7] = [
+        FateKind::Horizon,
+        FateKind::Escaped,
+        FateKind::Singularity,
+        FateKind::MaxSteps,
+        FateKind::Absorbed,
+        FateKind::Error,
+        FateKind::Trapped,
+    ];
+    pub const COUNT: usize = FateKind::ALL.len();
+
+    /// The stored code: the index into per-fate arrays.
+    pub const fn code(self) -> usize {
+        self as usize
+    }
+
+    /// The kind with this code.
+    pub fn from_code(code: usize) -> Option<FateKind> {
+        FateKind::ALL.get(code).copied()
+    }
+
+    /// The name printed in JSON (`--stats`, the Python module's statistics).
+    pub const fn name(self) -> &'static str {
         match self {
-            Fate::Horizon => "horizon",
-            Fate::Escaped { .. } => "escaped",
-            Fate::Singularity => "singularity",
-            Fate::MaxSteps => "max_steps",
-            Fate::Absorbed => "absorbed",
-            Fate::Trapped => "trapped",
-            Fate::Error(_) => "error",
+            FateKind::Horizon => "horizon",
+            FateKind::Escaped => "escaped",
+            FateKind::Singularity => "singularity",
+            FateKind::MaxSteps => "max_steps",
+            FateKind::Absorbed => "absorbed",
+            FateKind::Error => "error",
+            FateKind::Trapped => "trapped",
         }
     }
 }
@@ -764,4 +823,35 @@ fn run_lanes<O: StepObserver, const L: usize>(
         .into_iter()
         .map(|r| r.expect("every ray ends"))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::FateKind;
+
+    #[test]
+    fn every_fate_kind_is_at_its_code_in_all() {
+        for (i, k) in FateKind::ALL.iter().enumerate() {
+            assert_eq!(k.code(), i, "{k:?}");
+            assert_eq!(FateKind::from_code(i), Some(*k));
+        }
+        assert_eq!(FateKind::from_code(FateKind::COUNT), None);
+    }
+
+    /// The codes are stored in checkpoints (GARGCKP4 counts in code order) and their names
+    /// are the `--stats` JSON keys: these pairs must never change.
+    #[test]
+    fn stored_codes_and_names_are_those_of_existing_checkpoints() {
+        let stored = [
+            (0, "horizon"),
+            (1, "escaped"),
+            (2, "singularity"),
+            (3, "max_steps"),
+            (4, "absorbed"),
+            (5, "error"),
+            (6, "trapped"),
+        ];
+        let now: Vec<(usize, &str)> = FateKind::ALL.iter().map(|k| (k.code(), k.name())).collect();
+        assert_eq!(now, stored);
+    }
 }

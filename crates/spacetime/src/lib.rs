@@ -33,8 +33,8 @@ pub mod orbits;
 mod spacetime;
 
 pub use integrate::{
-    trace, trace_many, Fate, NullObserver, PathRecorder, RayResult, RayState, StepObserver,
-    TraceOptions,
+    trace, trace_many, Fate, FateKind, NullObserver, PathRecorder, RayResult, RayState,
+    StepObserver, TraceOptions,
 };
 pub use launch::{CameraPlacement, LaunchError};
 pub use orbits::Direction;

@@ -1,0 +1,244 @@
+//! The numbers the host and the shaders must agree on, defined once here. The shaders do
+//! not spell them: [`wgsl_declarations`] writes them as a WGSL `const` block that
+//! [`crate::shaders`] puts before the shader text (as [`crate::layout`] does with the
+//! structs), so a shader that uses a name not defined here fails to compile.
+//!
+//! Where the CPU back end owns a number (a fate's code, the refinement salt, the
+//! transmittance at which a ray stops, the grey sky's temperature, the Perlin octave
+//! offset), the constant here is that number, read from the `render` or `spacetime`
+//! item that defines it.
+
+use spacetime::FateKind;
+
+/// A constant's value, as WGSL spells it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    U32(u32),
+    F32(f32),
+    Vec3(f32, f32, f32),
+}
+
+/// An f32 as a WGSL literal: the exact decimal value of the f32 (printed through f64,
+/// whose shortest round-trip form of an f32 value is that value), so that WGSL's
+/// conversion of the abstract float to f32 is exact and gives back the same bits.
+fn f32_literal(v: f32) -> String {
+    let s = format!("{:?}", v as f64);
+    if s.contains(['.', 'e']) {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+impl Value {
+    fn wgsl_type(self) -> &'static str {
+        match self {
+            Value::U32(_) => "u32",
+            Value::F32(_) => "f32",
+            Value::Vec3(..) => "vec3<f32>",
+        }
+    }
+
+    fn wgsl_literal(self) -> String {
+        match self {
+            Value::U32(v) => format!("{v}u"),
+            Value::F32(v) => f32_literal(v),
+            Value::Vec3(x, y, z) => format!(
+                "vec3<f32>({}, {}, {})",
+                f32_literal(x),
+                f32_literal(y),
+                f32_literal(z)
+            ),
+        }
+    }
+}
+
+trait IntoValue {
+    fn value(self) -> Value;
+}
+impl IntoValue for u32 {
+    fn value(self) -> Value {
+        Value::U32(self)
+    }
+}
+impl IntoValue for f32 {
+    fn value(self) -> Value {
+        Value::F32(self)
+    }
+}
+impl IntoValue for [f32; 3] {
+    fn value(self) -> Value {
+        Value::Vec3(self[0], self[1], self[2])
+    }
+}
+
+/// Declares each constant as a Rust `pub const` and lists it in [`shared`].
+macro_rules! shared_constants {
+    ($($(#[$doc:meta])* $name:ident: $ty:ty = $value:expr;)*) => {
+        $($(#[$doc])* pub const $name: $ty = $value;)*
+
+        /// The constants declared with `shared_constants!`, by name.
+        fn declared() -> Vec<(String, Value)> {
+            vec![$((stringify!($name).to_string(), IntoValue::value($name))),*]
+        }
+    };
+}
+
+shared_constants! {
+    /// `Params::metric`: which spacetime.
+    METRIC_FLAT: u32 = 0;
+    METRIC_KERR_NEWMAN: u32 = 1;
+    METRIC_ELLIS: u32 = 2;
+
+    /// Bits of `Params::flags`: the emitters present, the effects switched on, the
+    /// disk's noise and its light-travel-time pattern, the spectral shift law.
+    FLAG_VOLUME: u32 = 1 << 0;
+    FLAG_THIN: u32 = 1 << 1;
+    FLAG_ORBITAL: u32 = 1 << 2;
+    FLAG_BEAMING: u32 = 1 << 3;
+    FLAG_COLOR_SHIFT: u32 = 1 << 4;
+    FLAG_GRAV_REDSHIFT: u32 = 1 << 5;
+    FLAG_NOISE: u32 = 1 << 6;
+    FLAG_LIGHT_TRAVEL: u32 = 1 << 7;
+    FLAG_SPECTRAL: u32 = 1 << 8;
+
+    /// `Params::sky_kind`: `render::sky::SkyData`'s variants.
+    SKY_BLACK: u32 = 0;
+    SKY_UNIFORM: u32 = 1;
+    SKY_STARS: u32 = 2;
+    SKY_IMAGE: u32 = 3;
+
+    /// `PostParams::tone`: `scene::ToneMapKind`.
+    TONE_ACES: u32 = 0;
+    TONE_REINHARD: u32 = 1;
+    TONE_NONE: u32 = 2;
+
+    /// A ray's state in the shader that is not a fate (beyond every `FateKind` code):
+    /// still travelling, and (termination_inside) left the outer horizon, an ordinary ray
+    /// from then on.
+    FATE_NONE: u32 = 99;
+    FATE_LEFT: u32 = 98;
+    /// The bit of a pixel's fate set (film_rgb.w) for an escape into the second universe.
+    FATE_BIT_SECOND_UNIVERSE: u32 = render::adaptive::SECOND_UNIVERSE_BIT;
+
+    /// The trace's counters: one per fate code (rays), then accepted steps and non-finite
+    /// pixels.
+    COUNTER_STEPS: u32 = FateKind::COUNT as u32;
+    COUNTER_NAN: u32 = COUNTER_STEPS + 1;
+    COUNTERS: u32 = COUNTER_NAN + 1;
+
+    /// Invocations per side of a compute workgroup (8 × 8 × 1), in every entry point; the
+    /// host dispatches ⌈width / 8⌉ × ⌈rows / 8⌉ groups.
+    WORKGROUP_SIZE: u32 = 8;
+
+    /// The salt of the refinement pass's jitter (`Renderer::stratified_point`).
+    REFINEMENT_SALT: u32 = render::renderer::REFINEMENT_SALT;
+
+    /// Entries of the Perlin permutation less one: lattice indices are taken `& 255`.
+    PERMUTATION_MASK: u32 = render::noise::REFERENCE_PERMUTATION.len() as u32 - 1;
+
+    /// Transmittance below which a ray stops gathering emission (the emitters' rule).
+    MIN_TRANSMITTANCE: f32 = render::emitters::MIN_TRANSMITTANCE as f32;
+
+    /// Temperature (K) of the grey body the image and uniform skies shift like.
+    GREY_SKY_KELVIN: f32 = render::sky::GREY_SKY_KELVIN as f32;
+
+    /// The offset between the noise's octaves (`render::noise::OCTAVE_OFFSET`).
+    OCTAVE_OFFSET: [f32; 3] = render::noise::OCTAVE_OFFSET;
+}
+
+const _: () = assert!(
+    FATE_NONE as usize >= FateKind::COUNT && FATE_LEFT as usize >= FateKind::COUNT,
+    "the shader's non-fates must not be fate codes"
+);
+
+/// Every shared constant: those above and one `FATE_<NAME>` per [`FateKind`] (its code).
+pub fn shared() -> Vec<(String, Value)> {
+    let mut all = declared();
+    for kind in FateKind::ALL {
+        let name = format!("FATE_{}", kind.name().to_uppercase());
+        all.push((name, Value::U32(kind.code() as u32)));
+    }
+    all
+}
+
+/// The WGSL `const` block of every shared constant.
+pub fn wgsl_declarations() -> String {
+    shared()
+        .into_iter()
+        .map(|(name, v)| format!("const {name}: {} = {};\n", v.wgsl_type(), v.wgsl_literal()))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The value naga reads for a constant's initialiser.
+    fn naga_value(module: &naga::Module, init: naga::Handle<naga::Expression>) -> Value {
+        let scalar = |h: naga::Handle<naga::Expression>| match module.global_expressions[h] {
+            naga::Expression::Literal(naga::Literal::F32(v)) => v,
+            ref e => panic!("not an f32 literal: {e:?}"),
+        };
+        match module.global_expressions[init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => Value::U32(v),
+            naga::Expression::Literal(naga::Literal::F32(v)) => Value::F32(v),
+            naga::Expression::Compose { ref components, .. } if components.len() == 3 => {
+                Value::Vec3(
+                    scalar(components[0]),
+                    scalar(components[1]),
+                    scalar(components[2]),
+                )
+            }
+            ref e => panic!("unexpected initialiser {e:?}"),
+        }
+    }
+
+    /// The generated block compiles on its own, and naga reads back every constant with
+    /// the host's value, bit for bit (f32 included).
+    #[test]
+    fn the_wgsl_block_declares_every_constant_with_the_hosts_value() {
+        let module = crate::shaders::validated(&wgsl_declarations());
+        let parsed: Vec<(String, Value)> = module
+            .constants
+            .iter()
+            .map(|(_, c)| (c.name.clone().expect("named"), naga_value(&module, c.init)))
+            .collect();
+        let bits = |v: &Value| match *v {
+            Value::U32(u) => vec![u],
+            Value::F32(f) => vec![f.to_bits()],
+            Value::Vec3(x, y, z) => vec![x.to_bits(), y.to_bits(), z.to_bits()],
+        };
+        let want: Vec<(String, Vec<u32>)> = shared().iter().map(|(n, v)| (n.clone(), bits(v))).collect();
+        let got: Vec<(String, Vec<u32>)> = parsed.iter().map(|(n, v)| (n.clone(), bits(v))).collect();
+        assert_eq!(got, want);
+    }
+
+    /// The shaders compile with the block before them: every shared name they use is
+    /// declared, and none of them declares one again (naga rejects a redefinition).
+    #[test]
+    fn both_shaders_compile_with_the_block() {
+        for source in [crate::shaders::trace_source(), crate::shaders::post_source()] {
+            crate::shaders::validated(&source);
+        }
+    }
+
+    #[test]
+    fn the_fate_codes_are_the_fate_kinds() {
+        let all = shared();
+        let code = |name: &str| all.iter().find(|(n, _)| n == name).map(|(_, v)| *v);
+        assert_eq!(code("FATE_HORIZON"), Some(Value::U32(FateKind::Horizon.code() as u32)));
+        assert_eq!(code("FATE_MAX_STEPS"), Some(Value::U32(FateKind::MaxSteps.code() as u32)));
+        assert_eq!(code("FATE_ERROR"), Some(Value::U32(FateKind::Error.code() as u32)));
+        for kind in FateKind::ALL {
+            assert!(kind.code() < COUNTER_STEPS as usize, "{kind:?} has a counter");
+        }
+    }
+
+    #[test]
+    fn f32_literals_are_wgsl_floats() {
+        assert_eq!(f32_literal(6500.0), "6500.0");
+        assert_eq!(f32_literal(0.5), "0.5");
+        assert!(f32_literal(1e-4).parse::<f64>().unwrap() as f32 == 1e-4);
+    }
+}
