@@ -3,10 +3,10 @@
 //! [`crate::shaders`] puts before the shader text (as [`crate::layout`] does with the
 //! structs), so a shader that uses a name not defined here fails to compile.
 //!
-//! Where the CPU back end owns a number (a fate's code, the refinement salt, the
-//! transmittance at which a ray stops, the grey sky's temperature, the Perlin octave
-//! offset), the constant here is that number, read from the `render` or `spacetime`
-//! item that defines it.
+//! Where the CPU back end owns a number (a fate's code, the integrator's tableau, the
+//! refinement salt, the transmittance at which a ray stops, the grey sky's temperature,
+//! the Perlin octave offset), the constant here is that number, read from the `render`
+//! or `spacetime` item that defines it.
 
 use spacetime::FateKind;
 
@@ -152,12 +152,16 @@ const _: () = assert!(
     "the shader's non-fates must not be fate codes"
 );
 
-/// Every shared constant: those above and one `FATE_<NAME>` per [`FateKind`] (its code).
+/// Every shared constant: those above, one `FATE_<NAME>` per [`FateKind`] (its code), and
+/// the integrator's Dormand–Prince tableau (`spacetime::DORMAND_PRINCE`, rounded to f32).
 pub fn shared() -> Vec<(String, Value)> {
     let mut all = declared();
     for kind in FateKind::ALL {
         let name = format!("FATE_{}", kind.name().to_uppercase());
         all.push((name, Value::U32(kind.code() as u32)));
+    }
+    for (name, value) in spacetime::DORMAND_PRINCE {
+        all.push((name.to_string(), Value::F32(*value as f32)));
     }
     all
 }
@@ -209,8 +213,10 @@ mod tests {
             Value::F32(f) => vec![f.to_bits()],
             Value::Vec3(x, y, z) => vec![x.to_bits(), y.to_bits(), z.to_bits()],
         };
-        let want: Vec<(String, Vec<u32>)> = shared().iter().map(|(n, v)| (n.clone(), bits(v))).collect();
-        let got: Vec<(String, Vec<u32>)> = parsed.iter().map(|(n, v)| (n.clone(), bits(v))).collect();
+        let want: Vec<(String, Vec<u32>)> =
+            shared().iter().map(|(n, v)| (n.clone(), bits(v))).collect();
+        let got: Vec<(String, Vec<u32>)> =
+            parsed.iter().map(|(n, v)| (n.clone(), bits(v))).collect();
         assert_eq!(got, want);
     }
 
@@ -218,7 +224,10 @@ mod tests {
     /// declared, and none of them declares one again (naga rejects a redefinition).
     #[test]
     fn both_shaders_compile_with_the_block() {
-        for source in [crate::shaders::trace_source(), crate::shaders::post_source()] {
+        for source in [
+            crate::shaders::trace_source(),
+            crate::shaders::post_source(),
+        ] {
             crate::shaders::validated(&source);
         }
     }
@@ -227,11 +236,23 @@ mod tests {
     fn the_fate_codes_are_the_fate_kinds() {
         let all = shared();
         let code = |name: &str| all.iter().find(|(n, _)| n == name).map(|(_, v)| *v);
-        assert_eq!(code("FATE_HORIZON"), Some(Value::U32(FateKind::Horizon.code() as u32)));
-        assert_eq!(code("FATE_MAX_STEPS"), Some(Value::U32(FateKind::MaxSteps.code() as u32)));
-        assert_eq!(code("FATE_ERROR"), Some(Value::U32(FateKind::Error.code() as u32)));
+        assert_eq!(
+            code("FATE_HORIZON"),
+            Some(Value::U32(FateKind::Horizon.code() as u32))
+        );
+        assert_eq!(
+            code("FATE_MAX_STEPS"),
+            Some(Value::U32(FateKind::MaxSteps.code() as u32))
+        );
+        assert_eq!(
+            code("FATE_ERROR"),
+            Some(Value::U32(FateKind::Error.code() as u32))
+        );
         for kind in FateKind::ALL {
-            assert!(kind.code() < COUNTER_STEPS as usize, "{kind:?} has a counter");
+            assert!(
+                kind.code() < COUNTER_STEPS as usize,
+                "{kind:?} has a counter"
+            );
         }
     }
 

@@ -147,7 +147,7 @@ shared_struct! {
         height: u32,
         strata: u32,
         cam_sheet: f32,
-        /// 0 flat, 1 Kerr–Newman, 2 Ellis.
+        /// `constants::METRIC_*`.
         metric: u32,
         max_steps: u32,
         max_rejected: u32,
@@ -169,7 +169,7 @@ shared_struct! {
         capture_inside: f32,
         /// Signed inner horizon radius (used when has_horizon = 1).
         inner_horizon: f32,
-        /// Emitter switches (the FLAG_* bits of the shader).
+        /// Emitter switches (the `constants::FLAG_*` bits).
         flags: u32,
         bb_len: u32,
         bb_ln_t_min: f32,
@@ -230,7 +230,7 @@ shared_struct! {
         ltt_frac: f32,
         ltt_base: f32,
         ltt_linear: u32,
-        /// Per sky (x: home, y: second): kind (0 black, 1 uniform, 2 stars, 3 image), star
+        /// Per sky (x: home, y: second): kind (`constants::SKY_*`), star
         /// cells per cube face, star seed, image size and offset in the pixel buffer.
         sky_kind: [u32; 4],
         sky_cells: [u32; 4],
@@ -267,7 +267,7 @@ shared_struct! {
         height: u32,
         /// Entries of the half kernel (1 = no blur).
         kernel_len: u32,
-        /// 0 ACES, 1 Reinhard, 2 none.
+        /// `constants::TONE_*`.
         tone: u32,
         exposure_scale: f32,
         threshold: f32,

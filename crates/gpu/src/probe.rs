@@ -21,6 +21,16 @@ fn probe(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 "#;
 
+/// The probe shader: the shared declarations, the noise and the probe's entry point.
+fn probe_source() -> String {
+    format!(
+        "{}\n{}\n{}",
+        crate::shaders::prelude(),
+        include_str!("noise.wgsl"),
+        PROBE
+    )
+}
+
 /// The shader's `fbm_periodic_x(p, period, octaves, lacunarity, gain)` with permutation
 /// `perm` (packed as `Perlin::permutation_packed_u32`), at each `(x, y, z, period)`.
 pub fn fbm_periodic_x(
@@ -32,12 +42,7 @@ pub fn fbm_periodic_x(
     gain: f32,
 ) -> Result<Vec<f32>, GpuError> {
     let device = &gpu.device;
-    let source = format!(
-        "{}\n{}\n{}",
-        crate::layout::wgsl_declarations(),
-        include_str!("noise.wgsl"),
-        PROBE
-    );
+    let source = probe_source();
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("noise probe"),
@@ -140,4 +145,12 @@ pub fn fbm_periodic_x(
     .to_vec();
     staging.unmap();
     Ok(values)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn probe_shader_compiles() {
+        crate::shaders::validated(&super::probe_source());
+    }
 }

@@ -129,7 +129,12 @@ fn storage(device: &wgpu::Device, label: &str, data: &[[f32; 4]]) -> wgpu::Buffe
 }
 
 /// A buffer of `bytes`, not initialised.
-fn buffer(device: &wgpu::Device, label: &str, bytes: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
+fn buffer(
+    device: &wgpu::Device,
+    label: &str,
+    bytes: u64,
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
         size: bytes,

@@ -15,7 +15,7 @@ const TRACE_FILES: &str = concat!(
 );
 
 /// What every shader starts with: the shared structs and constants.
-fn prelude() -> String {
+pub(crate) fn prelude() -> String {
     format!(
         "{}{}",
         crate::layout::wgsl_declarations(),

@@ -34,7 +34,7 @@ mod spacetime;
 
 pub use integrate::{
     trace, trace_many, Fate, FateKind, NullObserver, PathRecorder, RayResult, RayState,
-    StepObserver, TraceOptions,
+    StepObserver, TraceOptions, DORMAND_PRINCE,
 };
 pub use launch::{CameraPlacement, LaunchError};
 pub use orbits::Direction;
