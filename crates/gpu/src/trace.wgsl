@@ -51,8 +51,10 @@ struct Deriv {
     dt: f32,
 }
 
-// Signed Boyer–Lindquist radius, cancellation-free for R² < a² (KerrNewman::radius).
-fn kn_radius(x: vec3<f32>, sheet: f32) -> f32 {
+// (d, R²) of the Kerr–Schild point x: d = √(w² + 4a²z²) with w = |x|² − a², and the
+// squared Boyer–Lindquist radius R² = (w + d)/2, written 2a²z²/(d − w) for w < 0 so that
+// it is cancellation-free for R² < a² (KerrNewman::radius).
+fn kn_d_and_r2(x: vec3<f32>) -> vec2<f32> {
     let a2 = P.spin * P.spin;
     let w = dot(x, x) - a2;
     let d = sqrt(w * w + 4.0 * a2 * x.z * x.z);
@@ -62,7 +64,12 @@ fn kn_radius(x: vec3<f32>, sheet: f32) -> f32 {
     } else {
         r2 = 2.0 * a2 * x.z * x.z / (d - w);
     }
-    return sheet * sqrt(r2);
+    return vec2<f32>(d, r2);
+}
+
+// Signed Boyer–Lindquist radius on sheet ±1.
+fn kn_radius(x: vec3<f32>, sheet: f32) -> f32 {
+    return sheet * sqrt(kn_d_and_r2(x).y);
 }
 
 // Hamilton's equations of H = ½(η^{μν}k_μk_ν − f L²) in Kerr–Schild form
@@ -73,14 +80,9 @@ fn kn_rhs(x: vec3<f32>, p: vec3<f32>, pt: f32, sheet: f32) -> Deriv {
     let q = P.charge;
     let a2 = a * a;
     let q2 = q * q;
-    let w = dot(x, x) - a2;
-    let d = sqrt(w * w + 4.0 * a2 * x.z * x.z);
-    var r2: f32;
-    if (w >= 0.0) {
-        r2 = 0.5 * (w + d);
-    } else {
-        r2 = 2.0 * a2 * x.z * x.z / (d - w);
-    }
+    let d_r2 = kn_d_and_r2(x);
+    let d = d_r2.x;
+    let r2 = d_r2.y;
     let r = sheet * sqrt(r2);
     let ra = r2 + a2;
     let den = r2 * r2 + a2 * x.z * x.z;
