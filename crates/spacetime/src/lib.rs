@@ -35,8 +35,8 @@ mod spacetime;
 pub mod suggest;
 
 pub use integrate::{
-    trace, trace_many, Fate, NullObserver, PathRecorder, RayResult, RayState, StepObserver,
-    TraceOptions,
+    trace, trace_many, Fate, FateKind, NullObserver, PathRecorder, RayResult, RayState,
+    StepObserver, TraceOptions, DORMAND_PRINCE,
 };
 pub use launch::{CameraPlacement, LaunchError};
 pub use orbits::Direction;
