@@ -29,12 +29,7 @@ impl Method {
 
 /// The closed form applies: Kerr with M > 0 and |a| < M (a = 0 included), no charge.
 pub fn applies(spacetime: &crate::Spacetime) -> bool {
-    match spacetime {
-        crate::Spacetime::KerrNewman(kn) => {
-            kn.mass > 0.0 && kn.charge == 0.0 && kn.extremality() > 0.0
-        }
-        _ => false,
-    }
+    spacetime.kerr_hole().is_some()
 }
 
 /// Longest chord, as a fraction of r, between two states where the observer sets no cap
@@ -61,12 +56,9 @@ pub fn trace_closed_form<O: crate::StepObserver>(
     observer: &mut O,
 ) -> Result<crate::RayResult, NotAnalytic> {
     use crate::{Fate, RayResult};
-    let crate::Spacetime::KerrNewman(kn) = spacetime else {
-        return Err(NotAnalytic("not a Kerr spacetime"));
-    };
-    if !applies(spacetime) {
+    let Some(kn) = spacetime.kerr_hole() else {
         return Err(NotAnalytic("needs Kerr with M > 0, |a| < M and no charge"));
-    }
+    };
     let ray = KerrRay::new(kn, &start)?;
     let sampled = observer.closed_form();
     // An observer that samples nothing (radius 0) or reads no time gets positions and
