@@ -24,6 +24,7 @@
 use crate::render_cmd::Backend;
 use crate::Failure;
 use clap::Args;
+use render::movie::{frame_path, frames_dir_pattern, manifest_path, parse_pattern};
 use render::output::{write_atomically, write_frame, Format, ImageMetadata};
 use render::reshade::{check_shading_only, CacheError, ShadingCache};
 use render::Renderer;
@@ -120,7 +121,7 @@ fn output_kind(path: &Path) -> Result<Output, Failure> {
         .map(str::to_ascii_lowercase)
         .unwrap_or_default();
     if text.contains('%') {
-        parse_pattern(&text)?;
+        parse_pattern(&text).map_err(Failure::input)?;
         let format = match ext.as_str() {
             "png" => Format::Png,
             "exr" => Format::Exr,
@@ -150,40 +151,6 @@ fn output_kind(path: &Path) -> Result<Output, Failure> {
             )))
         }
     })
-}
-
-/// The placeholder of a frame pattern: (prefix, zero-padded width, suffix).
-fn parse_pattern(pattern: &str) -> Result<(String, usize, String), Failure> {
-    let bad = || {
-        Failure::input(format!(
-            "frame pattern `{pattern}` must hold exactly one %d or %0Nd (e.g. frames/%04d.png)"
-        ))
-    };
-    let i = pattern.find('%').ok_or_else(bad)?;
-    let rest = &pattern[i + 1..];
-    let digits: String = rest.chars().take_while(|c| c.is_ascii_digit()).collect();
-    let after = &rest[digits.len()..];
-    if !after.starts_with('d') || after[1..].contains('%') {
-        return Err(bad());
-    }
-    let width = if digits.is_empty() {
-        0
-    } else {
-        digits.parse::<usize>().map_err(|_| bad())?.min(20)
-    };
-    Ok((pattern[..i].to_string(), width, after[1..].to_string()))
-}
-
-fn frame_path(pattern: &str, k: u32) -> PathBuf {
-    let (pre, width, post) = parse_pattern(pattern).unwrap_or_default();
-    PathBuf::from(format!("{pre}{k:0width$}{post}"))
-}
-
-/// The PNG frames a GIF/APNG/video output is assembled from.
-fn frames_dir_pattern(output: &Path) -> String {
-    let mut s = output.as_os_str().to_owned();
-    s.push(".frames");
-    format!("{}/%06d.png", Path::new(&s).display())
 }
 
 /// Which frames this process renders: (K, N).
@@ -327,15 +294,6 @@ fn existing_frame_ok(path: &Path, width: usize, height: usize) -> Result<bool, F
     }
 }
 
-/// Where the manifest of a frame sequence lies: beside the frames.
-fn manifest_path(pattern: &str) -> Result<PathBuf, Failure> {
-    let first = frame_path(pattern, 0);
-    let dir = render::output::directory_of(&first);
-    let (pre, _, post) = parse_pattern(pattern)?;
-    let stem = pre.rsplit('/').next().unwrap_or("");
-    Ok(dir.join(format!(".gargantua-animation-{stem}{post}.toml")))
-}
-
 /// The manifest beside a frame sequence: the resolved animation scene, so a rerun with
 /// another scene does not silently keep stale frames.
 fn check_manifest(pattern: &str, scene: &Scene) -> Result<(), Failure> {
@@ -347,7 +305,7 @@ fn check_manifest(pattern: &str, scene: &Scene) -> Result<(), Failure> {
             dir.display()
         ))
     })?;
-    let manifest = manifest_path(pattern)?;
+    let manifest = manifest_path(pattern).map_err(Failure::input)?;
     let text = scene.resolved().to_toml();
     if let Ok(old) = std::fs::read_to_string(&manifest) {
         if old != text {
@@ -741,7 +699,7 @@ fn assemble_command(args: &AnimateArgs, kind: &Output, from: &str) -> Result<(),
     let pattern = if default_dir {
         frames_dir_pattern(&args.output)
     } else {
-        parse_pattern(from)?;
+        parse_pattern(from).map_err(Failure::input)?;
         if !from.to_ascii_lowercase().ends_with(".png") {
             return Err(Failure::input(format!(
                 "--assemble {from}: frames to assemble must be PNG (render them with -o frames/%04d.png)"
@@ -752,6 +710,7 @@ fn assemble_command(args: &AnimateArgs, kind: &Output, from: &str) -> Result<(),
     // The animation an APNG carries: the scene given, else the manifest the render left
     // beside the frames.
     let mut animation = manifest_path(&pattern)
+        .map_err(Failure::input)
         .ok()
         .and_then(|m| std::fs::read_to_string(m).ok());
     let (count, fps) = if args.scene.is_some() || args.frames.is_some() {
@@ -841,13 +800,6 @@ mod tests {
 
     #[test]
     fn patterns() {
-        assert_eq!(
-            frame_path("frames/%04d.png", 7),
-            PathBuf::from("frames/0007.png")
-        );
-        assert_eq!(frame_path("f%d.exr", 12), PathBuf::from("f12.exr"));
-        assert!(parse_pattern("f%04x.png").is_err());
-        assert!(parse_pattern("f%d%d.png").is_err());
         assert!(matches!(
             output_kind(Path::new("a/%03d.exr")),
             Ok(Output::Sequence(_, Format::Exr))

@@ -5,8 +5,8 @@
 // `!(x > 0.0)` is used on purpose: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub use render::figure::geodesics::{GeodesicsOptions, GeodesicsSummary};
 use render::figure::geodesics::Figure;
+pub use render::figure::geodesics::{GeodesicsOptions, GeodesicsSummary};
 use spacetime::Spacetime;
 use std::path::{Path, PathBuf};
 

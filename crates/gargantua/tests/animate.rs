@@ -8,77 +8,47 @@ use common::*;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+/// A Kerr a = 0.9 animation seen from `camera` (the keys of its [camera] table), then
+/// `rest` (the image size and the further tables). It samples uniformly: the ray cache
+/// samples image.spp uniformly, and the full renders compared with it must too.
+fn kerr_animation(camera: &str, rest: &str) -> String {
+    format!("[spacetime]\nkind = \"kerr\"\nspin = 0.9\n[camera]\n{camera}\n[image]\nadaptive = false\n{rest}")
+}
+
+/// `[[animation.keys]]` tables of `key` at the (time, value) points.
+fn keys(key: &str, points: &[(f64, f64)]) -> String {
+    points
+        .iter()
+        .map(|(t, v)| format!("[[animation.keys]]\nkey = \"{key}\"\ntime = {t}\nvalue = {v}\n"))
+        .collect()
+}
+
 /// A small orbit: the camera moves (full render per frame) while the disk turns.
-const ORBIT: &str = r#"
-[spacetime]
-kind = "kerr"
-spin = 0.9
-[camera]
-distance = 40
-inclination = 80
-fov = 30
-[image]
-# The ray cache samples uniformly (image.spp); the full renders compared must too.
-adaptive = false
-width = 48
-height = 27
-[disk.noise]
-octaves = 3
-[animation]
-fps = 4
-frames = 3
-speed = 8
-[[animation.keys]]
-key = "camera.azimuth"
-time = 0
-value = 0
-interpolation = "smooth"
-[[animation.keys]]
-key = "camera.azimuth"
-time = 6
-value = 90
-[[animation.keys]]
-key = "camera.inclination"
-time = 2
-value = 80
-[[animation.keys]]
-key = "camera.inclination"
-time = 4
-value = 70
-"#;
+fn orbit() -> String {
+    kerr_animation(
+        "distance = 40\ninclination = 80\nfov = 30",
+        &format!(
+            "width = 48\nheight = 27\n[disk.noise]\noctaves = 3\n[animation]\nfps = 4\nframes = 3\nspeed = 8\n{}{}",
+            keys("camera.azimuth", &[(0.0, 0.0), (6.0, 90.0)])
+                .replacen("value = 0\n", "value = 0\ninterpolation = \"smooth\"\n", 1),
+            keys("camera.inclination", &[(2.0, 80.0), (4.0, 70.0)]),
+        ),
+    )
+}
 
 /// A fixed camera with only shading-only keys changing: the cached path.
-const TURNING: &str = r#"
-[spacetime]
-kind = "kerr"
-spin = 0.9
-[camera]
-distance = 40
-inclination = 80
-fov = 30
-[image]
-# The ray cache samples uniformly (image.spp); the full renders compared must too.
-adaptive = false
-width = 64
-height = 36
-[disk]
-opacity = 3
-[sky]
-kind = "stars"
-brightness = 5
-[animation]
-fps = 2
-frames = 3
-speed = 7
-[[animation.keys]]
-key = "disk.temperature"
-time = 0
-value = 6000
-[[animation.keys]]
-key = "disk.temperature"
-time = 7
-value = 8000
-"#;
+fn turning() -> String {
+    kerr_animation(
+        "distance = 40\ninclination = 80\nfov = 30",
+        &format!(
+            "{TURNING_REST}{}",
+            keys("disk.temperature", &[(0.0, 6000.0), (7.0, 8000.0)])
+        ),
+    )
+}
+
+/// The turning scene's image, disk and sky, and its animation up to the keys.
+const TURNING_REST: &str = "width = 64\nheight = 36\n[disk]\nopacity = 3\n[sky]\nkind = \"stars\"\nbrightness = 5\n[animation]\nfps = 2\nframes = 3\nspeed = 7\n";
 
 fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
@@ -104,15 +74,9 @@ fn mean_and_mean_abs_diff(a: &[[f32; 3]], b: &[[f32; 3]]) -> (f64, f64) {
 #[test]
 fn frame_k_equals_a_still_render_at_the_same_time() {
     let d = fresh_dir("animate", "stills");
-    let scene = write_scene(&d, "orbit.toml", ORBIT);
+    let scene = write_scene(&d, "orbit.toml", &orbit());
     let pattern = d.join("f/%02d.png");
-    assert_success(&gargantua(&[
-        "animate",
-        &s(&scene),
-        "-o",
-        &s(&pattern),
-        "--quiet",
-    ]));
+    run_quietly("animate", &scene, &pattern);
     for k in 0..3 {
         let o = gargantua(&["scene", &s(&scene), "--frame", &k.to_string()]);
         assert_success(&o);
@@ -120,13 +84,7 @@ fn frame_k_equals_a_still_render_at_the_same_time() {
         assert!(!text.contains("[animation]"), "a frame is a still");
         let still_scene = write_scene(&d, &format!("still{k}.toml"), &text);
         let still = d.join(format!("still{k}.png"));
-        assert_success(&gargantua(&[
-            "render",
-            &s(&still_scene),
-            "-o",
-            &s(&still),
-            "--quiet",
-        ]));
+        run_quietly("render", &still_scene, &still);
         let a = std::fs::read(d.join(format!("f/{k:02}.png"))).unwrap();
         let b = std::fs::read(&still).unwrap();
         assert!(a == b, "frame {k} differs from the still render");
@@ -150,7 +108,7 @@ fn frame_k_equals_a_still_render_at_the_same_time() {
 #[test]
 fn cached_reshade_equals_the_full_render() {
     let d = fresh_dir("animate", "cache");
-    let scene = write_scene(&d, "turning.toml", TURNING);
+    let scene = write_scene(&d, "turning.toml", &turning());
     let cached = d.join("c/%d.exr");
     let full = d.join("u/%d.exr");
     let o = gargantua(&["animate", &s(&scene), "-o", &s(&cached), "--cache", "on"]);
@@ -230,17 +188,11 @@ fn cached_reshade_equals_the_full_render() {
 #[test]
 fn sharded_runs_together_make_exactly_the_frames_of_one_run() {
     let d = fresh_dir("animate", "shards");
-    let mut scene_text = TURNING.replace("frames = 3", "frames = 5");
+    let mut scene_text = turning().replace("frames = 3", "frames = 5");
     scene_text = scene_text.replace("width = 64\nheight = 36", "width = 32\nheight = 18");
     let scene = write_scene(&d, "turning.toml", &scene_text);
     let whole = d.join("whole/%03d.png");
-    assert_success(&gargantua(&[
-        "animate",
-        &s(&scene),
-        "-o",
-        &s(&whole),
-        "--quiet",
-    ]));
+    run_quietly("animate", &scene, &whole);
     let parts = d.join("parts/%03d.png");
     // Shard 0 of 3 from the flag, 1 from SLURM (array 1-3), 2 from a Kubernetes index.
     assert_success(&gargantua(&[
@@ -297,15 +249,9 @@ fn sharded_runs_together_make_exactly_the_frames_of_one_run() {
 #[test]
 fn a_rerun_skips_complete_frames_and_redoes_missing_ones() {
     let d = fresh_dir("animate", "resume");
-    let scene = write_scene(&d, "orbit.toml", ORBIT);
+    let scene = write_scene(&d, "orbit.toml", &orbit());
     let pattern = d.join("f/%d.png");
-    assert_success(&gargantua(&[
-        "animate",
-        &s(&scene),
-        "-o",
-        &s(&pattern),
-        "--quiet",
-    ]));
+    run_quietly("animate", &scene, &pattern);
     let frame2 = std::fs::read(d.join("f/2.png")).unwrap();
     // A frame from an earlier run stays untouched: mark it and check the mark survives.
     let f1 = d.join("f/1.png");
@@ -332,7 +278,7 @@ fn a_rerun_skips_complete_frames_and_redoes_missing_ones() {
     let other = write_scene(
         &d,
         "other.toml",
-        &ORBIT.replace("distance = 40", "distance = 45"),
+        &orbit().replace("distance = 40", "distance = 45"),
     );
     let o = gargantua(&["animate", &s(&other), "-o", &s(&pattern)]);
     assert_eq!(o.status.code(), Some(2));
@@ -408,16 +354,10 @@ fn bad_keyframes_exit_with_code_2_and_name_the_key() {
 #[test]
 fn gif_apng_and_video_outputs() {
     let d = fresh_dir("animate", "containers");
-    let text = TURNING.replace("width = 64\nheight = 36", "width = 33\nheight = 19");
+    let text = turning().replace("width = 64\nheight = 36", "width = 33\nheight = 19");
     let scene = write_scene(&d, "turning.toml", &text);
     let gif_path = d.join("a.gif");
-    assert_success(&gargantua(&[
-        "animate",
-        &s(&scene),
-        "-o",
-        &s(&gif_path),
-        "--quiet",
-    ]));
+    run_quietly("animate", &scene, &gif_path);
     assert!(
         !d.join("a.gif.frames").exists(),
         "the frame folder is removed"
@@ -434,13 +374,7 @@ fn gif_apng_and_video_outputs() {
     assert_eq!(frames, 3);
 
     let apng = d.join("a.apng");
-    assert_success(&gargantua(&[
-        "animate",
-        &s(&scene),
-        "-o",
-        &s(&apng),
-        "--quiet",
-    ]));
+    run_quietly("animate", &scene, &apng);
     let reader = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&apng).unwrap()))
         .read_info()
         .unwrap();
@@ -522,41 +456,17 @@ fn scene_prints_the_animation_and_it_round_trips() {
 
 /// A camera moving at half the speed of light (moving observer: boosted frame, Doppler-shifted stars) watching
 /// the disk turn, with light-travel time (on by default in animations).
-const SHIP: &str = r#"
-[spacetime]
-kind = "kerr"
-spin = 0.9
-[camera]
-distance = 20
-inclination = 80
-fov = 40
-observer = "velocity"
-velocity = [-0.2, 0.0, 0.5]
-[image]
-# The ray cache samples uniformly (image.spp); the full renders compared must too.
-adaptive = false
-width = 48
-height = 27
-[disk]
-opacity = 2
-[disk.noise]
-octaves = 3
-[effects]
-beaming = true
-color_shift = true
-[sky]
-kind = "stars"
-brightness = 5
-[animation]
-fps = 2
-frames = 3
-speed = 20
-"#;
+fn ship() -> String {
+    kerr_animation(
+        "distance = 20\ninclination = 80\nfov = 40\nobserver = \"velocity\"\nvelocity = [-0.2, 0.0, 0.5]",
+        "width = 48\nheight = 27\n[disk]\nopacity = 2\n[disk.noise]\noctaves = 3\n[effects]\nbeaming = true\ncolor_shift = true\n[sky]\nkind = \"stars\"\nbrightness = 5\n[animation]\nfps = 2\nframes = 3\nspeed = 20\n",
+    )
+}
 
 #[test]
 fn cached_reshade_follows_a_moving_camera_and_light_travel_time() {
     let d = fresh_dir("animate", "ship");
-    let scene = write_scene(&d, "ship.toml", SHIP);
+    let scene = write_scene(&d, "ship.toml", &ship());
     // Frame 1's still has light-travel time on, as the animation's frames do.
     let o = gargantua(&["scene", &s(&scene), "--frame", "1"]);
     assert_success(&o);
@@ -606,8 +516,8 @@ fn gpu_frames_equal_gpu_stills() {
         return;
     }
     let dir = fresh_dir("animate", "gpu");
-    for (name, text, frames) in [("orbit", ORBIT, [1, 2]), ("turning", TURNING, [0, 2])] {
-        let scene = write_scene(&dir, &format!("{name}.toml"), text);
+    for (name, text, frames) in [("orbit", orbit(), [1, 2]), ("turning", turning(), [0, 2])] {
+        let scene = write_scene(&dir, &format!("{name}.toml"), &text);
         let pattern = dir.join(format!("{name}/%04d.png"));
         let o = gargantua(&[
             "animate",
@@ -650,7 +560,7 @@ fn gpu_frames_equal_gpu_stills() {
         }
     }
     // The ray cache is a CPU path: asking for it on the GPU is an input error.
-    let scene = write_scene(&dir, "turning.toml", TURNING);
+    let scene = write_scene(&dir, "turning.toml", &turning());
     let o = gargantua(&[
         "animate",
         &s(&scene),
@@ -673,39 +583,12 @@ fn gpu_frames_equal_gpu_stills() {
 
 /// The camera circles the hole (camera.azimuth keyed) while the disk turns: one ray
 /// cache serves every frame, its samples and sky directions turned about the spin axis.
-const CIRCLING: &str = r#"
-[spacetime]
-kind = "kerr"
-spin = 0.9
-[camera]
-distance = 40
-inclination = 80
-fov = 30
-observer = "velocity"
-velocity = [0.0, 0.0, 0.3]
-[image]
-# The ray cache samples uniformly (image.spp); the full renders compared must too.
-adaptive = false
-width = 64
-height = 36
-[disk]
-opacity = 3
-[sky]
-kind = "stars"
-brightness = 5
-[animation]
-fps = 2
-frames = 3
-speed = 7
-[[animation.keys]]
-key = "camera.azimuth"
-time = 0
-value = 0
-[[animation.keys]]
-key = "camera.azimuth"
-time = 1
-value = 50
-"#;
+fn circling() -> String {
+    kerr_animation(
+        "distance = 40\ninclination = 80\nfov = 30\nobserver = \"velocity\"\nvelocity = [0.0, 0.0, 0.3]",
+        &format!("{TURNING_REST}{}", keys("camera.azimuth", &[(0.0, 0.0), (1.0, 50.0)])),
+    )
+}
 
 #[test]
 fn cached_reshade_turns_with_the_camera_azimuth() {
@@ -714,7 +597,7 @@ fn cached_reshade_turns_with_the_camera_azimuth() {
     // two differ by the sampling of the emission integral, as much as two full renders
     // at different integrator tolerances do. That spread is the bound.
     let d = fresh_dir("animate", "circling");
-    let scene = write_scene(&d, "circling.toml", CIRCLING);
+    let scene = write_scene(&d, "circling.toml", &circling());
     let cached = d.join("c/%d.exr");
     let full = d.join("u/%d.exr");
     let o = gargantua(&[

@@ -14,9 +14,9 @@
 pub mod adaptive;
 pub mod camera;
 pub mod emitters;
-pub mod fits;
 #[cfg(feature = "figure")]
 pub mod figure;
+pub mod fits;
 pub mod formula;
 pub mod gas;
 pub mod hydrogen;

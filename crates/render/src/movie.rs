@@ -5,7 +5,7 @@
 
 use crate::output::SOFTWARE;
 use crate::output::{add_png_metadata, read_metadata, write_atomically, Format, ImageMetadata};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// Width and height of a PNG or EXR frame from its header alone (frames are renamed into
@@ -28,6 +28,50 @@ pub fn frame_size(path: &Path) -> Result<(usize, usize), String> {
     }
 }
 
+/// The placeholder of a printf-style frame pattern (`frames/%04d.png`): (prefix,
+/// zero-padded width, suffix). Exactly one `%d` or `%0Nd` (N ≤ 20).
+pub fn parse_pattern(pattern: &str) -> Result<(String, usize, String), String> {
+    let bad = || {
+        format!("frame pattern `{pattern}` must hold exactly one %d or %0Nd (e.g. frames/%04d.png)")
+    };
+    let i = pattern.find('%').ok_or_else(bad)?;
+    let rest = &pattern[i + 1..];
+    let digits: String = rest.chars().take_while(|c| c.is_ascii_digit()).collect();
+    let after = &rest[digits.len()..];
+    if !after.starts_with('d') || after[1..].contains('%') {
+        return Err(bad());
+    }
+    let width = if digits.is_empty() {
+        0
+    } else {
+        digits.parse::<usize>().map_err(|_| bad())?.min(20)
+    };
+    Ok((pattern[..i].to_string(), width, after[1..].to_string()))
+}
+
+/// Frame `k` of `pattern` (a pattern that does not parse names frame 0's text).
+pub fn frame_path(pattern: &str, k: u32) -> PathBuf {
+    let (pre, width, post) = parse_pattern(pattern).unwrap_or_default();
+    PathBuf::from(format!("{pre}{k:0width$}{post}"))
+}
+
+/// The PNG frames a GIF, APNG or video `output` is assembled from: `OUTPUT.frames/`.
+pub fn frames_dir_pattern(output: &Path) -> String {
+    let mut s = output.as_os_str().to_owned();
+    s.push(".frames");
+    format!("{}/%06d.png", Path::new(&s).display())
+}
+
+/// Where the manifest of a frame sequence lies (the resolved animation scene the frames
+/// were rendered from): beside the frames.
+pub fn manifest_path(pattern: &str) -> Result<PathBuf, String> {
+    let first = frame_path(pattern, 0);
+    let dir = crate::output::directory_of(&first);
+    let (pre, _, post) = parse_pattern(pattern)?;
+    let stem = pre.rsplit('/').next().unwrap_or("");
+    Ok(dir.join(format!(".gargantua-animation-{stem}{post}.toml")))
+}
+
 /// Whether `ffmpeg` runs (videos need it; GIF and APNG do not).
 pub fn ffmpeg_available() -> bool {
     Command::new("ffmpeg")
@@ -41,7 +85,7 @@ pub fn ffmpeg_available() -> bool {
 /// The frames of an animation: `count` PNG files, `path(k)` the k-th.
 pub struct Frames<'a> {
     pub count: u32,
-    pub path: &'a dyn Fn(u32) -> std::path::PathBuf,
+    pub path: &'a dyn Fn(u32) -> PathBuf,
 }
 
 impl Frames<'_> {
@@ -193,7 +237,26 @@ pub fn write_video(pattern: &str, container: &str, fps: f64, output: &Path) -> R
 
 #[cfg(test)]
 mod tests {
-    use super::apng_delay;
+    use super::*;
+
+    #[test]
+    fn frame_patterns() {
+        assert_eq!(
+            frame_path("frames/%04d.png", 7),
+            PathBuf::from("frames/0007.png")
+        );
+        assert_eq!(frame_path("f%d.exr", 12), PathBuf::from("f12.exr"));
+        assert!(parse_pattern("f%04x.png").is_err());
+        assert!(parse_pattern("f%d%d.png").is_err());
+        assert_eq!(
+            manifest_path("out/f%03d.png").unwrap(),
+            PathBuf::from("out/.gargantua-animation-f.png.toml")
+        );
+        assert_eq!(
+            frames_dir_pattern(Path::new("a/m.gif")),
+            "a/m.gif.frames/%06d.png"
+        );
+    }
 
     #[test]
     fn apng_delays_are_one_over_fps() {

@@ -31,6 +31,7 @@
 //! as fast as four passes with `Dual64`.
 
 use crate::expr::{write_caret_report, Context, Expr, ExprError, Tape};
+use crate::linalg;
 use num_dual::{DualNum, DualSVec64};
 use std::fmt;
 
@@ -248,12 +249,12 @@ impl CustomMetric {
             }
         }
 
-        let con = invert4(&cov);
+        let con = linalg::invert_unguarded(&cov);
         // ∂g^{μν} = −g^{μκ} (∂g_κλ) g^{λν}
         let mut dcon = [[[0.0; 4]; 4]; 4];
         for (dn, dc) in dcon.iter_mut().zip(&dcov) {
-            let t = matmul(&con, dc);
-            let t = matmul(&t, &con);
+            let t = linalg::mat_mul(&con, dc);
+            let t = linalg::mat_mul(&t, &con);
             for (row, trow) in dn.iter_mut().zip(&t) {
                 for (o, v) in row.iter_mut().zip(trow) {
                     *o = -v;
@@ -396,49 +397,6 @@ fn parse_key(key: &str, names: &[&str; 4]) -> Option<(usize, usize)> {
     Some((a.min(b), a.max(b)))
 }
 
-fn matmul(a: &[[f64; 4]; 4], b: &[[f64; 4]; 4]) -> [[f64; 4]; 4] {
-    std::array::from_fn(|i| std::array::from_fn(|j| (0..4).map(|k| a[i][k] * b[k][j]).sum()))
-}
-
-/// Gauss–Jordan inversion with partial pivoting. A singular matrix yields
-/// non-finite entries rather than a panic.
-fn invert4(m: &[[f64; 4]; 4]) -> [[f64; 4]; 4] {
-    let mut a = *m;
-    let mut inv = [[0.0; 4]; 4];
-    for (i, row) in inv.iter_mut().enumerate() {
-        row[i] = 1.0;
-    }
-    for col in 0..4 {
-        // Largest remaining pivot in this column, for stability.
-        let mut piv = col;
-        for row in col + 1..4 {
-            if a[row][col].abs() > a[piv][col].abs() {
-                piv = row;
-            }
-        }
-        a.swap(col, piv);
-        inv.swap(col, piv);
-        let d = a[col][col].recip();
-        for k in 0..4 {
-            a[col][k] *= d;
-            inv[col][k] *= d;
-        }
-        for row in 0..4 {
-            if row == col {
-                continue;
-            }
-            let f = a[row][col];
-            if f != 0.0 {
-                for k in 0..4 {
-                    a[row][k] -= f * a[col][k];
-                    inv[row][k] -= f * inv[col][k];
-                }
-            }
-        }
-    }
-    inv
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -525,7 +483,7 @@ mod tests {
     }
 
     fn assert_inverse(g: &[[f64; 4]; 4], gi: &[[f64; 4]; 4], tol: f64) {
-        let p = matmul(g, gi);
+        let p = linalg::mat_mul(g, gi);
         for i in 0..4 {
             for j in 0..4 {
                 let want = if i == j { 1.0 } else { 0.0 };

@@ -84,9 +84,7 @@ pub fn ray_with_angular_momentum(
     let (a, b, c) = (0.5 * (n1 + nm) - n0, 0.5 * (n1 - nm), n0);
     let disc = b * b - 4.0 * a * c;
     if !(disc >= 0.0) || a == 0.0 {
-        return Err(LaunchError(
-            "no real solution of the null condition".into(),
-        ));
+        return Err(LaunchError("no real solution of the null condition".into()));
     }
     // The cancellation-free pair of roots (Numerical Recipes, § 5.6).
     let q = -0.5 * (b + b.signum() * disc.sqrt());
@@ -101,9 +99,7 @@ pub fn ray_with_angular_momentum(
         })
         .ok_or_else(|| LaunchError("the metric is not finite at the start".into()))?;
     if !(velocity[1] * heading[0] + velocity[2] * heading[1] > 0.0 && velocity[0] > 0.0) {
-        return Err(LaunchError(
-            "no future-directed ray moves that way".into(),
-        ));
+        return Err(LaunchError("no future-directed ray moves that way".into()));
     }
     Ok(RayState { pos, p, sheet })
 }
@@ -130,8 +126,16 @@ mod tests {
     #[test]
     fn schwarzschild_is_3_sqrt_3() {
         let st = Spacetime::schwarzschild(1.0);
-        close(critical_impact_parameter(&st, Direction::Prograde), 5.196152, 1e-6);
-        close(critical_impact_parameter(&st, Direction::Retrograde), -5.196152, 1e-6);
+        close(
+            critical_impact_parameter(&st, Direction::Prograde),
+            5.196152,
+            1e-6,
+        );
+        close(
+            critical_impact_parameter(&st, Direction::Retrograde),
+            -5.196152,
+            1e-6,
+        );
         // In units of M: b_c = 3√3 M.
         let heavy = Spacetime::schwarzschild(2.5);
         close(
@@ -162,7 +166,11 @@ mod tests {
         assert!((st.photon_orbit(Direction::Retrograde).unwrap() - 3.910268).abs() < 1e-6);
         // Extremal limits of the same formula: b = 2M prograde, −7M retrograde.
         let st = Spacetime::kerr(1.0, 1.0 - 1e-12);
-        close(critical_impact_parameter(&st, Direction::Retrograde), -7.0, 1e-5);
+        close(
+            critical_impact_parameter(&st, Direction::Retrograde),
+            -7.0,
+            1e-5,
+        );
     }
 
     #[test]
@@ -174,17 +182,34 @@ mod tests {
             let b = r * r / (r * r - 2.0 * r + q * q).sqrt();
             assert!((st.photon_orbit(Direction::Prograde).unwrap() - r).abs() < 1e-7);
             close(critical_impact_parameter(&st, Direction::Prograde), b, 1e-6);
-            close(critical_impact_parameter(&st, Direction::Retrograde), -b, 1e-6);
+            close(
+                critical_impact_parameter(&st, Direction::Retrograde),
+                -b,
+                1e-6,
+            );
         }
-        close(critical_impact_parameter(&kerr_newman(0.0, 1.0), Direction::Prograde), 4.0, 1e-6);
+        close(
+            critical_impact_parameter(&kerr_newman(0.0, 1.0), Direction::Prograde),
+            4.0,
+            1e-6,
+        );
     }
 
     #[test]
     fn ellis_throat_flat_space_and_naked_kerr() {
         let st = Spacetime::Ellis(EllisWormhole { throat: 1.5 });
-        assert_eq!(critical_impact_parameter(&st, Direction::Prograde), Some(1.5));
-        assert_eq!(critical_impact_parameter(&st, Direction::Retrograde), Some(-1.5));
-        assert_eq!(critical_impact_parameter(&Spacetime::Flat, Direction::Prograde), None);
+        assert_eq!(
+            critical_impact_parameter(&st, Direction::Prograde),
+            Some(1.5)
+        );
+        assert_eq!(
+            critical_impact_parameter(&st, Direction::Retrograde),
+            Some(-1.5)
+        );
+        assert_eq!(
+            critical_impact_parameter(&Spacetime::Flat, Direction::Prograde),
+            None
+        );
         // a = 2: no prograde orbit; the retrograde one at r = 2[1 + cosh(⅔ arccosh 2)].
         let naked = Spacetime::kerr(1.0, 2.0);
         assert_eq!(critical_impact_parameter(&naked, Direction::Prograde), None);
@@ -194,7 +219,11 @@ mod tests {
         // λ = −(r³ − 3r² + a²r + a²)/(a(r − 1)) (M = 1), at the equatorial one.
         let a = 2.0;
         let lambda = -(r.powi(3) - 3.0 * r * r + a * a * r + a * a) / (a * (r - 1.0));
-        close(critical_impact_parameter(&naked, Direction::Retrograde), lambda, 1e-6);
+        close(
+            critical_impact_parameter(&naked, Direction::Retrograde),
+            lambda,
+            1e-6,
+        );
     }
 
     #[test]
@@ -202,7 +231,10 @@ mod tests {
         for (st, pos) in [
             (Spacetime::kerr(1.0, 0.9), [0.0, -25.0, 3.0, 0.0]),
             (kerr_newman(0.5, 0.5), [0.0, -30.0, -6.0, 0.0]),
-            (Spacetime::Ellis(EllisWormhole { throat: 1.0 }), [0.0, -20.0, 2.0, 0.0]),
+            (
+                Spacetime::Ellis(EllisWormhole { throat: 1.0 }),
+                [0.0, -20.0, 2.0, 0.0],
+            ),
         ] {
             for heading in [[1.0, 0.0], [-1.0, 0.0]] {
                 let s = ray_with_angular_momentum(&st, pos, 1.0, -3.0, heading).unwrap();
@@ -220,11 +252,34 @@ mod tests {
     fn flat_space_ray_is_the_straight_line_of_its_impact_parameter() {
         // In flat space L_z = x p_y − y p_x with |p| = E = 1 moving along +x: p = (1, 0),
         // so L_z = −y: the ray at height y has b = −y.
-        let s = ray_with_angular_momentum(&Spacetime::Flat, [0.0, -10.0, 4.0, 0.0], 1.0, -4.0, [1.0, 0.0])
-            .unwrap();
-        assert!((s.p[1] - 1.0).abs() < 1e-12 && s.p[2].abs() < 1e-12, "{:?}", s.p);
-        let e = ray_with_angular_momentum(&Spacetime::Flat, [0.0, -10.0, 4.0, 0.0], 1.0, -20.0, [1.0, 0.0]);
+        let s = ray_with_angular_momentum(
+            &Spacetime::Flat,
+            [0.0, -10.0, 4.0, 0.0],
+            1.0,
+            -4.0,
+            [1.0, 0.0],
+        )
+        .unwrap();
+        assert!(
+            (s.p[1] - 1.0).abs() < 1e-12 && s.p[2].abs() < 1e-12,
+            "{:?}",
+            s.p
+        );
+        let e = ray_with_angular_momentum(
+            &Spacetime::Flat,
+            [0.0, -10.0, 4.0, 0.0],
+            1.0,
+            -20.0,
+            [1.0, 0.0],
+        );
         assert!(e.is_err(), "|L_z| > |r| E cannot be null here");
-        assert!(ray_with_angular_momentum(&Spacetime::Flat, [0.0, 1.0, 0.0, 0.5], 1.0, 0.0, [1.0, 0.0]).is_err());
+        assert!(ray_with_angular_momentum(
+            &Spacetime::Flat,
+            [0.0, 1.0, 0.0, 0.5],
+            1.0,
+            0.0,
+            [1.0, 0.0]
+        )
+        .is_err());
     }
 }

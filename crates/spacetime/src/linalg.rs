@@ -89,6 +89,49 @@ pub fn invert(m: &Mat4) -> Option<Mat4> {
     Some(inv)
 }
 
+/// Inverse by Gauss–Jordan elimination with partial pivoting (the first largest pivot of
+/// each column), with no singularity test: a singular matrix yields non-finite entries
+/// rather than `None`. For typed-in metrics, whose components can be huge beside small
+/// ones near a coordinate singularity (g_rr = 1/(1 − 2M/r) at the horizon of a
+/// Schwarzschild chart): [`invert`]'s relative pivot floor would refuse the inverse
+/// there, where the horizon finder needs g^rr → 0.
+pub fn invert_unguarded(m: &Mat4) -> Mat4 {
+    let mut a = *m;
+    let mut inv = [[0.0; 4]; 4];
+    for (i, row) in inv.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    for col in 0..4 {
+        // Largest remaining pivot in this column, for stability.
+        let mut piv = col;
+        for row in col + 1..4 {
+            if a[row][col].abs() > a[piv][col].abs() {
+                piv = row;
+            }
+        }
+        a.swap(col, piv);
+        inv.swap(col, piv);
+        let d = a[col][col].recip();
+        for k in 0..4 {
+            a[col][k] *= d;
+            inv[col][k] *= d;
+        }
+        for row in 0..4 {
+            if row == col {
+                continue;
+            }
+            let f = a[row][col];
+            if f != 0.0 {
+                for k in 0..4 {
+                    a[row][k] -= f * a[col][k];
+                    inv[row][k] -= f * inv[col][k];
+                }
+            }
+        }
+    }
+    inv
+}
+
 /// Euclidean helpers on the spatial part (components 1..=3) of a 4-vector.
 pub fn spatial(v: &Vec4) -> [f64; 3] {
     [v[1], v[2], v[3]]

@@ -59,101 +59,24 @@ fn boosted_frames_are_orthonormal_to_1e_12() {
         spin: 0.5,
         charge: 0.5,
     });
+    // One case a line: spacetime, camera, motion, the observer it must give.
+    #[rustfmt::skip]
     let cases: Vec<(&Spacetime, CameraPlacement, Motion, ObserverKind)> = vec![
-        (
-            &kerr,
-            placement(10.0, 90.0, 0.0),
-            Motion::Orbit(Direction::Prograde),
-            ObserverKind::Orbit,
-        ),
-        (
-            &kerr,
-            placement(10.0, 90.0, 30.0),
-            Motion::Orbit(Direction::Retrograde),
-            ObserverKind::Orbit,
-        ),
+        (&kerr, placement(10.0, 90.0, 0.0), Motion::Orbit(Direction::Prograde), ObserverKind::Orbit),
+        (&kerr, placement(10.0, 90.0, 30.0), Motion::Orbit(Direction::Retrograde), ObserverKind::Orbit),
         // Inside the ergosphere (r < 2 on the equator): the reference is the ZAMO.
-        (
-            &kerr,
-            placement(1.8, 90.0, 0.0),
-            Motion::Orbit(Direction::Prograde),
-            ObserverKind::Orbit,
-        ),
-        (
-            &kerr,
-            placement(5.0, 60.0, 10.0),
-            Motion::Zamo,
-            ObserverKind::Zamo,
-        ),
-        (
-            &kerr,
-            placement(30.0, 60.0, 10.0),
-            Motion::FreeFall,
-            ObserverKind::FreeFall,
-        ),
-        (
-            &kerr,
-            placement(1.7, 60.0, 10.0),
-            Motion::FreeFall,
-            ObserverKind::FreeFall,
-        ),
-        (
-            &kerr,
-            placement(1.2, 60.0, 10.0),
-            Motion::FreeFall,
-            ObserverKind::FreeFall,
-        ),
-        (
-            &kerr,
-            placement(0.7, 20.0, 10.0),
-            Motion::FreeFall,
-            ObserverKind::FreeFall,
-        ),
-        (
-            &schw,
-            placement(1.0, 90.0, 0.0),
-            Motion::FreeFall,
-            ObserverKind::FreeFall,
-        ),
-        (
-            &kn,
-            placement(1.5, 45.0, 0.0),
-            Motion::FreeFall,
-            ObserverKind::FreeFall,
-        ),
-        (
-            &kerr,
-            placement(10.0, 70.0, 0.0),
-            Motion::Velocity {
-                frame: ReferenceFrame::Static,
-                v: [0.3, -0.4, 0.5],
-            },
-            ObserverKind::Moving,
-        ),
-        (
-            &kerr,
-            placement(1.9, 90.0, 0.0),
-            Motion::Velocity {
-                frame: ReferenceFrame::Zamo,
-                v: [-0.6, 0.1, 0.7],
-            },
-            ObserverKind::Moving,
-        ),
-        (
-            &kerr,
-            placement(10.0, 70.0, 0.0),
-            Motion::FourVelocity([2.0, 0.3, -0.5, 0.2]),
-            ObserverKind::Moving,
-        ),
-        (
-            &Spacetime::Flat,
-            placement(10.0, 70.0, 0.0),
-            Motion::Velocity {
-                frame: ReferenceFrame::Static,
-                v: [0.0, 0.0, 0.999],
-            },
-            ObserverKind::Moving,
-        ),
+        (&kerr, placement(1.8, 90.0, 0.0), Motion::Orbit(Direction::Prograde), ObserverKind::Orbit),
+        (&kerr, placement(5.0, 60.0, 10.0), Motion::Zamo, ObserverKind::Zamo),
+        (&kerr, placement(30.0, 60.0, 10.0), Motion::FreeFall, ObserverKind::FreeFall),
+        (&kerr, placement(1.7, 60.0, 10.0), Motion::FreeFall, ObserverKind::FreeFall),
+        (&kerr, placement(1.2, 60.0, 10.0), Motion::FreeFall, ObserverKind::FreeFall),
+        (&kerr, placement(0.7, 20.0, 10.0), Motion::FreeFall, ObserverKind::FreeFall),
+        (&schw, placement(1.0, 90.0, 0.0), Motion::FreeFall, ObserverKind::FreeFall),
+        (&kn, placement(1.5, 45.0, 0.0), Motion::FreeFall, ObserverKind::FreeFall),
+        (&kerr, placement(10.0, 70.0, 0.0), Motion::Velocity { frame: ReferenceFrame::Static, v: [0.3, -0.4, 0.5] }, ObserverKind::Moving),
+        (&kerr, placement(1.9, 90.0, 0.0), Motion::Velocity { frame: ReferenceFrame::Zamo, v: [-0.6, 0.1, 0.7] }, ObserverKind::Moving),
+        (&kerr, placement(10.0, 70.0, 0.0), Motion::FourVelocity([2.0, 0.3, -0.5, 0.2]), ObserverKind::Moving),
+        (&Spacetime::Flat, placement(10.0, 70.0, 0.0), Motion::Velocity { frame: ReferenceFrame::Static, v: [0.0, 0.0, 0.999] }, ObserverKind::Moving),
     ];
     for (st, cam, motion, kind) in cases {
         let (pos, sheet, t) = frame_of(st, &cam, motion);

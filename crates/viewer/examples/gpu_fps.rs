@@ -9,34 +9,15 @@
 //!    re-used: only the uploads change); prints frames per second.
 //! 3. Playing: N requests with `time.t` advancing, the disk turning.
 
+mod common;
+
 use std::time::{Duration, Instant};
 use viewer::backend::{FrameRequest, FrameSource};
 use viewer::GpuSource;
 
 fn main() -> Result<(), String> {
-    let mut preset = "interstellar".to_string();
-    let (mut width, mut height, mut frames) = (640u32, 360u32, 20usize);
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--size" => {
-                let v = args.next().ok_or("--size WxH")?;
-                let (w, h) = v.split_once('x').ok_or("--size WxH")?;
-                width = w.parse().map_err(|_| "--size WxH")?;
-                height = h.parse().map_err(|_| "--size WxH")?;
-            }
-            "--frames" => {
-                frames = args
-                    .next()
-                    .and_then(|v| v.parse().ok())
-                    .ok_or("--frames N")?
-            }
-            other => preset = other.to_string(),
-        }
-    }
-    let (mut scene, _) = viewer::load_scene_source(&preset)?;
-    scene.image.width = width;
-    scene.image.height = height;
+    let (preset, mut scene, frames) = common::scene_from_args((640, 360), 20)?;
+    let (width, height) = (scene.image.width, scene.image.height);
     // The host's share of every request: the CPU renderer whose tables are uploaded.
     let t = Instant::now();
     let n = 5;

@@ -10,6 +10,8 @@
 //! 3. Refinement: one still request at WxH (default 960×540), the time until each stage
 //!    (half, full, supersampled) is on screen.
 
+mod common;
+
 use std::time::{Duration, Instant};
 use viewer::backend::{
     plan_stages, stage_renderer, CpuProgressive, FrameRequest, FrameSource, PreviewSettings, Stage,
@@ -29,29 +31,8 @@ fn cpu_seconds() -> f64 {
 }
 
 fn main() -> Result<(), String> {
-    let mut preset = "interstellar".to_string();
-    let (mut width, mut height, mut frames) = (960u32, 540u32, 40usize);
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--size" => {
-                let v = args.next().ok_or("--size WxH")?;
-                let (w, h) = v.split_once('x').ok_or("--size WxH")?;
-                width = w.parse().map_err(|_| "--size WxH")?;
-                height = h.parse().map_err(|_| "--size WxH")?;
-            }
-            "--frames" => {
-                frames = args
-                    .next()
-                    .and_then(|v| v.parse().ok())
-                    .ok_or("--frames N")?
-            }
-            other => preset = other.to_string(),
-        }
-    }
-    let (mut scene, _) = viewer::load_scene_source(&preset)?;
-    scene.image.width = width;
-    scene.image.height = height;
+    let (preset, mut scene, frames) = common::scene_from_args((960, 540), 40)?;
+    let (width, height) = (scene.image.width, scene.image.height);
     let settings = PreviewSettings::default();
     let mut source = CpuProgressive::new(settings.clone(), Box::new(|| {}));
 

@@ -84,6 +84,19 @@ fn type_into(h: &mut Harness<'static, ViewerApp>, label: &str, text: &str) {
     }
 }
 
+/// Fills the Save image dialog with `path` at 40 × 24, 1 spp, and presses Save.
+fn press_save_image(h: &mut Harness<'static, ViewerApp>, path: &std::path::Path) {
+    h.state_mut().dialog = Some(viewer::app::Dialog::SaveImage {
+        path: path.display().to_string(),
+        width: 40,
+        height: 24,
+        spp: 1,
+    });
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::Button, "Save").click();
+    h.run_steps(2);
+}
+
 #[test]
 fn moving_a_slider_changes_the_scene_and_requests_a_frame() {
     let recorder = Recorder::default();
@@ -321,15 +334,7 @@ fn save_image_dialog_renders_the_file_with_progress() {
     let path = dir.join("shot.png");
     h.key_press(egui::Key::S);
     h.run_steps(1);
-    h.state_mut().dialog = Some(viewer::app::Dialog::SaveImage {
-        path: path.display().to_string(),
-        width: 40,
-        height: 24,
-        spp: 1,
-    });
-    h.run_steps(2);
-    h.get_by_role_and_label(Role::Button, "Save").click();
-    h.run_steps(2);
+    press_save_image(&mut h, &path);
     assert!(h.state().dialog.is_none(), "{:?}", h.state().message);
     let start = std::time::Instant::now();
     while h.state().message.is_none() && start.elapsed().as_secs() < 60 {
@@ -343,15 +348,7 @@ fn save_image_dialog_renders_the_file_with_progress() {
     assert_eq!((png.width(), png.height()), (40, 24));
 
     // A bad file name is refused with a message, and nothing starts.
-    h.state_mut().dialog = Some(viewer::app::Dialog::SaveImage {
-        path: dir.join("shot.jpg").display().to_string(),
-        width: 40,
-        height: 24,
-        spp: 1,
-    });
-    h.run_steps(2);
-    h.get_by_role_and_label(Role::Button, "Save").click();
-    h.run_steps(2);
+    press_save_image(&mut h, &dir.join("shot.jpg"));
     let (message, is_error) = h.state().message.clone().unwrap();
     assert!(
         is_error && message.contains(".png, .exr or .fits"),
@@ -362,15 +359,7 @@ fn save_image_dialog_renders_the_file_with_progress() {
         "the dialog stays open to fix the name"
     );
     // FITS holds I_ν in physical units: refused at once for a scene without them.
-    h.state_mut().dialog = Some(viewer::app::Dialog::SaveImage {
-        path: dir.join("shot.fits").display().to_string(),
-        width: 40,
-        height: 24,
-        spp: 1,
-    });
-    h.run_steps(2);
-    h.get_by_role_and_label(Role::Button, "Save").click();
-    h.run_steps(2);
+    press_save_image(&mut h, &dir.join("shot.fits"));
     let (message, is_error) = h.state().message.clone().unwrap();
     assert!(
         is_error && message.contains("FITS image holds I_ν"),

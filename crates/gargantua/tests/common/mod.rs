@@ -117,3 +117,14 @@ pub fn exr_rgb(path: &Path) -> Vec<[f32; 3]> {
     );
     (0..r.len()).map(|i| [r[i], g[i], b[i]]).collect()
 }
+
+/// `gargantua COMMAND INPUT -o OUTPUT --quiet` (render or animate), which must succeed.
+pub fn run_quietly(command: &str, input: &Path, output: &Path) {
+    assert_success(&gargantua(&[
+        command,
+        &s(input),
+        "-o",
+        &s(output),
+        "--quiet",
+    ]));
+}

@@ -15,7 +15,9 @@
 
 use super::fmt_num;
 use super::geodesics::GeodesicsSummary;
-use spacetime::{equatorial, trace, Direction, Fate, RayState, Spacetime, StepObserver, TraceOptions};
+use spacetime::{
+    equatorial, trace, Direction, Fate, RayState, Spacetime, StepObserver, TraceOptions,
+};
 
 /// Radii (in plot coordinates) of everything drawn besides the rays.
 #[derive(Clone, Debug, Default)]
@@ -313,13 +315,15 @@ fn initial_state(
     b: f64,
 ) -> Result<RayState, String> {
     let (x0, y0) = map.chart_from_plot(geometry.start_x, b);
-    equatorial::ray_with_angular_momentum(st, [0.0, x0, y0, 0.0], 1.0, -b, [1.0, 0.0]).map_err(|e| {
-        format!(
-            "cannot launch a ray at x = {}, y = {}: {e}",
-            fmt_num(geometry.start_x),
-            fmt_num(b)
-        )
-    })
+    equatorial::ray_with_angular_momentum(st, [0.0, x0, y0, 0.0], 1.0, -b, [1.0, 0.0]).map_err(
+        |e| {
+            format!(
+                "cannot launch a ray at x = {}, y = {}: {e}",
+                fmt_num(geometry.start_x),
+                fmt_num(b)
+            )
+        },
+    )
 }
 
 pub(crate) fn trace_ray(
@@ -402,7 +406,10 @@ mod tests {
             assert!(escaped(&r), "b = {b} should escape, got {:?}", r.fate);
         }
         let crit = critical_offsets(&st);
-        assert!((crit[0] + bc).abs() < 1e-9 && (crit[1] - bc).abs() < 1e-9, "{crit:?}");
+        assert!(
+            (crit[0] + bc).abs() < 1e-9 && (crit[1] - bc).abs() < 1e-9,
+            "{crit:?}"
+        );
     }
 
     fn custom_schwarzschild() -> Spacetime {
@@ -447,7 +454,15 @@ mod tests {
         // Prograde (L > 0, passing below for a > 0) is captured less easily.
         assert!(crit[0] < 0.0 && crit[1] > 0.0);
         assert!(crit[0].abs() < crit[1].abs() - 2.0, "{crit:?}");
-        let rays = fan(&st, &[crit[0] * 1.02, crit[0] * 0.98, crit[1] * 1.02, crit[1] * 0.98]);
+        let rays = fan(
+            &st,
+            &[
+                crit[0] * 1.02,
+                crit[0] * 0.98,
+                crit[1] * 1.02,
+                crit[1] * 0.98,
+            ],
+        );
         assert!(escaped(&rays[0]));
         assert_eq!(rays[1].fate, Fate::Horizon);
         assert!(escaped(&rays[2]));
@@ -490,11 +505,19 @@ mod tests {
         let st = Spacetime::Ellis(EllisWormhole { throat: 1.0 });
         let rays = fan(&st, &[0.0, 0.5, -0.9, 1.1, -2.0, 5.0]);
         for r in &rays[..3] {
-            assert!(matches!(r.fate, Fate::Escaped { universe: -1, .. }), "{:?}", r.fate);
+            assert!(
+                matches!(r.fate, Fate::Escaped { universe: -1, .. }),
+                "{:?}",
+                r.fate
+            );
             assert!(r.points.iter().any(|p| p.far));
         }
         for r in &rays[3..] {
-            assert!(matches!(r.fate, Fate::Escaped { universe: 1, .. }), "{:?}", r.fate);
+            assert!(
+                matches!(r.fate, Fate::Escaped { universe: 1, .. }),
+                "{:?}",
+                r.fate
+            );
             assert!(r.points.iter().all(|p| !p.far));
         }
     }
@@ -511,7 +534,10 @@ mod tests {
         // 41 rays: 29 uniform and 12 (30 %) clustered round the two critical values ±3√3.
         let b = impact_parameters(&st, 41, 12.0);
         let bc = 27f64.sqrt();
-        let near = b.iter().filter(|v| (v.abs() - bc).abs() <= 0.081 * bc).count();
+        let near = b
+            .iter()
+            .filter(|v| (v.abs() - bc).abs() <= 0.081 * bc)
+            .count();
         assert!(near >= 12, "{near} rays near ±b_c");
     }
 }

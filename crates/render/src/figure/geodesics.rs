@@ -91,10 +91,11 @@ impl<'a> Figure<'a> {
         features.keep_visible(layout.xr.hypot(layout.yr));
         let map = PlotMap::of(spacetime);
         let geometry = FanGeometry::new(spacetime, layout.xr, layout.yr, &features);
-        let rays: Vec<TracedRay> = fan::impact_parameters(spacetime, options.rays, options.max_impact)
-            .iter()
-            .map(|&b| fan::trace_ray(spacetime, &map, &geometry, b))
-            .collect::<Result<_, _>>()?;
+        let rays: Vec<TracedRay> =
+            fan::impact_parameters(spacetime, options.rays, options.max_impact)
+                .iter()
+                .map(|&b| fan::trace_ray(spacetime, &map, &geometry, b))
+                .collect::<Result<_, _>>()?;
         let summary = fan::summarize(&rays);
         let title = if title.trim().is_empty() {
             default_title(spacetime)
@@ -118,12 +119,13 @@ impl<'a> Figure<'a> {
 
     /// The figure as a raster image.
     pub fn png(&self) -> Result<PngCanvas, String> {
-        let mut canvas = PngCanvas::new(self.options.width, self.options.height).ok_or_else(|| {
-            format!(
-                "cannot allocate a {} × {} image",
-                self.options.width, self.options.height
-            )
-        })?;
+        let mut canvas =
+            PngCanvas::new(self.options.width, self.options.height).ok_or_else(|| {
+                format!(
+                    "cannot allocate a {} × {} image",
+                    self.options.width, self.options.height
+                )
+            })?;
         self.paint(&mut canvas)?;
         Ok(canvas)
     }
@@ -348,7 +350,12 @@ impl Figure<'_> {
 
     /// A solid, unclipped line (grid, ticks, frames, chevrons).
     fn line<C: Canvas>(&self, c: &mut C, pts: &[(f64, f64)], width: f64, color: Rgb, alpha: f64) {
-        c.stroke(pts, false, &self.pen(color, alpha, width, Stroke::Solid), None);
+        c.stroke(
+            pts,
+            false,
+            &self.pen(color, alpha, width, Stroke::Solid),
+            None,
+        );
     }
 
     fn paint<C: Canvas>(&self, c: &mut C) -> Result<(), String> {
@@ -370,7 +377,8 @@ impl Figure<'_> {
         while (k as f64) * step <= l.xr + 1e-9 * step {
             let v = k as f64 * step;
             let px = snap(l.px(v, 0.0).0);
-            self.line(c, 
+            self.line(
+                c,
                 &[(px, y0), (px, y1)],
                 1.0 * s,
                 GRID,
@@ -393,7 +401,8 @@ impl Figure<'_> {
         while (k as f64) * step <= l.yr + 1e-9 * step {
             let v = k as f64 * step;
             let py = snap(l.px(0.0, v).1);
-            self.line(c, 
+            self.line(
+                c,
                 &[(x0, py), (x1, py)],
                 1.0 * s,
                 GRID,
@@ -490,7 +499,8 @@ impl Figure<'_> {
                         let at = (xa, p.1 + t * (q.1 - p.1));
                         let (_, _, _, ymax) = l.clip_rect();
                         if at.1 > l.top && at.1 < ymax {
-                            self.line(c, 
+                            self.line(
+                                c,
                                 &chevron(at, (q.0 - p.0, q.1 - p.1), 7.0 * s),
                                 ray_w,
                                 color,
@@ -516,7 +526,15 @@ impl Figure<'_> {
             );
         }
         if let Some(b0) = f.throat {
-            self.stroke_px(c, &circle_px(&l, b0), true, 1.8 * s, THROAT, 0.95, Stroke::Solid);
+            self.stroke_px(
+                c,
+                &circle_px(&l, b0),
+                true,
+                1.8 * s,
+                THROAT,
+                0.95,
+                Stroke::Solid,
+            );
         }
         if let Some(ring) = f.singularity {
             if ring > 0.0 {
@@ -557,7 +575,8 @@ impl Figure<'_> {
         }
 
         // Frame.
-        self.line(c, 
+        self.line(
+            c,
             &[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
             (1.2 * s).max(1.0),
             FRAME,
@@ -699,7 +718,14 @@ impl Figure<'_> {
             }
         }
         let orbits = [
-            (&f.photon, "photon orbit", "photon sphere", &PHOTON, 1.8, Stroke::Dashed),
+            (
+                &f.photon,
+                "photon orbit",
+                "photon sphere",
+                &PHOTON,
+                1.8,
+                Stroke::Dashed,
+            ),
             (&f.isco, "ISCO", "ISCO", &ISCO, ISCO_WIDTH, Stroke::Dotted),
         ];
         for (list, kind, single, colors, width, stroke) in orbits {
@@ -763,7 +789,8 @@ impl Figure<'_> {
             + 0.5;
         let (w, h) = (w.round(), h.round());
         c.fill_rect((bx, by, bx + w, by + h), (11, 15, 33), 0.8);
-        self.line(c, 
+        self.line(
+            c,
             &[
                 (bx, by),
                 (bx + w, by),

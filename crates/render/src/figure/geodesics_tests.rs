@@ -26,7 +26,11 @@ impl Image {
             return None;
         }
         let i = 3 * (y * self.w + x) as usize;
-        Some([self.rgb[i] as f64, self.rgb[i + 1] as f64, self.rgb[i + 2] as f64])
+        Some([
+            self.rgb[i] as f64,
+            self.rgb[i + 1] as f64,
+            self.rgb[i + 2] as f64,
+        ])
     }
 
     /// Whether a pixel within one pixel of (x, y) shows `color`.
@@ -51,10 +55,15 @@ impl Image {
 /// Whether pixel `p` is `color` painted over the background at an opacity of at least
 /// `min_opacity`: p = bg + t (color − bg) with t ≥ min_opacity, within 6 levels.
 fn shows(p: [f64; 3], color: Rgb, min_opacity: f64) -> bool {
-    let bg = [BACKGROUND.0 as f64, BACKGROUND.1 as f64, BACKGROUND.2 as f64];
+    let bg = [
+        BACKGROUND.0 as f64,
+        BACKGROUND.1 as f64,
+        BACKGROUND.2 as f64,
+    ];
     let c = [color.0 as f64, color.1 as f64, color.2 as f64];
     let d: Vec<f64> = (0..3).map(|i| c[i] - bg[i]).collect();
-    let t = (0..3).map(|i| (p[i] - bg[i]) * d[i]).sum::<f64>() / d.iter().map(|v| v * v).sum::<f64>();
+    let t =
+        (0..3).map(|i| (p[i] - bg[i]) * d[i]).sum::<f64>() / d.iter().map(|v| v * v).sum::<f64>();
     t >= min_opacity && (0..3).all(|i| (p[i] - bg[i] - t * d[i]).abs() <= 6.0)
 }
 
@@ -91,7 +100,11 @@ fn orbits_horizon_and_rays_are_drawn_where_they_are() {
     for i in 0..36 {
         let t = std::f64::consts::TAU * i as f64 / 36.0;
         let (x, y) = figure.layout.px(0.7 * rh * t.cos(), 0.7 * rh * t.sin());
-        assert_eq!(image.at(x as i64, y as i64), Some([0.0; 3]), "inside the horizon at {t}");
+        assert_eq!(
+            image.at(x as i64, y as i64),
+            Some([0.0; 3]),
+            "inside the horizon at {t}"
+        );
     }
     // Dashed photon orbits (r = 1.557855 / 3.910268 M), 9 on and 6 off: 60 % inked.
     // Dotted ISCOs (r = 2.320883 / 8.717352 M). Each circle in its own colour only.
@@ -103,7 +116,10 @@ fn orbits_horizon_and_rays_are_drawn_where_they_are() {
     ] {
         let own = circle_shows(&figure, &image, plotted(r), color);
         let wrong = circle_shows(&figure, &image, plotted(r), other);
-        assert!(own > least && wrong < 0.02, "r = {r}: {own} in its colour, {wrong} in the other");
+        assert!(
+            own > least && wrong < 0.02,
+            "r = {r}: {own} in its colour, {wrong} in the other"
+        );
     }
     // Between the circles there is no orbit colour.
     assert!(circle_shows(&figure, &image, plotted(3.0), PHOTON.prograde) < 0.02);
@@ -122,7 +138,13 @@ fn orbits_horizon_and_rays_are_drawn_where_they_are() {
     assert!(ray_at(0.0, CAPTURED) && !ray_at(0.0, ESCAPED));
     // Where no ray passes (y = 6 M), the background.
     let (px, py) = figure.layout.px(x, 6.0);
-    assert!(image.at(px as i64, py as i64).is_some_and(|p| p == [6.0, 9.0, 22.0]), "{:?}", image.at(px as i64, py as i64));
+    assert!(
+        image
+            .at(px as i64, py as i64)
+            .is_some_and(|p| p == [6.0, 9.0, 22.0]),
+        "{:?}",
+        image.at(px as i64, py as i64)
+    );
 }
 
 /// The stroked paths of an SVG written by [`SvgCanvas`]: colour, opacity and vertices.
@@ -172,7 +194,12 @@ fn png_and_svg_show_the_same_elements() {
         let image = Image::of(&figure);
         let (x0, y0, x1, y1) = figure.layout.clip_rect();
         let paths = svg_paths(&svg);
-        assert!(paths.len() > options.rays, "{}: {} paths", st.name(), paths.len());
+        assert!(
+            paths.len() > options.rays,
+            "{}: {} paths",
+            st.name(),
+            paths.len()
+        );
         // Every colour of a ray or circle of the SVG is in the PNG along the vertices
         // of one of its paths at least (rays of one colour may lie under the others, as
         // near-critical rays do under their neighbours; dashes and dots leave gaps).
@@ -186,7 +213,10 @@ fn png_and_svg_show_the_same_elements() {
             if *alpha < 0.5 || inside.len() < 10 {
                 continue; // the faint grid, ticks and glyphs outside the plot
             }
-            let shown = inside.iter().filter(|p| image.shows_near(**p, *color, 0.5)).count();
+            let shown = inside
+                .iter()
+                .filter(|p| image.shows_near(**p, *color, 0.5))
+                .count();
             let fraction = shown as f64 / inside.len() as f64;
             match best.iter_mut().find(|(c, _)| c == color) {
                 Some(entry) => entry.1 = entry.1.max(fraction),
@@ -194,7 +224,11 @@ fn png_and_svg_show_the_same_elements() {
             }
         }
         for (color, fraction) in best {
-            assert!(fraction >= 0.1, "{}: {color:?} shown at {fraction} of its vertices", st.name());
+            assert!(
+                fraction >= 0.1,
+                "{}: {color:?} shown at {fraction} of its vertices",
+                st.name()
+            );
             seen.push(color);
         }
         let title = default_title(&st);
@@ -247,12 +281,18 @@ fn every_spacetime_draws_its_horizon_or_none() {
         (kn(1.0, 0.0, 1.2), false),
         (Spacetime::Ellis(EllisWormhole { throat: 1.0 }), false),
     ] {
-        let figure = Figure::trace(&st, "", &options).unwrap_or_else(|e| panic!("{}: {e}", st.name()));
+        let figure =
+            Figure::trace(&st, "", &options).unwrap_or_else(|e| panic!("{}: {e}", st.name()));
         assert_eq!(figure.summary().rays, 13);
         figure.svg().unwrap();
         let image = Image::of(&figure);
         let (x, y) = figure.layout.px(0.0, 0.0);
         let centre = image.at(x as i64, y as i64).unwrap();
-        assert_eq!(centre == [0.0; 3], has_horizon, "{}: centre {centre:?}", st.name());
+        assert_eq!(
+            centre == [0.0; 3],
+            has_horizon,
+            "{}: centre {centre:?}",
+            st.name()
+        );
     }
 }

@@ -20,9 +20,14 @@ pub type Rgb = (u8, u8, u8);
 pub enum Dash {
     Solid,
     /// Dashes `on` long separated by gaps `off`; the pattern runs on across vertices.
-    Dashed { on: f64, off: f64 },
+    Dashed {
+        on: f64,
+        off: f64,
+    },
     /// Round dots of the line's width, `spacing` apart (centre to centre).
-    Dotted { spacing: f64 },
+    Dotted {
+        spacing: f64,
+    },
 }
 
 /// Colour, opacity, width and dash pattern of a stroke.

@@ -19,7 +19,12 @@ pub struct PngCanvas {
 
 fn paint(color: Rgb, alpha: f64) -> Paint<'static> {
     let mut p = Paint::default();
-    p.set_color_rgba8(color.0, color.1, color.2, (alpha.clamp(0.0, 1.0) * 255.0).round() as u8);
+    p.set_color_rgba8(
+        color.0,
+        color.1,
+        color.2,
+        (alpha.clamp(0.0, 1.0) * 255.0).round() as u8,
+    );
     p.anti_alias = true;
     p
 }
@@ -39,8 +44,14 @@ impl PngCanvas {
             return Some(i);
         }
         let mut mask = Mask::new(self.pixmap.width(), self.pixmap.height())?;
-        let r = tiny_skia::Rect::from_ltrb(rect.0 as f32, rect.1 as f32, rect.2 as f32, rect.3 as f32)?;
-        mask.fill_path(&PathBuilder::from_rect(r), FillRule::Winding, true, Transform::identity());
+        let r =
+            tiny_skia::Rect::from_ltrb(rect.0 as f32, rect.1 as f32, rect.2 as f32, rect.3 as f32)?;
+        mask.fill_path(
+            &PathBuilder::from_rect(r),
+            FillRule::Winding,
+            true,
+            Transform::identity(),
+        );
         self.masks.push((rect, mask));
         Some(self.masks.len() - 1)
     }
@@ -61,7 +72,8 @@ impl PngCanvas {
             for label in &self.labels {
                 draw_label(&area, label)?;
             }
-            area.present().map_err(|e| format!("cannot draw text: {e}"))?;
+            area.present()
+                .map_err(|e| format!("cannot draw text: {e}"))?;
         }
         Ok((w, h, rgb))
     }
@@ -69,8 +81,15 @@ impl PngCanvas {
     /// Writes the image as PNG to `path`.
     pub fn write(self, path: &Path) -> Result<(), String> {
         let (w, h, rgb) = self.into_rgb()?;
-        image::save_buffer_with_format(path, &rgb, w, h, image::ColorType::Rgb8, image::ImageFormat::Png)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))
+        image::save_buffer_with_format(
+            path,
+            &rgb,
+            w,
+            h,
+            image::ColorType::Rgb8,
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
     }
 }
 
@@ -105,14 +124,25 @@ pub(crate) fn draw_label<DB: DrawingBackend>(
 
 impl Canvas for PngCanvas {
     fn fill_rect(&mut self, rect: Rect, color: Rgb, alpha: f64) {
-        if let Some(r) = tiny_skia::Rect::from_ltrb(rect.0 as f32, rect.1 as f32, rect.2 as f32, rect.3 as f32) {
-            self.pixmap.fill_rect(r, &paint(color, alpha), Transform::identity(), None);
+        if let Some(r) =
+            tiny_skia::Rect::from_ltrb(rect.0 as f32, rect.1 as f32, rect.2 as f32, rect.3 as f32)
+        {
+            self.pixmap
+                .fill_rect(r, &paint(color, alpha), Transform::identity(), None);
         }
     }
 
     fn fill_circle(&mut self, centre: (f64, f64), radius: f64, color: Rgb, alpha: f64) {
-        if let Some(path) = PathBuilder::from_circle(centre.0 as f32, centre.1 as f32, radius as f32) {
-            self.pixmap.fill_path(&path, &paint(color, alpha), FillRule::Winding, Transform::identity(), None);
+        if let Some(path) =
+            PathBuilder::from_circle(centre.0 as f32, centre.1 as f32, radius as f32)
+        {
+            self.pixmap.fill_path(
+                &path,
+                &paint(color, alpha),
+                FillRule::Winding,
+                Transform::identity(),
+                None,
+            );
         }
     }
 
@@ -134,10 +164,23 @@ impl Canvas for PngCanvas {
         }
         let Some(path) = pb.finish() else { return };
         let (dash, cap) = match pen.dash {
-            Dash::Solid => (None, if rest.is_empty() { LineCap::Round } else { LineCap::Butt }),
-            Dash::Dashed { on, off } => (StrokeDash::new(vec![on as f32, off as f32], 0.0), LineCap::Butt),
+            Dash::Solid => (
+                None,
+                if rest.is_empty() {
+                    LineCap::Round
+                } else {
+                    LineCap::Butt
+                },
+            ),
+            Dash::Dashed { on, off } => (
+                StrokeDash::new(vec![on as f32, off as f32], 0.0),
+                LineCap::Butt,
+            ),
             // Zero-length dashes with round caps are dots of the line's width.
-            Dash::Dotted { spacing } => (StrokeDash::new(vec![0.0, spacing as f32], 0.0), LineCap::Round),
+            Dash::Dotted { spacing } => (
+                StrokeDash::new(vec![0.0, spacing as f32], 0.0),
+                LineCap::Round,
+            ),
         };
         let stroke = Stroke {
             width: pen.width as f32,
@@ -148,8 +191,13 @@ impl Canvas for PngCanvas {
         };
         let mask = clip.and_then(|r| self.mask(r));
         let mask = mask.map(|i| &self.masks[i].1);
-        self.pixmap
-            .stroke_path(&path, &paint(pen.color, pen.alpha), &stroke, Transform::identity(), mask);
+        self.pixmap.stroke_path(
+            &path,
+            &paint(pen.color, pen.alpha),
+            &stroke,
+            Transform::identity(),
+            mask,
+        );
     }
 
     fn text(&mut self, label: Label) {

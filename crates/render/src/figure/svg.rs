@@ -29,7 +29,11 @@ fn escape(text: &str) -> String {
 fn num(v: f64) -> String {
     let s = format!("{v:.2}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.to_string() }
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
 }
 
 impl SvgCanvas {
@@ -146,7 +150,13 @@ impl Canvas for SvgCanvas {
         }
         let mut d = String::new();
         for (i, p) in points.iter().enumerate() {
-            let _ = write!(d, "{}{} {}", if i == 0 { "M" } else { " L" }, num(p.0), num(p.1));
+            let _ = write!(
+                d,
+                "{}{} {}",
+                if i == 0 { "M" } else { " L" },
+                num(p.0),
+                num(p.1)
+            );
         }
         // A single point is a zero-length line: its round caps make a dot.
         if points.len() == 1 {
@@ -156,9 +166,18 @@ impl Canvas for SvgCanvas {
             d.push_str(" Z");
         }
         let (dash, cap) = match pen.dash {
-            Dash::Solid => (String::new(), if points.len() == 1 { "round" } else { "butt" }),
-            Dash::Dashed { on, off } => (format!(r#" stroke-dasharray="{} {}""#, num(on), num(off)), "butt"),
-            Dash::Dotted { spacing } => (format!(r#" stroke-dasharray="0 {}""#, num(spacing)), "round"),
+            Dash::Solid => (
+                String::new(),
+                if points.len() == 1 { "round" } else { "butt" },
+            ),
+            Dash::Dashed { on, off } => (
+                format!(r#" stroke-dasharray="{} {}""#, num(on), num(off)),
+                "butt",
+            ),
+            Dash::Dotted { spacing } => (
+                format!(r#" stroke-dasharray="0 {}""#, num(spacing)),
+                "round",
+            ),
         };
         let clip = match clip {
             Some(r) => format!(r#" clip-path="url(#clip{})""#, self.clip_id(r)),
@@ -192,7 +211,12 @@ mod tests {
             width: 1.6,
             dash: Dash::Dashed { on: 9.0, off: 6.0 },
         };
-        c.stroke(&[(10.0, 10.0), (50.5, 20.25)], false, &pen, Some((5.0, 5.0, 95.0, 95.0)));
+        c.stroke(
+            &[(10.0, 10.0), (50.5, 20.25)],
+            false,
+            &pen,
+            Some((5.0, 5.0, 95.0, 95.0)),
+        );
         c.text(Label {
             text: "a < b & c".into(),
             x: 100.0,
@@ -204,10 +228,20 @@ mod tests {
             vertical: true,
         });
         let s = c.into_string();
-        assert!(s.contains(r##"<rect x="0" y="0" width="200" height="100" fill="#060916" fill-opacity="1"/>"##), "{s}");
+        assert!(
+            s.contains(
+                r##"<rect x="0" y="0" width="200" height="100" fill="#060916" fill-opacity="1"/>"##
+            ),
+            "{s}"
+        );
         assert!(s.contains(r##"<path d="M10 10 L50.5 20.25" fill="none" stroke="#ff96cd" stroke-opacity="0.95" stroke-width="1.6" stroke-linecap="butt" stroke-linejoin="round" stroke-dasharray="9 6" clip-path="url(#clip0)"/>"##), "{s}");
-        assert!(s.contains(r##"<clipPath id="clip0"><rect x="5" y="5" width="90" height="90"/></clipPath>"##));
-        assert!(s.contains(r##"transform="rotate(-90 100 50)">a &lt; b &amp; c</text>"##), "{s}");
+        assert!(s.contains(
+            r##"<clipPath id="clip0"><rect x="5" y="5" width="90" height="90"/></clipPath>"##
+        ));
+        assert!(
+            s.contains(r##"transform="rotate(-90 100 50)">a &lt; b &amp; c</text>"##),
+            "{s}"
+        );
         assert!(s.trim_end().ends_with("</svg>"));
     }
 }
