@@ -274,19 +274,13 @@ impl FormulaPlasma {
         self.scale
     }
 
-    /// Boyer–Lindquist r of a Kerr–Schild point (as `KerrNewman::radius`, inlined: it is
-    /// evaluated for every sample).
+    /// Boyer–Lindquist r of a Kerr–Schild point (as `KerrNewman::radius` on the r > 0
+    /// sheet; inlined: it is evaluated for every sample).
     #[inline(always)]
     fn radius(&self, x: f64, y: f64, z: f64) -> f64 {
-        let a2 = self.spin * self.spin;
-        let w = x * x + y * y + z * z - a2;
-        let d = (w * w + 4.0 * a2 * z * z).sqrt();
-        let r2 = if w >= 0.0 {
-            0.5 * (w + d)
-        } else {
-            2.0 * a2 * z * z / (d - w)
-        };
-        r2.sqrt()
+        spacetime::kerr_newman::radius_squared(x, y, z, self.spin * self.spin)
+            .0
+            .sqrt()
     }
 
     /// ln(n₀/n) at (r, cos θ).

@@ -463,14 +463,7 @@ impl Renderer {
                     }
                 }
             }
-            for k in 0..3 {
-                rgb[x][k] += c[k];
-            }
-            extra[x][0] += acc.bolometric;
-            extra[x][1] += acc.g_sum;
-            extra[x][2] += acc.r_sum;
-            extra[x][3] += acc.weight;
-            extra[x][4] += acc.intensity;
+            add_sample(&mut rgb[x], &mut extra[x], &c, &acc);
         }
         // A sample the camera could not launch is an "error" among the pixel's fates.
         for (f, &n) in fates.iter_mut().zip(&launched) {
@@ -682,6 +675,25 @@ pub fn merge(into: &mut Stats, from: &Stats) {
     into.refined += from.refined;
     into.refined_spp = into.refined_spp.max(from.refined_spp);
     into.fates.add(&from.fates);
+}
+
+/// Adds one sample to a pixel's sums: its colour `c` and the channels it accumulated
+/// along the ray (bolometric, g and r weighted by emission, the weight, I_ν);
+/// [`finish_row`] averages them.
+pub(crate) fn add_sample(
+    rgb: &mut [f64; 3],
+    extra: &mut [f64; 5],
+    c: &[f64; 3],
+    acc: &crate::emitters::Accumulated,
+) {
+    for k in 0..3 {
+        rgb[k] += c[k];
+    }
+    extra[0] += acc.bolometric;
+    extra[1] += acc.g_sum;
+    extra[2] += acc.r_sum;
+    extra[3] += acc.weight;
+    extra[4] += acc.intensity;
 }
 
 /// Averages a row's per-pixel sums over its samples: linear colour (non-finite pixels

@@ -31,7 +31,7 @@
 
 use crate::emitters::{Accumulated, Emitters, PixelObserver, VolumeDisk, MIN_TRANSMITTANCE};
 use crate::noise_lanes::{LaneNoise, LANES};
-use crate::renderer::{finish_row, merge, Channels, Frame, Renderer, RowLaunch, Stats};
+use crate::renderer::{add_sample, finish_row, merge, Channels, Frame, Renderer, RowLaunch, Stats};
 use crate::sky::Sky;
 use scene::{Scene, SceneError};
 use spacetime::{Fate, RayState, StepObserver};
@@ -495,13 +495,7 @@ impl ShadingCache {
                         }
                     }
                     let x = ray.x as usize;
-                    for k in 0..3 {
-                        rgb[x][k] += c[k];
-                    }
-                    extra[x][0] += acc.bolometric;
-                    extra[x][1] += acc.g_sum;
-                    extra[x][2] += acc.r_sum;
-                    extra[x][3] += acc.weight;
+                    add_sample(&mut rgb[x], &mut extra[x], &c, &acc);
                 }
                 let mut stats = Stats::default();
                 let (a, b) = finish_row(&rgb, &extra, spp, &mut stats);

@@ -54,15 +54,7 @@ impl KerrNewman {
     /// Cancellation-free in both regimes: for R² < a² the root is written as
     /// 2a²z²/(√(…) − (R² − a²)).
     pub fn radius(&self, x: f64, y: f64, z: f64, sheet: f64) -> f64 {
-        let a2 = self.spin * self.spin;
-        let w = x * x + y * y + z * z - a2;
-        let d = (w * w + 4.0 * a2 * z * z).sqrt();
-        let r2 = if w >= 0.0 {
-            0.5 * (w + d)
-        } else {
-            2.0 * a2 * z * z / (d - w)
-        };
-        sheet * r2.sqrt()
+        sheet * radius_squared(x, y, z, self.spin * self.spin).0.sqrt()
     }
 
     /// Σ = r² + a² cos²θ = (r⁴ + a²z²)/r², which vanishes only on the singularity.
@@ -146,13 +138,7 @@ impl KerrNewman {
         let (x, y, z) = (pos[1], pos[2], pos[3]);
         let a2 = a * a;
         let q2 = q * q;
-        let w = x * x + y * y + z * z - a2;
-        let d = (w * w + 4.0 * a2 * z * z).sqrt();
-        let r2 = if w >= 0.0 {
-            0.5 * (w + d)
-        } else {
-            2.0 * a2 * z * z / (d - w)
-        };
+        let (r2, d) = radius_squared(x, y, z, a2);
         let r = sheet * r2.sqrt();
         let ra = r2 + a2;
         let den = r2 * r2 + a2 * z * z;
@@ -518,4 +504,20 @@ pub fn wrap_angle(phi: f64) -> f64 {
         p -= two_pi;
     }
     p
+}
+
+/// r² of the Kerr–Schild point (x, y, z) for spin² `a2`, the root of
+/// r⁴ − (R² − a²) r² − a²z² = 0, and d = √((R² − a²)² + 4a²z²) (the Hamiltonian needs it
+/// too). Cancellation-free in both regimes: for R² < a² the root is written as
+/// 2a²z²/(d − (R² − a²)). Inlined: every step and every gas sample evaluates it.
+#[inline(always)]
+pub fn radius_squared(x: f64, y: f64, z: f64, a2: f64) -> (f64, f64) {
+    let w = x * x + y * y + z * z - a2;
+    let d = (w * w + 4.0 * a2 * z * z).sqrt();
+    let r2 = if w >= 0.0 {
+        0.5 * (w + d)
+    } else {
+        2.0 * a2 * z * z / (d - w)
+    };
+    (r2, d)
 }

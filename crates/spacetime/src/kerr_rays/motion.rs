@@ -145,15 +145,7 @@ impl KerrRay {
             / (2.0 * (n - 1.0) * (m - n));
         let g1 = r3 * y + r43 * pi_n;
         let g2 = r3 * r3 * y + 2.0 * r3 * r43 * pi_n + r43 * r43 * v2;
-        let pole = |rc: f64| {
-            if (r3 - rc).abs() < 1e-300 {
-                return 0.0;
-            }
-            let nc = n * (r3 - rc) / (r4 - rc);
-            // 1 − n_c = (r4 − rc − n(r3 − rc))/(r4 − rc).
-            let one_minus = (r4 - rc - n * (r3 - rc)) / (r4 - rc);
-            y / (r3 - rc) - r43 / ((r4 - rc) * (r3 - rc)) * red.pi(nc, one_minus)
-        };
+        let pole = |rc: f64| pole_integral(&red, y, n, r3, r4, rc);
         // At a = 0 the pole at r₋ = 0 carries no weight (A₋ = B₋ = 0).
         let g_minus = if self.spin == 0.0 {
             0.0
@@ -234,14 +226,7 @@ impl KerrRay {
                 (red, red.f())
             }
         };
-        let pole = |rc: f64| {
-            if (r3 - rc).abs() < 1e-300 {
-                return 0.0;
-            }
-            let nc = n * (r3 - rc) / (r4 - rc);
-            let one_minus = (r4 - rc - n * (r3 - rc)) / (r4 - rc);
-            y / (r3 - rc) - r43 / ((r4 - rc) * (r3 - rc)) * red.pi(nc, one_minus)
-        };
+        let pole = |rc: f64| pole_integral(&red, y, *n, r3, r4, rc);
         [pole(self.r_plus), pole(self.r_minus)]
     }
 
@@ -602,4 +587,18 @@ pub(super) fn radial_phase(radial: &Radial, x: f64) -> f64 {
         }
         Radial::Real { .. } => unreachable!("real roots use real_phase"),
     }
+}
+
+/// ∫dY/(r − r_c) of cases 1, 2 at amplitude `red` and phase `y` (the horizon poles of φ
+/// and t, r_c = r±): Y/(r₃ − r_c) − r₄₃/((r₄ − r_c)(r₃ − r_c)) Π(n_c), n_c =
+/// n(r₃ − r_c)/(r₄ − r_c), with 1 − n_c = (r₄ − r_c − n(r₃ − r_c))/(r₄ − r_c) formed
+/// without cancellation; 0 where r₃ = r_c (the pole carries no weight there).
+fn pole_integral(red: &elliptic::Reduced, y: f64, n: f64, r3: f64, r4: f64, rc: f64) -> f64 {
+    if (r3 - rc).abs() < 1e-300 {
+        return 0.0;
+    }
+    let r43 = r4 - r3;
+    let nc = n * (r3 - rc) / (r4 - rc);
+    let one_minus = (r4 - rc - n * (r3 - rc)) / (r4 - rc);
+    y / (r3 - rc) - r43 / ((r4 - rc) * (r3 - rc)) * red.pi(nc, one_minus)
 }
