@@ -322,6 +322,17 @@ impl KerrRay {
         2.0 * self.mass / d * (self.r_plus * lp - self.r_minus * lm)
     }
 
+    /// r and dr/ds at Mino time s, the polar Jacobi functions there and (cos θ, sin θ):
+    /// cos θ = √u₊ sn(X_θ), sin θ = √(1 − u₊ sn²) (GL §III).
+    fn radius_and_polar(&self, s: f64) -> (f64, f64, elliptic::Jacobi, f64, f64) {
+        let (r, dr) = self.radius(s);
+        let xt = self.x0 + self.omega * s;
+        let jf = elliptic::jacobi(xt, &self.apar, self.ak);
+        let ct = self.u_plus.sqrt() * jf.sn;
+        let st = (self.one_minus_u + self.u_plus * jf.cn * jf.cn).sqrt();
+        (r, dr, jf, ct, st)
+    }
+
     /// The point of the ray at Mino time s ∈ [0, mino_end).
     pub fn point(&self, s: f64) -> Point {
         self.point_from(s, None).0
@@ -330,12 +341,7 @@ impl KerrRay {
     /// [`Self::point`], reusing the radial parts already known at an earlier point
     /// (cases 3, 4 then integrate only the increment); returns them at s too.
     pub fn point_from(&self, s: f64, base: Option<RadialBase>) -> (Point, RadialBase) {
-        let (r, dr) = self.radius(s);
-        let xt = self.x0 + self.omega * s;
-        let jf = elliptic::jacobi(xt, &self.apar, self.ak);
-        let su = self.u_plus.sqrt();
-        let ct = su * jf.sn;
-        let st = (self.one_minus_u + self.u_plus * jf.cn * jf.cn).sqrt();
+        let (r, dr, jf, ct, st) = self.radius_and_polar(s);
         let ang = self.angular_integrals(&jf.am);
         let a2 = self.spin * self.spin;
         let int_inv_sin2 = (ang[0] - self.ang0_pi) / self.omega;
@@ -348,7 +354,7 @@ impl KerrRay {
         let t = self.t0 - self.t_offset(self.r0) + t_bl + self.t_offset(r);
         let affine = (aff_r + a2 * int_cos2) / self.energy;
         // dθ/ds = −(dc/ds)/sin θ, dc/ds = √u₊ ω cn dn.
-        let dtheta = -su * self.omega * jf.cn * jf.dn / st;
+        let dtheta = -self.u_plus.sqrt() * self.omega * jf.cn * jf.dn / st;
         (
             Point {
                 r,
@@ -381,12 +387,7 @@ impl KerrRay {
         s: f64,
         base: Option<RadialBase>,
     ) -> (Point, Option<RadialBase>) {
-        let (r, dr) = self.radius(s);
-        let xt = self.x0 + self.omega * s;
-        let jf = elliptic::jacobi(xt, &self.apar, self.ak);
-        let su = self.u_plus.sqrt();
-        let ct = su * jf.sn;
-        let st = (self.one_minus_u + self.u_plus * jf.cn * jf.cn).sqrt();
+        let (r, dr, jf, ct, st) = self.radius_and_polar(s);
         let dphi_theta = if self.lambda != 0.0 {
             -self.lambda * (self.angular_pi(&jf.am) - self.ang0_pi) / self.omega
         } else {
@@ -414,7 +415,7 @@ impl KerrRay {
                 t: self.t0,
                 affine: 0.0,
                 dr,
-                dtheta: -su * self.omega * jf.cn * jf.dn / st,
+                dtheta: -self.u_plus.sqrt() * self.omega * jf.cn * jf.dn / st,
                 cos_theta: ct,
                 sin_theta: st,
             },
