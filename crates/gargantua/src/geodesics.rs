@@ -8,7 +8,7 @@
 use render::figure::geodesics::Figure;
 pub use render::figure::geodesics::{GeodesicsOptions, GeodesicsSummary};
 use spacetime::Spacetime;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Traces the fan and draws it to `output` (`.png` or `.svg`). The file is written
 /// to a temporary name next to `output` and renamed, so a failure leaves no partial file.
@@ -20,19 +20,13 @@ pub fn draw(
 ) -> Result<GeodesicsSummary, String> {
     validate(options)?;
     let format = output_format(output)?;
+    render::output::check_output_directory(output)?;
     let figure = Figure::trace(spacetime, title, options)?;
-    let tmp = temporary_path(output, format)?;
-    let result = match format {
-        Format::Png => figure.png().and_then(|c| c.write(&tmp)),
-        Format::Svg => figure.svg().and_then(|c| c.write(&tmp)),
-    }
-    .and_then(|()| {
-        std::fs::rename(&tmp, output).map_err(|e| format!("cannot write {}: {e}", output.display()))
-    });
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map(|()| figure.summary())
+    render::output::write_atomically(output, |tmp| match format {
+        Format::Png => figure.png().and_then(|c| c.write(tmp)),
+        Format::Svg => figure.svg().and_then(|c| c.write(tmp)),
+    })?;
+    Ok(figure.summary())
 }
 
 fn validate(o: &GeodesicsOptions) -> Result<(), String> {
@@ -89,34 +83,10 @@ fn output_format(output: &Path) -> Result<Format, String> {
     }
 }
 
-/// A hidden file next to `output` with the same extension (the PNG encoder picks the
-/// format from it).
-fn temporary_path(output: &Path, format: Format) -> Result<PathBuf, String> {
-    let name = output
-        .file_name()
-        .and_then(|n| n.to_str())
-        .ok_or_else(|| format!("cannot write {}: not a file name", output.display()))?;
-    let dir = match output.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    if !dir.is_dir() {
-        return Err(format!(
-            "cannot write {}: directory {} does not exist",
-            output.display(),
-            dir.display()
-        ));
-    }
-    let ext = match format {
-        Format::Png => "png",
-        Format::Svg => "svg",
-    };
-    Ok(dir.join(format!(".{name}.tmp{}.{ext}", std::process::id())))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::PathBuf;
 
     fn temp_dir(name: &str) -> PathBuf {
         let d =

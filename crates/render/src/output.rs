@@ -506,8 +506,8 @@ pub fn write_processed(
             let backend = (text(BACKEND_KEY), AttributeValue::Text(text(&meta.backend)));
             let size = (frame.width, frame.height);
             // The colour and the three physical maps, and I_ν (erg s⁻¹ cm⁻² sr⁻¹ Hz⁻¹; f32
-            // holds it with room to spare) where the scene has it: one channel builder, and
-            // the pixel tuple of the six extended by the seventh.
+            // holds it with room to spare) where the scene has it: one channel builder and one
+            // pixel of the six, extended by the seventh.
             let six_channels = || {
                 SpecificChannels::build()
                     .with_channel("R")
@@ -517,11 +517,17 @@ pub fn write_processed(
                     .with_channel("redshift")
                     .with_channel("radius")
             };
-            let six = |p: Vec2<usize>| {
-                let i = p.1 * w + p.0;
+            let index = |p: Vec2<usize>| p.1 * w + p.0;
+            let six = |i: usize| {
                 let c = frame.rgb[i];
-                let pixel = (c[0], c[1], c[2], frame.bolometric[i], frame.redshift[i]);
-                (pixel, frame.radius[i], i)
+                (
+                    c[0],
+                    c[1],
+                    c[2],
+                    frame.bolometric[i],
+                    frame.redshift[i],
+                    frame.radius[i],
+                )
             };
             // The channel tuples differ in type, so the layer is written by a macro.
             macro_rules! write_layer {
@@ -533,13 +539,11 @@ pub fn write_processed(
                 }};
             }
             let written = match &frame.intensity {
-                None => write_layer!(six_channels().with_pixel_fn(|p| {
-                    let ((r, g, b, bol, z), rad, _) = six(p);
-                    (r, g, b, bol, z, rad)
-                })),
+                None => write_layer!(six_channels().with_pixel_fn(|p| six(index(p)))),
                 Some(plane) => {
                     write_layer!(six_channels().with_channel("intensity").with_pixel_fn(|p| {
-                        let ((r, g, b, bol, z), rad, i) = six(p);
+                        let i = index(p);
+                        let (r, g, b, bol, z, rad) = six(i);
                         (r, g, b, bol, z, rad, plane.values[i])
                     }))
                 }

@@ -16,7 +16,7 @@
 use super::fmt_num;
 use super::geodesics::GeodesicsSummary;
 use spacetime::{
-    equatorial, trace, Direction, Fate, RayState, Spacetime, StepObserver, TraceOptions,
+    equatorial, linalg, trace, Direction, Fate, RayState, Spacetime, StepObserver, TraceOptions,
 };
 
 /// Radii (in plot coordinates) of everything drawn besides the rays.
@@ -270,10 +270,10 @@ impl PathObserver<'_> {
 }
 
 impl StepObserver for PathObserver<'_> {
-    fn max_step(&mut self, s: &RayState, velocity: &spacetime::linalg::Vec4) -> f64 {
-        let v = [velocity[1], velocity[2], velocity[3]];
-        let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        let r = (s.pos[1] * s.pos[1] + s.pos[2] * s.pos[2] + s.pos[3] * s.pos[3]).sqrt();
+    fn max_step(&mut self, s: &RayState, velocity: &linalg::Vec4) -> f64 {
+        let v = linalg::spatial(velocity);
+        let speed = linalg::norm3(&v);
+        let r = linalg::norm3(&linalg::spatial(&s.pos));
         if !(speed > 0.0) || !speed.is_finite() {
             return f64::INFINITY;
         }
