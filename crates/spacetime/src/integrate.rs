@@ -181,6 +181,24 @@ pub struct RayResult {
     pub affine: f64,
 }
 
+impl RayResult {
+    /// A ray at its start, not yet stepped: `max_steps` until something ends it, with
+    /// the radius and |H| of the start.
+    pub(crate) fn at_start(start: RayState, min_radius: f64, hamiltonian: f64) -> RayResult {
+        RayResult {
+            fate: Fate::MaxSteps,
+            steps: 0,
+            rejected: 0,
+            start,
+            end: start,
+            min_radius,
+            hamiltonian,
+            max_hamiltonian: hamiltonian,
+            affine: 0.0,
+        }
+    }
+}
+
 /// Hooks for whoever follows a ray: emitters that need short steps inside their volume
 /// and accumulate along each accepted step, or a path recorder.
 pub trait StepObserver {
@@ -430,17 +448,8 @@ impl Context<'_> {
         let sheet = start.sheet;
         let (k1, h0) = self.rhs(&y, &y, sheet);
         let r_start = linalg::norm3(&linalg::spatial(&start.pos));
-        let mut result = RayResult {
-            fate: Fate::MaxSteps,
-            steps: 0,
-            rejected: 0,
-            start,
-            end: start,
-            min_radius: self.spacetime.radius(&start.pos, sheet).abs(),
-            hamiltonian: h0.abs(),
-            max_hamiltonian: h0.abs(),
-            affine: 0.0,
-        };
+        let min_radius = self.spacetime.radius(&start.pos, sheet).abs();
+        let mut result = RayResult::at_start(start, min_radius, h0.abs());
         if y.iter().chain(k1.iter()).any(|v| !v.is_finite()) {
             result.fate =
                 Fate::Error("the initial state or the metric at the camera is not finite".into());

@@ -101,17 +101,7 @@ pub fn trace_closed_form<O: crate::StepObserver>(
         }
         events.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
-    let mut result = RayResult {
-        fate: Fate::MaxSteps,
-        steps: 0,
-        rejected: 0,
-        start,
-        end: start,
-        min_radius: ray.r0,
-        hamiltonian: 0.0,
-        max_hamiltonian: 0.0,
-        affine: 0.0,
-    };
+    let mut result = RayResult::at_start(start, ray.r0, 0.0);
     let mut state = start;
     let mut s = 0.0;
     let mut r = ray.r0;
