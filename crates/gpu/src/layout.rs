@@ -69,53 +69,90 @@ pub struct FieldLayout {
     pub size: usize,
 }
 
-/// What [`shared_struct!`] implements.
-pub trait SharedStruct: bytemuck::Pod {
-    /// The WGSL `struct` declaration.
-    fn wgsl() -> String;
-    /// Every field's offsets.
-    fn layout() -> Vec<FieldLayout>;
-    /// Size of the WGSL struct (rounded up to its alignment, 16).
-    fn wgsl_size() -> usize;
+/// A field as [`shared_struct!`] declares it: its name, Rust offset and WGSL type.
+pub struct FieldDecl {
+    pub name: &'static str,
+    pub rust_offset: usize,
+    pub align: usize,
+    pub size: usize,
+    pub wgsl_name: String,
 }
 
-/// Declares a struct shared by host and shader (see the module docs).
+impl FieldDecl {
+    pub fn of<T: WgslType>(name: &'static str, rust_offset: usize) -> FieldDecl {
+        FieldDecl {
+            name,
+            rust_offset,
+            align: T::ALIGN,
+            size: T::SIZE,
+            wgsl_name: T::wgsl_name(),
+        }
+    }
+}
+
+/// What [`shared_struct!`] implements.
+pub trait SharedStruct: bytemuck::Pod {
+    const NAME: &'static str;
+    /// The fields in declaration order.
+    fn fields() -> Vec<FieldDecl>;
+
+    /// The WGSL `struct` declaration.
+    fn wgsl() -> String {
+        let mut s = format!("struct {} {{\n", Self::NAME);
+        for f in Self::fields() {
+            s += &format!("    {}: {},\n", f.name, f.wgsl_name);
+        }
+        s + "}\n"
+    }
+
+    /// Every field's offsets, the WGSL ones by the layout rules.
+    fn layout() -> Vec<FieldLayout> {
+        let mut offset = 0usize;
+        let mut out = Vec::new();
+        for f in Self::fields() {
+            offset = offset.div_ceil(f.align) * f.align;
+            out.push(FieldLayout {
+                name: f.name,
+                wgsl_offset: offset,
+                rust_offset: f.rust_offset,
+                size: f.size,
+            });
+            offset += f.size;
+        }
+        out
+    }
+
+    /// Size of the WGSL struct (rounded up to its alignment, 16).
+    fn wgsl_size() -> usize {
+        let end = Self::layout().last().map_or(0, |f| f.wgsl_offset + f.size);
+        end.div_ceil(16) * 16
+    }
+}
+
+/// Declares a struct shared by host and shader (see the module docs). Fields of one
+/// type that belong together may share a declaration (`mass, spin, charge: f32`); a
+/// doc comment before a group describes the group.
 macro_rules! shared_struct {
-    ($(#[doc = $doc:literal])* $name:ident { $($(#[doc = $fdoc:literal])* $field:ident : $ty:ty),* $(,)? }) => {
+    (
+        $(#[doc = $doc:literal])*
+        $name:ident {
+            $($(#[doc = $fdoc:literal])* $first:ident $(, $rest:ident)* : $ty:ty),* $(,)?
+        }
+    ) => {
         $(#[doc = $doc])*
         #[repr(C)]
         #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
         pub struct $name {
-            $($(#[doc = $fdoc])* pub $field: $ty,)*
+            $($(#[doc = $fdoc])* pub $first: $ty, $(pub $rest: $ty,)*)*
         }
         impl $crate::layout::SharedStruct for $name {
-            fn wgsl() -> String {
-                let mut s = format!("struct {} {{\n", stringify!($name));
-                $(s += &format!("    {}: {},\n", stringify!($field),
-                    <$ty as $crate::layout::WgslType>::wgsl_name());)*
-                s += "}\n";
-                s
-            }
-            fn layout() -> Vec<$crate::layout::FieldLayout> {
-                let mut offset = 0usize;
-                let mut out = Vec::new();
-                $(
-                    let align = <$ty as $crate::layout::WgslType>::ALIGN;
-                    offset = offset.div_ceil(align) * align;
-                    out.push($crate::layout::FieldLayout {
-                        name: stringify!($field),
-                        wgsl_offset: offset,
-                        rust_offset: core::mem::offset_of!($name, $field),
-                        size: <$ty as $crate::layout::WgslType>::SIZE,
-                    });
-                    offset += <$ty as $crate::layout::WgslType>::SIZE;
-                )*
-                let _ = offset;
-                out
-            }
-            fn wgsl_size() -> usize {
-                let end = Self::layout().last().map_or(0, |f| f.wgsl_offset + f.size);
-                end.div_ceil(16) * 16
+            const NAME: &'static str = stringify!($name);
+            fn fields() -> Vec<$crate::layout::FieldDecl> {
+                use $crate::layout::FieldDecl;
+                vec![$(
+                    FieldDecl::of::<$ty>(stringify!($first), core::mem::offset_of!($name, $first)),
+                    $(FieldDecl::of::<$ty>(stringify!($rest), core::mem::offset_of!($name, $rest)),)*
+                )*]
             }
         }
     };
@@ -130,94 +167,76 @@ shared_struct! {
         /// Camera tetrad legs u, e_r, e_θ, e_φ lowered with g at the camera (covariant
         /// (t, x, y, z), computed in f64 on the host): the launch momentum is
         /// k_μ = −u_μ + n^a e_aμ without an f32 product of large components.
-        tet_u: [f32; 4],
-        tet_r: [f32; 4],
-        tet_theta: [f32; 4],
-        tet_phi: [f32; 4],
+        tet_u, tet_r, tet_theta, tet_phi: [f32; 4],
         /// u·u_ref, e_r·u_ref, e_θ·u_ref, e_φ·u_ref with the camera's reference observer
         /// u_ref (static, or ZAMO; the camera's own u inside a horizon): k·u_ref for the
         /// Doppler-only shift k·u / k·u_ref.
         ref_dot: [f32; 4],
         /// Viewing axes in tetrad components (e_r, e_θ, e_φ).
-        forward: [f32; 4],
-        right: [f32; 4],
-        up: [f32; 4],
+        forward, right, up: [f32; 4],
+        /// Image-plane units per pixel, 2 tan(fov/2)/height (`Camera::screen_axes`).
         pixel_scale: f32,
-        width: u32,
-        height: u32,
+        /// Image size in pixels.
+        width, height: u32,
+        /// Strata per pixel side of the uniform sampling (spp = strata²).
         strata: u32,
+        /// The camera's sheet (+1 home, −1 the wormhole's or ring's other side).
         cam_sheet: f32,
         /// `constants::METRIC_*`.
         metric: u32,
-        max_steps: u32,
-        max_rejected: u32,
-        mass: f32,
-        spin: f32,
-        charge: f32,
-        throat: f32,
+        /// Step caps per ray (accepted, rejected), within the dispatch's budget.
+        max_steps, max_rejected: u32,
+        /// Kerr–Newman M, a, Q; the Ellis throat b₀.
+        mass, spin, charge, throat: f32,
+        /// `Spacetime::scale`, the length the step control measures against.
         length_scale: f32,
+        /// Dormand–Prince tolerance, floored for f32 (`F32_TOLERANCE_FLOOR`).
         tolerance: f32,
-        escape_radius: f32,
-        max_step_fraction: f32,
+        /// Where a ray has escaped, and the largest step as a fraction of r.
+        escape_radius, max_step_fraction: f32,
         /// Signed outer horizon radius (used when has_horizon = 1).
         horizon: f32,
         has_horizon: u32,
-        /// Boundaries::capture_radius: r+ + margin, the deepest a captured ray is followed.
-        capture_radius: f32,
-        singular_sigma: f32,
+        /// Boundaries::capture_radius (r+ + margin, the deepest a captured ray is followed)
+        /// and singular_sigma (the Σ below which a ray has hit the ring singularity).
+        capture_radius, singular_sigma: f32,
         /// TraceOptions::capture_inside (emitters' inner edge; 3e38 for none).
         capture_inside: f32,
         /// Signed inner horizon radius (used when has_horizon = 1).
         inner_horizon: f32,
         /// Emitter switches (the `constants::FLAG_*` bits).
         flags: u32,
+        /// Blackbody table (`render::blackbody`): entries, ln T of the first, ln-T step,
+        /// its highest T; and T_REF, the volume disk's reference temperature.
         bb_len: u32,
-        bb_ln_t_min: f32,
-        bb_ln_step: f32,
-        bb_t_max: f32,
-        t_ref: f32,
-        vol_cells: u32,
-        thin_cells: u32,
-        thin_offset: u32,
-        noise_octaves: u32,
-        noise_cells_phi: u32,
-        _pad0: u32,
-        vol_r_in: f32,
-        vol_r_max: f32,
-        vol_thickness: f32,
-        vol_flare: f32,
-        vol_kappa: f32,
-        vol_brightness: f32,
-        vol_temperature: f32,
-        vol_max_turbulence: f32,
-        noise_scale_r: f32,
-        noise_scale_z: f32,
-        noise_contrast: f32,
-        noise_lacunarity: f32,
-        noise_gain: f32,
-        copy1_weight: f32,
-        copy1_time: f32,
-        copy2_weight: f32,
-        copy2_time: f32,
-        thin_r_in: f32,
-        thin_r_out: f32,
-        thin_temperature: f32,
-        thin_brightness: f32,
-        orb_radial_norm: f32,
-        orb_angular_norm2: f32,
-        orb_bohr: f32,
-        orb_radius: f32,
-        orb_inv_max: f32,
-        orb_brightness: f32,
-        orb_opacity: f32,
-        orb_n: u32,
-        orb_l: u32,
+        bb_ln_t_min, bb_ln_step, bb_t_max, t_ref: f32,
+        /// Radial table cells of the volume disk and of the thin disk, and where the
+        /// thin disk's table starts in the table buffer.
+        vol_cells, thin_cells, thin_offset: u32,
+        /// Turbulence (`disk.noise`): octaves and cells around φ, then the scales and
+        /// ratios below.
+        noise_octaves, noise_cells_phi, _pad0: u32,
+        /// The volume disk (`render::emitters::volume`): radii, shape, opacity,
+        /// brightness, temperature and the largest noise factor exp(1.2 c W).
+        vol_r_in, vol_r_max, vol_thickness, vol_flare: f32,
+        vol_kappa, vol_brightness, vol_temperature, vol_max_turbulence: f32,
+        /// The turbulence's cell sizes in ln r and z/h, contrast, and octave ratios.
+        noise_scale_r, noise_scale_z, noise_contrast, noise_lacunarity, noise_gain: f32,
+        /// The two cross-faded copies of the pattern: weight and rotation time each.
+        copy1_weight, copy1_time, copy2_weight, copy2_time: f32,
+        /// The thin disk (`render::emitters::thin`): radii, temperature, brightness.
+        thin_r_in, thin_r_out, thin_temperature, thin_brightness: f32,
+        /// The hydrogen orbital (`render::emitters::orbital`): normalisations, Bohr
+        /// radius, extent, 1/max density, brightness, opacity, then n, l, m and
+        /// whether the real form is drawn.
+        orb_radial_norm, orb_angular_norm2, orb_bohr, orb_radius, orb_inv_max: f32,
+        orb_brightness, orb_opacity: f32,
+        orb_n, orb_l: u32,
         orb_m: i32,
         orb_real: u32,
         /// ln Y(T_REF) and ln Y(thin_temperature): the brightness references of the
         /// spectral shift law (`render::shift::Brightness`).
-        vol_ln_y_ref: f32,
-        thin_ln_y_ref: f32,
+        vol_ln_y_ref, thin_ln_y_ref: f32,
         orb_color: [f32; 4],
         /// Unit-luminance blackbody colour at 6500 K (`render::sky::grey_tint`'s base),
         /// and ln Y(6500 K) in w.
@@ -226,21 +245,13 @@ shared_struct! {
         /// t_camera − floor(k t_camera)/k, from the host's f64 so that the shader adds only
         /// the ray's (small) Δt to them; 1 for the seed's linear blend (`disk.crossfade_blend`),
         /// 0 for the equal-power one.
-        ltt_rate: f32,
-        ltt_frac: f32,
-        ltt_base: f32,
+        ltt_rate, ltt_frac, ltt_base: f32,
         ltt_linear: u32,
         /// Per sky (x: home, y: second): kind (`constants::SKY_*`), star
         /// cells per cube face, star seed, image size and offset in the pixel buffer.
-        sky_kind: [u32; 4],
-        sky_cells: [u32; 4],
-        sky_seed: [u32; 4],
-        sky_width: [u32; 4],
-        sky_height: [u32; 4],
-        sky_offset: [u32; 4],
-        sky_brightness: [f32; 4],
-        sky_probability: [f32; 4],
-        sky_sigma: [f32; 4],
+        sky_kind, sky_cells, sky_seed, sky_width, sky_height, sky_offset: [u32; 4],
+        /// Per sky: brightness, and the stars' probability per cell and angular width σ.
+        sky_brightness, sky_probability, sky_sigma: [f32; 4],
         /// The disk's gas inside the ISCO (`render::gas::Plunge`): r_isco, E, L, and 1
         /// when it plunges (0: no ISCO).
         plunge: [f32; 4],
@@ -253,10 +264,7 @@ shared_struct! {
     /// The band of rows one dispatch renders; `refine` > 0: the adaptive refinement
     /// pass, with that many strata per side, of the pixels whose `film_rgb.w` is set.
     Tile {
-        y0: u32,
-        rows: u32,
-        refine: u32,
-        _pad1: u32,
+        y0, rows, refine, _pad1: u32,
     }
 }
 

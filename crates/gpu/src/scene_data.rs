@@ -255,14 +255,17 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
             st,
             &em.motion,
         );
+        // Extent and shape of the gas.
         p.vol_r_in = d.r_in as f32;
         p.vol_r_max = d.r_max as f32;
         p.vol_thickness = d.thickness as f32;
         p.vol_flare = d.flare as f32;
+        // Absorption and emission.
         p.vol_kappa = d.kappa as f32;
         p.vol_brightness = d.brightness as f32;
         p.vol_temperature = d.temperature as f32;
         p.vol_max_turbulence = d.max_turbulence as f32;
+        // The two cross-faded copies of the pattern: (weight, rotation time).
         p.copy1_weight = d.copies[0].0 as f32;
         p.copy1_time = d.copies[0].1 as f32;
         p.copy2_weight = d.copies[1].0 as f32;
@@ -279,6 +282,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
         }
         if let Some(n) = &d.noise {
             flags |= FLAG_NOISE;
+            // Octaves and cells around φ, then the cell sizes and the octave ratios.
             p.noise_octaves = n.octaves;
             p.noise_cells_phi = n.cells_phi;
             p.noise_scale_r = n.scale_r as f32;
@@ -313,15 +317,18 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
     if let Some(orb) = &em.orbital {
         flags |= FLAG_ORBITAL;
         let d = orb.data(table);
+        // Quantum numbers, and whether the real orbital is drawn.
         p.orb_n = d.n;
         p.orb_l = d.l;
         p.orb_m = d.m;
         p.orb_real = d.real as u32;
+        // Normalisations, Bohr radius, extent and 1/max density.
         p.orb_radial_norm = d.radial_norm as f32;
         p.orb_angular_norm2 = d.angular_norm2 as f32;
         p.orb_bohr = d.bohr as f32;
         p.orb_radius = d.radius as f32;
         p.orb_inv_max = d.inv_max as f32;
+        // Appearance.
         p.orb_brightness = d.brightness as f32;
         p.orb_opacity = d.opacity as f32;
         p.orb_color = [d.color[0], d.color[1], d.color[2], 0.0];

@@ -420,34 +420,27 @@ trait NoiseFloat:
     fn from_i64(v: i64) -> Self;
     fn trunc_i64(self) -> i64;
 }
-impl NoiseFloat for f64 {
-    const SIX: Self = 6.0;
-    const FIFTEEN: Self = 15.0;
-    const TEN: Self = 10.0;
-    const GRADIENTS: [[Self; 3]; 16] = grad_table!(f64);
-    #[inline(always)]
-    fn from_i64(v: i64) -> Self {
-        v as f64
-    }
-    #[inline(always)]
-    fn trunc_i64(self) -> i64 {
-        self as i64
-    }
+/// The two widths: f64 for the CPU disk, f32 for the reference of the shader and of
+/// the vector lanes.
+macro_rules! impl_noise_float {
+    ($($t:ident),*) => {$(
+        impl NoiseFloat for $t {
+            const SIX: Self = 6.0;
+            const FIFTEEN: Self = 15.0;
+            const TEN: Self = 10.0;
+            const GRADIENTS: [[Self; 3]; 16] = grad_table!($t);
+            #[inline(always)]
+            fn from_i64(v: i64) -> Self {
+                v as $t
+            }
+            #[inline(always)]
+            fn trunc_i64(self) -> i64 {
+                self as i64
+            }
+        }
+    )*};
 }
-impl NoiseFloat for f32 {
-    const SIX: Self = 6.0;
-    const FIFTEEN: Self = 15.0;
-    const TEN: Self = 10.0;
-    const GRADIENTS: [[Self; 3]; 16] = grad_table!(f32);
-    #[inline(always)]
-    fn from_i64(v: i64) -> Self {
-        v as f32
-    }
-    #[inline(always)]
-    fn trunc_i64(self) -> i64 {
-        self as i64
-    }
-}
+impl_noise_float!(f64, f32);
 
 /// `floor(c)` as an `i64`: truncate toward zero (saturating), then step down by
 /// one for negative non-integers. Equals `c.floor() as i64` for every |c| < 2⁶³;

@@ -17,6 +17,19 @@ use crate::noise::{Perlin, OCTAVE_OFFSET};
 /// Points per call.
 pub const LANES: usize = 8;
 
+/// The sum of octaves [`LaneNoise`] evaluates: the arguments of
+/// [`Perlin::fbm_periodic_x_f32`] after the point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fbm {
+    /// Period of x in lattice cells at the first octave.
+    pub period: i32,
+    pub octaves: u32,
+    /// Frequency ratio of successive octaves.
+    pub lacunarity: f32,
+    /// Amplitude ratio of successive octaves.
+    pub gain: f32,
+}
+
 /// The permutation widened for gathers, and whether the CPU can run the vector code.
 #[derive(Clone, Debug)]
 pub struct LaneNoise {
@@ -48,39 +61,25 @@ impl LaneNoise {
     }
 
     /// `fbm_periodic_x_f32` of the points `(x[i], y[i], z[i])`.
-    pub fn fbm_periodic_x(
-        &self,
-        p: &[[f32; LANES]; 3],
-        period: i32,
-        octaves: u32,
-        lacunarity: f32,
-        gain: f32,
-    ) -> [f32; LANES] {
+    pub fn fbm_periodic_x(&self, p: &[[f32; LANES]; 3], fbm: Fbm) -> [f32; LANES] {
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: AVX2 was detected at run time.
-            return unsafe { self.fbm_avx2(p, period, octaves, lacunarity, gain) };
+            return unsafe { self.fbm_avx2(p, fbm) };
         }
-        self.fbm_scalar(p, period, octaves, lacunarity, gain)
+        self.fbm_scalar(p, fbm)
     }
 
     /// The f32 reference, lane by lane.
-    pub fn fbm_scalar(
-        &self,
-        p: &[[f32; LANES]; 3],
-        period: i32,
-        octaves: u32,
-        lacunarity: f32,
-        gain: f32,
-    ) -> [f32; LANES] {
+    pub fn fbm_scalar(&self, p: &[[f32; LANES]; 3], fbm: Fbm) -> [f32; LANES] {
         let mut out = [0.0f32; LANES];
         for (i, o) in out.iter_mut().enumerate() {
             *o = self.perlin.fbm_periodic_x_f32(
                 [p[0][i], p[1][i], p[2][i]],
-                period,
-                octaves,
-                lacunarity,
-                gain,
+                fbm.period,
+                fbm.octaves,
+                fbm.lacunarity,
+                fbm.gain,
             );
         }
         out
@@ -88,15 +87,14 @@ impl LaneNoise {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn fbm_avx2(
-        &self,
-        p: &[[f32; LANES]; 3],
-        period: i32,
-        octaves: u32,
-        lacunarity: f32,
-        gain: f32,
-    ) -> [f32; LANES] {
+    unsafe fn fbm_avx2(&self, p: &[[f32; LANES]; 3], fbm: Fbm) -> [f32; LANES] {
         use std::arch::x86_64::*;
+        let Fbm {
+            period,
+            octaves,
+            lacunarity,
+            gain,
+        } = fbm;
         let px = _mm256_loadu_ps(p[0].as_ptr());
         let py = _mm256_loadu_ps(p[1].as_ptr());
         let pz = _mm256_loadu_ps(p[2].as_ptr());
@@ -269,8 +267,14 @@ mod tests {
             }
             let (period, octaves, lac) =
                 [(48, 6, 2.0), (24, 5, 3.0), (1, 3, 4.0), (7, 1, 2.0)][case % 4];
-            let a = lanes.fbm_periodic_x(&p, period, octaves, lac, 0.5);
-            let b = lanes.fbm_scalar(&p, period, octaves, lac, 0.5);
+            let fbm = Fbm {
+                period,
+                octaves,
+                lacunarity: lac,
+                gain: 0.5,
+            };
+            let a = lanes.fbm_periodic_x(&p, fbm);
+            let b = lanes.fbm_scalar(&p, fbm);
             assert_eq!(
                 a.map(f32::to_bits),
                 b.map(f32::to_bits),

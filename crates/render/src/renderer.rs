@@ -568,7 +568,7 @@ impl Renderer {
     /// (`None`). With adaptive anti-aliasing the first pass is followed by the refinement
     /// of the pixels it calls for ([`crate::adaptive`]); `progress` then counts the
     /// first pass as the first half of the rows. The pixels are those of the checkpointed
-    /// tiles (`tiles::render_tiled`), bit for bit.
+    /// tiles (`tiles::render_tiled_with`), bit for bit.
     pub fn render_until(
         &self,
         stop: &std::sync::atomic::AtomicBool,

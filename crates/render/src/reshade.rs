@@ -30,7 +30,7 @@
 //! and the ray is cut there. Beyond that the cache is capped by a byte budget.
 
 use crate::emitters::{Accumulated, Emitters, PixelObserver, VolumeDisk, MIN_TRANSMITTANCE};
-use crate::noise_lanes::{LaneNoise, LANES};
+use crate::noise_lanes::{Fbm, LaneNoise, LANES};
 use crate::renderer::{add_sample, finish_row, merge, Channels, Frame, Renderer, RowLaunch, Stats};
 use crate::sky::Sky;
 use scene::{Scene, SceneError};
@@ -637,6 +637,12 @@ fn turbulence_lanes(
         *out = [1.0; LANES];
         return;
     };
+    let fbm = Fbm {
+        period: nf.cells_phi as i32,
+        octaves: nf.octaves,
+        lacunarity: nf.lacunarity as f32,
+        gain: nf.gain as f32,
+    };
     let mut value = [0.0f64; LANES];
     let mut base = [[0.0f32; LANES]; 3];
     let mut u_r = [0.0f64; LANES];
@@ -672,13 +678,7 @@ fn turbulence_lanes(
             p[0][l] = (frac * nf.cells_phi as f64) as f32;
             p[1][l] = (u_r[l] + offset) as f32;
         }
-        let n = lanes.fbm_periodic_x(
-            &p,
-            nf.cells_phi as i32,
-            nf.octaves,
-            nf.lacunarity as f32,
-            nf.gain as f32,
-        );
+        let n = lanes.fbm_periodic_x(&p, fbm);
         for l in 0..samples.len() {
             let w = fades[l].copies[i].0;
             // As `VolumeDisk::turbulence`: a copy of (nearly) zero weight is left out.

@@ -245,26 +245,6 @@ fn load(
     Ok(out)
 }
 
-/// Renders in checkpointed tiles, keeping every film channel. See [`render_tiled_with`].
-pub fn render_tiled(
-    renderer: &Renderer,
-    scene_hash: u64,
-    checkpoint: &Path,
-    resume: bool,
-    stop: &AtomicBool,
-    progress: &(dyn Fn(usize) + Sync),
-) -> Result<Outcome, String> {
-    render_tiled_with(
-        renderer,
-        scene_hash,
-        checkpoint,
-        resume,
-        stop,
-        progress,
-        Channels::All,
-    )
-}
-
 /// Renders in checkpointed tiles. With `resume`, records already in the checkpoint are
 /// kept; otherwise a new checkpoint is started. `stop` is polled between tiles.
 /// `progress(rows_done)` is called as tiles finish (with adaptive anti-aliasing the
@@ -486,7 +466,7 @@ mod tests {
                 stop.store(true, Ordering::Relaxed);
             }
         };
-        let first = render_tiled(&r, 7, &ck, false, &stop, &progress).unwrap();
+        let first = render_tiled_with(&r, 7, &ck, false, &stop, &progress, Channels::All).unwrap();
         let Outcome::Interrupted { done, total } = first else {
             panic!("not interrupted")
         };
@@ -495,7 +475,8 @@ mod tests {
             "{done} of {total}"
         );
         let never = AtomicBool::new(false);
-        let Outcome::Complete(resumed) = render_tiled(&r, 7, &ck, true, &never, &|_| {}).unwrap()
+        let Outcome::Complete(resumed) =
+            render_tiled_with(&r, 7, &ck, true, &never, &|_| {}, Channels::All).unwrap()
         else {
             panic!("not complete")
         };

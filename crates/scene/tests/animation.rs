@@ -49,31 +49,20 @@ fn linear_and_smooth_interpolation() {
     }
 }
 
+// The keys as an array of inline tables, one keyframe a line (the same TOML as
+// `[[animation.keys]]` sections).
 const SCENE: &str = r#"
 [animation]
 fps = 10
 duration = 0.5
 speed = 4
-[[animation.keys]]
-key = "camera.azimuth"
-time = 0
-value = 0
-[[animation.keys]]
-key = "camera.azimuth"
-time = 2
-value = 90
-[[animation.keys]]
-key = "disk.noise.octaves"
-time = 0
-value = 1
-[[animation.keys]]
-key = "disk.noise.octaves"
-time = 2
-value = 6
-[[animation.keys]]
-key = "integrator.escape_radius"
-time = 0
-value = 5000
+keys = [
+    { key = "camera.azimuth", time = 0, value = 0 },
+    { key = "camera.azimuth", time = 2, value = 90 },
+    { key = "disk.noise.octaves", time = 0, value = 1 },
+    { key = "disk.noise.octaves", time = 2, value = 6 },
+    { key = "integrator.escape_radius", time = 0, value = 5000 },
+]
 "#;
 
 #[test]

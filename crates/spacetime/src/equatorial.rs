@@ -252,26 +252,22 @@ mod tests {
     fn flat_space_ray_is_the_straight_line_of_its_impact_parameter() {
         // In flat space L_z = x p_y − y p_x with |p| = E = 1 moving along +x: p = (1, 0),
         // so L_z = −y: the ray at height y has b = −y.
-        let s = ray_with_angular_momentum(
-            &Spacetime::Flat,
-            [0.0, -10.0, 4.0, 0.0],
-            1.0,
-            -4.0,
-            [1.0, 0.0],
-        )
-        .unwrap();
+        let from_height_4 = |l_z| {
+            ray_with_angular_momentum(
+                &Spacetime::Flat,
+                [0.0, -10.0, 4.0, 0.0],
+                1.0,
+                l_z,
+                [1.0, 0.0],
+            )
+        };
+        let s = from_height_4(-4.0).unwrap();
         assert!(
             (s.p[1] - 1.0).abs() < 1e-12 && s.p[2].abs() < 1e-12,
             "{:?}",
             s.p
         );
-        let e = ray_with_angular_momentum(
-            &Spacetime::Flat,
-            [0.0, -10.0, 4.0, 0.0],
-            1.0,
-            -20.0,
-            [1.0, 0.0],
-        );
+        let e = from_height_4(-20.0);
         assert!(e.is_err(), "|L_z| > |r| E cannot be null here");
         assert!(ray_with_angular_momentum(
             &Spacetime::Flat,

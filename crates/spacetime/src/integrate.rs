@@ -254,47 +254,32 @@ impl StepObserver for PathRecorder {
     }
 }
 
-/// Declares the tableau's coefficients and lists them in [`DORMAND_PRINCE`].
+/// Declares the tableau's coefficients and lists them in [`DORMAND_PRINCE`]. Each row
+/// of the invocation is a row of the tableau, as it is printed in the paper.
 macro_rules! tableau {
-    ($(const $name:ident: f64 = $value:expr;)*) => {
-        $(const $name: f64 = $value;)*
+    ($($($name:ident = $value:expr),+;)*) => {
+        $($(const $name: f64 = $value;)+)*
 
         /// The Dormand–Prince 5(4) tableau by name (Dormand & Prince 1980; Hairer,
         /// Nørsett & Wanner table 5.2): the GPU's WGSL integrator declares these, in f32.
-        pub const DORMAND_PRINCE: &[(&str, f64)] = &[$((stringify!($name), $name)),*];
+        pub const DORMAND_PRINCE: &[(&str, f64)] = &[$($((stringify!($name), $name)),+),*];
     };
 }
 
-tableau! {
-// Dormand–Prince 5(4) tableau.
+// Dormand–Prince 5(4) tableau: a_ij by rows, then the 5th-order weights b_i, then the
+// error coefficients e_i = b_i − b̂_i (5th minus the embedded 4th order; b_2 = e_2 = 0).
 // The nodes c_i are not needed: Hamilton's equations do not depend on λ.
-const A21: f64 = 1.0 / 5.0;
-const A31: f64 = 3.0 / 40.0;
-const A32: f64 = 9.0 / 40.0;
-const A41: f64 = 44.0 / 45.0;
-const A42: f64 = -56.0 / 15.0;
-const A43: f64 = 32.0 / 9.0;
-const A51: f64 = 19372.0 / 6561.0;
-const A52: f64 = -25360.0 / 2187.0;
-const A53: f64 = 64448.0 / 6561.0;
-const A54: f64 = -212.0 / 729.0;
-const A61: f64 = 9017.0 / 3168.0;
-const A62: f64 = -355.0 / 33.0;
-const A63: f64 = 46732.0 / 5247.0;
-const A64: f64 = 49.0 / 176.0;
-const A65: f64 = -5103.0 / 18656.0;
-const B1: f64 = 35.0 / 384.0;
-const B3: f64 = 500.0 / 1113.0;
-const B4: f64 = 125.0 / 192.0;
-const B5: f64 = -2187.0 / 6784.0;
-const B6: f64 = 11.0 / 84.0;
-// Error coefficients b − b̂ (5th minus embedded 4th order).
-const E1: f64 = 71.0 / 57600.0;
-const E3: f64 = -71.0 / 16695.0;
-const E4: f64 = 71.0 / 1920.0;
-const E5: f64 = -17253.0 / 339200.0;
-const E6: f64 = 22.0 / 525.0;
-const E7: f64 = -1.0 / 40.0;
+tableau! {
+    A21 = 1.0 / 5.0;
+    A31 = 3.0 / 40.0,       A32 = 9.0 / 40.0;
+    A41 = 44.0 / 45.0,      A42 = -56.0 / 15.0,      A43 = 32.0 / 9.0;
+    A51 = 19372.0 / 6561.0, A52 = -25360.0 / 2187.0, A53 = 64448.0 / 6561.0, A54 = -212.0 / 729.0;
+    A61 = 9017.0 / 3168.0,  A62 = -355.0 / 33.0,     A63 = 46732.0 / 5247.0, A64 = 49.0 / 176.0,
+        A65 = -5103.0 / 18656.0;
+    B1 = 35.0 / 384.0, B3 = 500.0 / 1113.0, B4 = 125.0 / 192.0, B5 = -2187.0 / 6784.0,
+        B6 = 11.0 / 84.0;
+    E1 = 71.0 / 57600.0, E3 = -71.0 / 16695.0, E4 = 71.0 / 1920.0, E5 = -17253.0 / 339200.0,
+        E6 = 22.0 / 525.0, E7 = -1.0 / 40.0;
 }
 
 type Y = [f64; 8];

@@ -17,7 +17,7 @@
 //!   (right = e_φ, up = −e_θ).
 
 use crate::linalg::{self, Vec4};
-use crate::observer::{local_tetrad, observer_tetrad, Motion, Tetrad};
+use crate::observer::{observer_tetrad, Motion, Tetrad};
 use crate::{RayState, Spacetime};
 
 /// Camera placement: distance D (units of M; for the wormhole the proper distance from
@@ -81,16 +81,7 @@ impl CameraPlacement {
 
     /// The local frame of the camera's observer (static, or ZAMO in an ergosphere).
     pub fn tetrad(&self, spacetime: &Spacetime) -> Result<(Vec4, f64, Tetrad), LaunchError> {
-        let (pos, sheet) = self.position(spacetime);
-        let tetrad = local_tetrad(
-            spacetime,
-            &pos,
-            sheet,
-            self.safe_inclination(),
-            self.azimuth,
-        )
-        .map_err(|e| LaunchError(e.reason))?;
-        Ok((pos, sheet, tetrad))
+        self.observer(spacetime, Motion::Static)
     }
 
     /// The local frame of a camera observer in the given state of motion (see

@@ -174,26 +174,31 @@ pub fn local_tetrad(
         let v = [1.0, omega * xi_phi[1], omega * xi_phi[2], 0.0];
         (ObserverKind::Zamo, v)
     };
-    let n2 = quad(&g, &u_raw, &u_raw);
-    if !(n2 < 0.0) {
-        let r = spacetime.radius(pos, sheet);
-        let horizon = spacetime
-            .horizons()
-            .first()
-            .map(|h| format!(" (the outer horizon is at r = {h:.6})"))
-            .unwrap_or_default();
-        return Err(NoObserver {
-            reason: format!(
-                "the camera at r = {r:.6} is inside a horizon{horizon}: no static or zero-angular-momentum observer exists there"
-            ),
-        });
-    }
-    let u = scaled(&u_raw, 1.0 / (-n2).sqrt());
-    let [e_r, e_theta, e_phi] = legs_from(
+    unit_frame(
         &g,
-        &u,
+        kind,
+        &u_raw,
         coordinate_directions(spacetime, pos, sheet, theta, phi),
-    )?;
+        || inside_horizon_reason(spacetime, pos, sheet, "static or zero-angular-momentum"),
+    )
+}
+
+/// The frame of the observer moving along `u_raw` (normalised here), its legs from the
+/// coordinate directions `dirs`; `inside` says why there is none where `u_raw` is not
+/// timelike.
+fn unit_frame(
+    g: &Mat4,
+    kind: ObserverKind,
+    u_raw: &Vec4,
+    dirs: [Vec4; 3],
+    inside: impl FnOnce() -> String,
+) -> Result<Tetrad, NoObserver> {
+    let n2 = quad(g, u_raw, u_raw);
+    if !(n2 < 0.0) {
+        return Err(NoObserver { reason: inside() });
+    }
+    let u = scaled(u_raw, 1.0 / (-n2).sqrt());
+    let [e_r, e_theta, e_phi] = legs_from(g, &u, dirs)?;
     Ok(Tetrad {
         kind,
         u,
@@ -238,25 +243,13 @@ pub fn zamo_tetrad(
     let g_tp = quad(&g, &[1.0, 0.0, 0.0, 0.0], &xi_phi);
     let omega = if g_pp > 1e-300 { -g_tp / g_pp } else { 0.0 };
     let u_raw = [1.0, omega * xi_phi[1], omega * xi_phi[2], 0.0];
-    let n2 = quad(&g, &u_raw, &u_raw);
-    if !(n2 < 0.0) {
-        return Err(NoObserver {
-            reason: inside_horizon_reason(spacetime, pos, sheet, "zero-angular-momentum"),
-        });
-    }
-    let u = scaled(&u_raw, 1.0 / (-n2).sqrt());
-    let [e_r, e_theta, e_phi] = legs_from(
+    unit_frame(
         &g,
-        &u,
+        ObserverKind::Zamo,
+        &u_raw,
         coordinate_directions(spacetime, pos, sheet, theta, phi),
-    )?;
-    Ok(Tetrad {
-        kind: ObserverKind::Zamo,
-        u,
-        e_r,
-        e_theta,
-        e_phi,
-    })
+        || inside_horizon_reason(spacetime, pos, sheet, "zero-angular-momentum"),
+    )
 }
 
 fn inside_horizon_reason(spacetime: &Spacetime, pos: &Vec4, sheet: f64, who: &str) -> String {

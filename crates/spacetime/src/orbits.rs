@@ -12,6 +12,8 @@
 //! built-in spacetime and user-defined ones; Kerr's closed forms are in [`kerr`] and the
 //! tests check one against the other.
 
+use std::ops::Range;
+
 /// Equatorial metric functions and their radial derivatives at one radius.
 #[derive(Clone, Copy, Debug)]
 pub struct EquatorialMetric {
@@ -125,13 +127,12 @@ fn bisect(f: &impl Fn(f64) -> Option<f64>, mut lo: f64, mut hi: f64, f_lo: f64) 
 }
 
 /// The circular photon orbit: outermost radius where the circular geodesic becomes null.
-/// `metric(r)` gives the equatorial functions; `r_min` is where to stop looking (just
-/// outside the horizon or the singularity).
+/// `metric(r)` gives the equatorial functions; it is looked for in `radii`, whose start
+/// is just outside the horizon or the singularity.
 pub fn photon_orbit(
     metric: impl Fn(f64) -> EquatorialMetric,
     direction: Direction,
-    r_min: f64,
-    r_max: f64,
+    radii: Range<f64>,
 ) -> Option<f64> {
     outermost_root(
         |r| {
@@ -139,8 +140,8 @@ pub fn photon_orbit(
             let om = m.omega(direction)?;
             Some(m.norm_squared(om))
         },
-        r_min,
-        r_max,
+        radii.start,
+        radii.end,
     )
 }
 
@@ -150,8 +151,7 @@ pub fn photon_orbit(
 pub fn isco(
     metric: impl Fn(f64) -> EquatorialMetric,
     direction: Direction,
-    r_min: f64,
-    r_max: f64,
+    radii: Range<f64>,
 ) -> Option<f64> {
     let energy = |r: f64| metric(r).energy_angular_momentum(direction).map(|(e, _)| e);
     outermost_root(
@@ -160,8 +160,8 @@ pub fn isco(
             let (ep, em) = (energy(r + h)?, energy(r - h)?);
             Some(ep - em)
         },
-        r_min,
-        r_max,
+        radii.start,
+        radii.end,
     )
     .map(|r0| {
         // Refine the minimum of E with golden-section search around the bracket found.

@@ -192,9 +192,9 @@ impl CustomSpacetime {
         }
         let r_min = cs.horizon.map_or(1e-3 * scale, |h| h * (1.0 + 1e-9));
         for d in [Direction::Prograde, Direction::Retrograde] {
-            cs.photon[index(d)] = orbits::photon_orbit(|r| cs.equatorial(r), d, r_min, 1e3 * scale);
+            cs.photon[index(d)] = orbits::photon_orbit(|r| cs.equatorial(r), d, r_min..1e3 * scale);
             let isco_min = cs.photon[index(d)].unwrap_or(r_min);
-            cs.isco[index(d)] = orbits::isco(|r| cs.equatorial(r), d, isco_min, 1e3 * scale);
+            cs.isco[index(d)] = orbits::isco(|r| cs.equatorial(r), d, isco_min..1e3 * scale);
         }
         Ok(cs)
     }
@@ -441,12 +441,8 @@ impl Spacetime {
                     .copied()
                     .unwrap_or(0.0)
                     .max(1e-9 * kn.scale());
-                orbits::photon_orbit(
-                    |r| kn.equatorial(r),
-                    direction,
-                    r_min * (1.0 + 1e-12),
-                    1e3 * kn.scale(),
-                )
+                let outside = r_min * (1.0 + 1e-12)..1e3 * kn.scale();
+                orbits::photon_orbit(|r| kn.equatorial(r), direction, outside)
             }
             Spacetime::Custom(c) => c.photon[index(direction)],
         }
@@ -467,12 +463,8 @@ impl Spacetime {
                     .photon_orbit(direction)
                     .or(kn.horizons().first().copied())
                     .unwrap_or(1e-6 * kn.scale());
-                orbits::isco(
-                    |r| kn.equatorial(r),
-                    direction,
-                    r_min * (1.0 + 1e-9),
-                    1e3 * kn.scale(),
-                )
+                let outside = r_min * (1.0 + 1e-9)..1e3 * kn.scale();
+                orbits::isco(|r| kn.equatorial(r), direction, outside)
             }
             Spacetime::Custom(c) => c.isco[index(direction)],
         }

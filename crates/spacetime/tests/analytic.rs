@@ -105,25 +105,25 @@ fn general_circular_orbit_machinery_reproduces_kerr_closed_forms() {
         let r_min = rp * (1.0 + 1e-9);
         let eq = |r| k.equatorial(r);
         assert_close(
-            orbits::photon_orbit(eq, Direction::Prograde, r_min, 1e3).unwrap(),
+            orbits::photon_orbit(eq, Direction::Prograde, r_min..1e3).unwrap(),
             ph_pro,
             1e-6,
             "photon pro",
         );
         assert_close(
-            orbits::photon_orbit(eq, Direction::Retrograde, r_min, 1e3).unwrap(),
+            orbits::photon_orbit(eq, Direction::Retrograde, r_min..1e3).unwrap(),
             ph_retro,
             1e-6,
             "photon retro",
         );
         assert_close(
-            orbits::isco(eq, Direction::Prograde, ph_pro, 1e3).unwrap(),
+            orbits::isco(eq, Direction::Prograde, ph_pro..1e3).unwrap(),
             isco_pro,
             1e-5,
             "isco pro",
         );
         assert_close(
-            orbits::isco(eq, Direction::Retrograde, ph_retro, 1e3).unwrap(),
+            orbits::isco(eq, Direction::Retrograde, ph_retro..1e3).unwrap(),
             isco_retro,
             1e-5,
             "isco retro",

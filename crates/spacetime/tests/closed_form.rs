@@ -238,8 +238,7 @@ fn compare(
     kn: &KerrNewman,
     st: &Spacetime,
     cam: &CameraPlacement,
-    alpha: f64,
-    beta: f64,
+    (alpha, beta): (f64, f64),
     t: &mut Tally,
 ) {
     let Ok(ray) = bardeen_ray(st, cam, alpha, beta) else {
@@ -341,14 +340,8 @@ fn ten_thousand_rays_agree_with_the_integrator() {
             } else {
                 rng.random_range(0.5..1.6)
             };
-            compare(
-                &kn,
-                &st,
-                &camera(1000.0, inc),
-                ac * scale,
-                bc * scale,
-                &mut tally,
-            );
+            let cam = camera(1000.0, inc);
+            compare(&kn, &st, &cam, (ac * scale, bc * scale), &mut tally);
             done += 1;
         }
     }
@@ -370,28 +363,15 @@ fn near_extremal_rays_agree_with_the_integrator() {
     let mut tally = Tally::default();
     let mut rng = rand::rngs::StdRng::seed_from_u64(99998);
     for &inc in &[60f64.to_radians(), 89.9f64.to_radians()] {
+        let cam = camera(1000.0, inc);
         for _ in 0..150 {
             let r = r_lo + (r_hi - r_lo) * rng.random_range(0.0f64..1.0).powi(3);
             let Some((ac, bc)) = critical(a, r, inc) else {
                 continue;
             };
             let scale = 1.0 + 10f64.powf(rng.random_range(-4.0..-1.0));
-            compare(
-                &kn,
-                &st,
-                &camera(1000.0, inc),
-                ac * scale,
-                bc * scale,
-                &mut tally,
-            );
-            compare(
-                &kn,
-                &st,
-                &camera(1000.0, inc),
-                ac * 0.9,
-                -bc * 0.9,
-                &mut tally,
-            );
+            compare(&kn, &st, &cam, (ac * scale, bc * scale), &mut tally);
+            compare(&kn, &st, &cam, (ac * 0.9, -bc * 0.9), &mut tally);
         }
     }
     println!("{tally:?}");

@@ -339,14 +339,31 @@ impl JobQueue {
     }
 }
 
+/// What a worker hands the UI: the newest finished frame, the stage in work, its rows
+/// done (counted without a lock, as rows finish in parallel) and the newest error.
+#[derive(Default)]
+pub(crate) struct Outbox {
+    pub(crate) done: Mutex<Option<DisplayFrame>>,
+    pub(crate) progress: Mutex<Progress>,
+    pub(crate) rows_done: AtomicUsize,
+    pub(crate) error: Mutex<Option<String>>,
+}
+
+impl Outbox {
+    /// The progress as the UI shows it: the stage's, with its rows done and the error.
+    pub(crate) fn progress(&self) -> Progress {
+        let mut p = self.progress.lock().unwrap().clone();
+        p.rows_done = self.rows_done.load(Ordering::Relaxed);
+        p.error = self.error.lock().unwrap().clone();
+        p
+    }
+}
+
 struct Shared {
     /// Bumped by every request; rows of older requests are skipped.
     generation: AtomicU64,
     queue: JobQueue,
-    done: Mutex<Option<DisplayFrame>>,
-    progress: Mutex<Progress>,
-    rows_done: AtomicUsize,
-    error: Mutex<Option<String>>,
+    out: Outbox,
     /// Preview height that fits the time budget on this machine (adapted as frames come).
     preview_height: AtomicUsize,
     /// Whether still pictures get the supersampled stage.
@@ -368,10 +385,7 @@ impl CpuProgressive {
         let shared = Arc::new(Shared {
             generation: AtomicU64::new(0),
             queue: JobQueue::new(),
-            done: Mutex::new(None),
-            progress: Mutex::new(Progress::default()),
-            rows_done: AtomicUsize::new(0),
-            error: Mutex::new(None),
+            out: Outbox::default(),
             preview_height: AtomicUsize::new(settings.min_height),
             final_pass: std::sync::atomic::AtomicBool::new(true),
         });
@@ -421,14 +435,11 @@ impl FrameSource for CpuProgressive {
     }
 
     fn take_frame(&mut self) -> Option<DisplayFrame> {
-        self.shared.done.lock().unwrap().take()
+        self.shared.out.done.lock().unwrap().take()
     }
 
     fn progress(&self) -> Progress {
-        let mut p = self.shared.progress.lock().unwrap().clone();
-        p.rows_done = self.shared.rows_done.load(Ordering::Relaxed);
-        p.error = self.shared.error.lock().unwrap().clone();
-        p
+        self.shared.out.progress()
     }
 
     fn set_final_pass(&mut self, on: bool) {
@@ -440,13 +451,13 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
     loop {
         let Some((generation, request)) = shared.queue.wait(
             |_| {},
-            || *shared.progress.lock().unwrap() = Progress::default(),
+            || *shared.out.progress.lock().unwrap() = Progress::default(),
         ) else {
             return;
         };
         let keep_going =
             || shared.generation.load(Ordering::Relaxed) == generation && !shared.queue.is_closed();
-        *shared.error.lock().unwrap() = None;
+        *shared.out.error.lock().unwrap() = None;
         let scene = &request.scene;
         let mut plan = plan_stages(
             scene.image.width as usize,
@@ -463,8 +474,8 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
             if !keep_going() {
                 break;
             }
-            shared.rows_done.store(0, Ordering::Relaxed);
-            *shared.progress.lock().unwrap() = Progress {
+            shared.out.rows_done.store(0, Ordering::Relaxed);
+            *shared.out.progress.lock().unwrap() = Progress {
                 stage: Some(step.stage),
                 rows_done: 0,
                 rows_total: step.height,
@@ -478,7 +489,7 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
                 // refuses (e.g. an unreadable sky image) leaves the last picture up
                 // and says why.
                 Err(e) => {
-                    *shared.error.lock().unwrap() = Some(e);
+                    *shared.out.error.lock().unwrap() = Some(e);
                     break;
                 }
             };
@@ -493,7 +504,7 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
             } else {
                 &keep_going
             };
-            let Some(frame) = render_cancellable(&renderer, go, &shared.rows_done) else {
+            let Some(frame) = render_cancellable(&renderer, go, &shared.out.rows_done) else {
                 break;
             };
             let stage_scene = stage_scene(scene, &step, settings);
@@ -505,7 +516,7 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
             if !go() {
                 break;
             }
-            *shared.done.lock().unwrap() = Some(DisplayFrame {
+            *shared.out.done.lock().unwrap() = Some(DisplayFrame {
                 width: step.width,
                 height: step.height,
                 rgb8,
@@ -522,7 +533,7 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
             }
         }
         if keep_going() {
-            *shared.progress.lock().unwrap() = Progress::default();
+            *shared.out.progress.lock().unwrap() = Progress::default();
         }
     }
 }

@@ -20,8 +20,8 @@
 //! that lasts.
 
 use crate::backend::{
-    CpuProgressive, DisplayFrame, FrameRequest, FrameSource, JobQueue, PreviewSettings, Progress,
-    Stage,
+    CpuProgressive, DisplayFrame, FrameRequest, FrameSource, JobQueue, Outbox, PreviewSettings,
+    Progress, Stage,
 };
 use render::Renderer;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -48,10 +48,7 @@ struct Shared {
     in_flight_interacting: AtomicBool,
     /// The newest generation requested; frames of older ones are not shown.
     latest: AtomicU64,
-    done: Mutex<Option<DisplayFrame>>,
-    progress: Mutex<Progress>,
-    rows_done: AtomicUsize,
-    error: Mutex<Option<String>>,
+    out: Outbox,
     fallback: Mutex<Option<Fallback>>,
     /// How many renderers were built (each compiles the shaders), for tests and the UI.
     builds: AtomicUsize,
@@ -77,10 +74,7 @@ impl GpuSource {
             stop: AtomicBool::new(false),
             in_flight_interacting: AtomicBool::new(false),
             latest: AtomicU64::new(0),
-            done: Mutex::new(None),
-            progress: Mutex::new(Progress::default()),
-            rows_done: AtomicUsize::new(0),
-            error: Mutex::new(None),
+            out: Outbox::default(),
             fallback: Mutex::new(None),
             builds: AtomicUsize::new(0),
             final_pass: AtomicBool::new(true),
@@ -153,7 +147,7 @@ impl FrameSource for GpuSource {
 
     fn take_frame(&mut self) -> Option<DisplayFrame> {
         let latest = self.shared.latest.load(Ordering::SeqCst);
-        if let Some(f) = self.shared.done.lock().unwrap().take() {
+        if let Some(f) = self.shared.out.done.lock().unwrap().take() {
             return Some(f);
         }
         let mut fallback = self.shared.fallback.lock().unwrap();
@@ -171,10 +165,7 @@ impl FrameSource for GpuSource {
         if let Some(fb) = self.shared.fallback.lock().unwrap().as_ref() {
             return fb.source.progress();
         }
-        let mut p = self.shared.progress.lock().unwrap().clone();
-        p.rows_done = self.shared.rows_done.load(Ordering::Relaxed);
-        p.error = self.shared.error.lock().unwrap().clone();
-        p
+        self.shared.out.progress()
     }
 
     fn set_final_pass(&mut self, on: bool) {
@@ -197,16 +188,16 @@ fn worker_loop(shared: &Shared, gpu: &gpu::Gpu, repaint: &Repaint) {
             },
             || {
                 shared.in_flight_interacting.store(false, Ordering::SeqCst);
-                *shared.progress.lock().unwrap() = Progress::default();
+                *shared.out.progress.lock().unwrap() = Progress::default();
             },
         ) else {
             return;
         };
         let scene = &request.scene;
         let start = Instant::now();
-        *shared.error.lock().unwrap() = None;
-        shared.rows_done.store(0, Ordering::Relaxed);
-        *shared.progress.lock().unwrap() = Progress {
+        *shared.out.error.lock().unwrap() = None;
+        shared.out.rows_done.store(0, Ordering::Relaxed);
+        *shared.out.progress.lock().unwrap() = Progress {
             stage: Some(Stage::Full),
             rows_done: 0,
             rows_total: scene.image.height as usize,
@@ -218,7 +209,7 @@ fn worker_loop(shared: &Shared, gpu: &gpu::Gpu, repaint: &Repaint) {
             // The window validates scenes first; a renderer that still refuses (e.g. an
             // unreadable sky image) leaves the last picture up and says why.
             Err(e) => {
-                *shared.error.lock().unwrap() = Some(e);
+                *shared.out.error.lock().unwrap() = Some(e);
                 continue;
             }
         };
@@ -236,7 +227,7 @@ fn worker_loop(shared: &Shared, gpu: &gpu::Gpu, repaint: &Repaint) {
                     continue;
                 }
                 Err(e) => {
-                    *shared.error.lock().unwrap() = Some(e.to_string());
+                    *shared.out.error.lock().unwrap() = Some(e.to_string());
                     continue;
                 }
             }
@@ -245,13 +236,13 @@ fn worker_loop(shared: &Shared, gpu: &gpu::Gpu, repaint: &Repaint) {
         // (dropping it cancels its rows).
         shared.fallback.lock().unwrap().take();
         let Some(r) = renderer.as_ref() else { continue };
-        match render_display(r, scene, &shared.stop, &shared.rows_done) {
+        match render_display(r, scene, &shared.stop, &shared.out.rows_done) {
             Ok(Some((rgb8, stats))) => {
                 if shared.latest.load(Ordering::SeqCst) != generation && !request.interacting {
                     // Superseded after its last band: the newer request is in the queue.
                     continue;
                 }
-                *shared.done.lock().unwrap() = Some(DisplayFrame {
+                *shared.out.done.lock().unwrap() = Some(DisplayFrame {
                     width: r.width(),
                     height: r.height(),
                     rgb8,
@@ -268,7 +259,7 @@ fn worker_loop(shared: &Shared, gpu: &gpu::Gpu, repaint: &Repaint) {
             Err(e) => {
                 // A lost device or failed dispatch: rebuild on the next request.
                 renderer = None;
-                *shared.error.lock().unwrap() = Some(e.to_string());
+                *shared.out.error.lock().unwrap() = Some(e.to_string());
             }
         }
     }

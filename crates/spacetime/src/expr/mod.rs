@@ -561,86 +561,51 @@ mod tests {
 
     #[test]
     fn error_positions_and_messages() {
-        let e = err("1 + * 2");
-        assert_eq!(e.position, Some(4));
-        assert!(e.message.contains("unexpected `*`"), "{e}");
-
-        let e = err("sin(r");
-        assert_eq!(e.position, Some(5));
-        assert!(e.message.contains("missing `)`"), "{e}");
-
-        let e = err("(r + 1");
-        assert_eq!(e.position, Some(6));
-        assert!(e.message.contains("missing `)`"), "{e}");
-
-        let e = err("2*rr");
-        assert_eq!(e.position, Some(2));
-        assert!(e.message.contains("unknown identifier `rr`"), "{e}");
-        assert!(e.message.contains("did you mean `r`?"), "{e}");
-
-        let e = err("r^2*sin(thtea)");
-        assert_eq!(e.position, Some(8));
-        assert!(e.message.contains("did you mean `theta`?"), "{e}");
-
-        let e = err("sn(theta)");
-        assert_eq!(e.position, Some(0));
-        assert!(e.message.contains("unknown function `sn`"), "{e}");
-        assert!(e.message.contains("did you mean `sin`?"), "{e}");
-
+        // (source, the character the error points at where checked, what the message says)
+        let cases: &[(&str, Option<usize>, &[&str])] = &[
+            ("1 + * 2", Some(4), &["unexpected `*`"]),
+            ("sin(r", Some(5), &["missing `)`"]),
+            ("(r + 1", Some(6), &["missing `)`"]),
+            (
+                "2*rr",
+                Some(2),
+                &["unknown identifier `rr`", "did you mean `r`?"],
+            ),
+            ("r^2*sin(thtea)", Some(8), &["did you mean `theta`?"]),
+            (
+                "sn(theta)",
+                Some(0),
+                &["unknown function `sn`", "did you mean `sin`?"],
+            ),
+            ("1 + atan2(r)", Some(4), &["takes 2 arguments, found 1"]),
+            ("sin(r, theta)", Some(0), &["takes 1 argument, found 2"]),
+            ("sin()", None, &["found 0"]),
+            ("r r", Some(2), &["implicit multiplication"]),
+            ("(r))", Some(3), &["unmatched `)`"]),
+            ("", Some(0), &["empty expression"]),
+            ("   ", None, &["empty expression"]),
+            ("r +", Some(3), &["unexpected end"]),
+            ("r # 2", Some(2), &["unexpected character `#`"]),
+            ("r(2)", None, &["not a function"]),
+            ("2*sin", Some(2), &["is a function"]),
+            ("1e999", None, &["too large"]),
+            ("3 . 2", Some(2), &[]),
+            // Positions are in characters, not bytes.
+            ("θ + 1", Some(0), &[]),
+            ("(θ) + rr", Some(1), &[]),
+        ];
+        for &(src, position, needles) in cases {
+            let e = err(src);
+            if position.is_some() {
+                assert_eq!(e.position, position, "{src:?}: {e}");
+            }
+            for needle in needles {
+                assert!(e.message.contains(needle), "{src:?}: {e}");
+            }
+        }
+        // No suggestion where no name is close.
         let e = err("q + 1");
         assert!(!e.message.contains("did you mean"), "{e}");
-
-        let e = err("1 + atan2(r)");
-        assert_eq!(e.position, Some(4));
-        assert!(e.message.contains("takes 2 arguments, found 1"), "{e}");
-
-        let e = err("sin(r, theta)");
-        assert_eq!(e.position, Some(0));
-        assert!(e.message.contains("takes 1 argument, found 2"), "{e}");
-
-        let e = err("sin()");
-        assert!(e.message.contains("found 0"), "{e}");
-
-        let e = err("r r");
-        assert_eq!(e.position, Some(2));
-        assert!(e.message.contains("implicit multiplication"), "{e}");
-
-        let e = err("(r))");
-        assert_eq!(e.position, Some(3));
-        assert!(e.message.contains("unmatched `)`"), "{e}");
-
-        let e = err("");
-        assert_eq!(e.position, Some(0));
-        assert!(e.message.contains("empty expression"), "{e}");
-        let e = err("   ");
-        assert!(e.message.contains("empty expression"), "{e}");
-
-        let e = err("r +");
-        assert_eq!(e.position, Some(3));
-        assert!(e.message.contains("unexpected end"), "{e}");
-
-        let e = err("r # 2");
-        assert_eq!(e.position, Some(2));
-        assert!(e.message.contains("unexpected character `#`"), "{e}");
-
-        let e = err("r(2)");
-        assert!(e.message.contains("not a function"), "{e}");
-
-        let e = err("2*sin");
-        assert_eq!(e.position, Some(2));
-        assert!(e.message.contains("is a function"), "{e}");
-
-        let e = err("1e999");
-        assert!(e.message.contains("too large"), "{e}");
-
-        let e = err("3 . 2");
-        assert_eq!(e.position, Some(2));
-
-        // Positions are in characters, not bytes.
-        let e = err("θ + 1");
-        assert_eq!(e.position, Some(0));
-        let e = err("(θ) + rr");
-        assert_eq!(e.position, Some(1));
     }
 
     #[test]

@@ -225,32 +225,42 @@ impl<'a> Parser<'a> {
         self.mk(Node::Bin(op, Box::new(a.0), Box::new(b.0)), depth, pos)
     }
 
-    pub(super) fn expr(&mut self) -> Result<Sub, ExprError> {
-        let mut lhs = self.term()?;
-        loop {
-            let op = match self.peek().tok {
-                Tok::Plus => BinOp::Add,
-                Tok::Minus => BinOp::Sub,
-                _ => return Ok(lhs),
-            };
+    /// One level of left-associative binary operators: `operand (op operand)*`, with
+    /// `op_of` naming this level's operators.
+    fn left_associative(
+        &mut self,
+        op_of: fn(&Tok) -> Option<BinOp>,
+        operand: fn(&mut Self) -> Result<Sub, ExprError>,
+    ) -> Result<Sub, ExprError> {
+        let mut lhs = operand(self)?;
+        while let Some(op) = op_of(&self.peek().tok) {
             let pos = self.bump().pos;
-            let rhs = self.term()?;
+            let rhs = operand(self)?;
             lhs = self.bin(op, lhs, rhs, pos)?;
         }
+        Ok(lhs)
+    }
+
+    pub(super) fn expr(&mut self) -> Result<Sub, ExprError> {
+        self.left_associative(
+            |tok| match tok {
+                Tok::Plus => Some(BinOp::Add),
+                Tok::Minus => Some(BinOp::Sub),
+                _ => None,
+            },
+            Self::term,
+        )
     }
 
     pub(super) fn term(&mut self) -> Result<Sub, ExprError> {
-        let mut lhs = self.unary()?;
-        loop {
-            let op = match self.peek().tok {
-                Tok::Star => BinOp::Mul,
-                Tok::Slash => BinOp::Div,
-                _ => return Ok(lhs),
-            };
-            let pos = self.bump().pos;
-            let rhs = self.unary()?;
-            lhs = self.bin(op, lhs, rhs, pos)?;
-        }
+        self.left_associative(
+            |tok| match tok {
+                Tok::Star => Some(BinOp::Mul),
+                Tok::Slash => Some(BinOp::Div),
+                _ => None,
+            },
+            Self::unary,
+        )
     }
 
     pub(super) fn unary(&mut self) -> Result<Sub, ExprError> {
