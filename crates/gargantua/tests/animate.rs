@@ -15,36 +15,27 @@ fn kerr_animation(camera: &str, rest: &str) -> String {
     format!("[spacetime]\nkind = \"kerr\"\nspin = 0.9\n[camera]\n{camera}\n[image]\nadaptive = false\n{rest}")
 }
 
-/// `[[animation.keys]]` tables of `key` at the (time, value) points.
-fn keys(key: &str, points: &[(f64, f64)]) -> String {
-    points
-        .iter()
-        .map(|(t, v)| format!("[[animation.keys]]\nkey = \"{key}\"\ntime = {t}\nvalue = {v}\n"))
-        .collect()
-}
+/// The camera of the orbit, the turning disk and the circling camera (before it moves).
+const CAMERA: &str = "distance = 40\ninclination = 80\nfov = 30";
 
 /// A small orbit: the camera moves (full render per frame) while the disk turns.
 fn orbit() -> String {
+    let azimuth = keys("camera.azimuth", &[(0.0, 0.0), (6.0, 90.0)]).replacen(
+        "value = 0\n",
+        "value = 0\ninterpolation = \"smooth\"\n",
+        1,
+    );
+    let inclination = keys("camera.inclination", &[(2.0, 80.0), (4.0, 70.0)]);
     kerr_animation(
-        "distance = 40\ninclination = 80\nfov = 30",
-        &format!(
-            "width = 48\nheight = 27\n[disk.noise]\noctaves = 3\n[animation]\nfps = 4\nframes = 3\nspeed = 8\n{}{}",
-            keys("camera.azimuth", &[(0.0, 0.0), (6.0, 90.0)])
-                .replacen("value = 0\n", "value = 0\ninterpolation = \"smooth\"\n", 1),
-            keys("camera.inclination", &[(2.0, 80.0), (4.0, 70.0)]),
-        ),
+        CAMERA,
+        &format!("width = 48\nheight = 27\n[disk.noise]\noctaves = 3\n[animation]\nfps = 4\nframes = 3\nspeed = 8\n{azimuth}{inclination}"),
     )
 }
 
 /// A fixed camera with only shading-only keys changing: the cached path.
 fn turning() -> String {
-    kerr_animation(
-        "distance = 40\ninclination = 80\nfov = 30",
-        &format!(
-            "{TURNING_REST}{}",
-            keys("disk.temperature", &[(0.0, 6000.0), (7.0, 8000.0)])
-        ),
-    )
+    let temperature = keys("disk.temperature", &[(0.0, 6000.0), (7.0, 8000.0)]);
+    kerr_animation(CAMERA, &format!("{TURNING_REST}{temperature}"))
 }
 
 /// The turning scene's image, disk and sky, and its animation up to the keys.
@@ -56,31 +47,70 @@ fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
     p
 }
 
+/// The orbit animated quietly into `pattern` in a fresh directory `name`: the directory,
+/// the scene file and the frames' pattern.
+fn animated_orbit(name: &str, pattern: &str) -> (TestDir, PathBuf, PathBuf) {
+    let d = fresh_dir("animate", name);
+    let scene = write_scene(&d, "orbit.toml", &orbit());
+    let pattern = d.join(pattern);
+    run_quietly("animate", &scene, &pattern);
+    (d, scene, pattern)
+}
+
+/// Frame `k` of the EXR frames in the folder `folder` of `d`, as linear RGB.
+fn exr_frame(d: &Path, folder: &str, k: usize) -> Vec<[f32; 3]> {
+    exr_rgb(&d.join(format!("{folder}/{k}.exr")))
+}
+
+/// |a − b| channel by channel.
+fn abs_diffs<'a>(a: &'a [[f32; 3]], b: &'a [[f32; 3]]) -> impl Iterator<Item = f64> + 'a {
+    a.iter()
+        .flatten()
+        .zip(b.iter().flatten())
+        .map(|(x, y)| (*x as f64 - *y as f64).abs())
+}
+
 /// The mean channel value of the reference `b` and the mean |a − b| over all channels.
 fn mean_and_mean_abs_diff(a: &[[f32; 3]], b: &[[f32; 3]]) -> (f64, f64) {
     assert_eq!(a.len(), b.len(), "frames of different sizes");
     let n = (3 * b.len()) as f64;
     let mean = b.iter().flatten().map(|v| *v as f64).sum::<f64>() / n;
-    let diff = a
-        .iter()
-        .flatten()
-        .zip(b.iter().flatten())
-        .map(|(x, y)| (*x as f64 - *y as f64).abs())
-        .sum::<f64>()
-        / n;
-    (mean, diff)
+    (mean, abs_diffs(a, b).sum::<f64>() / n)
+}
+
+/// Animates `scene` into `c/%d.exr` of `d` with the ray cache (`--cache on`, then
+/// `cache`) and into `u/%d.exr` with every frame rendered in full; returns the cached
+/// run's stderr.
+fn cached_and_full(d: &Path, scene: &Path, cache: &[&str]) -> String {
+    let cached = animate_ok(
+        scene,
+        &d.join("c/%d.exr"),
+        &[&["--cache", "on"], cache].concat(),
+    );
+    animate_ok(scene, &d.join("u/%d.exr"), &["--cache", "off", "--quiet"]);
+    stderr(&cached)
+}
+
+/// Frames 0 to 2 in the folder `folder` of `d` against the full renders in `u/`: the
+/// mean |difference| of each is below `tolerance` of the full frame's mean (positive).
+fn assert_near_the_full_render(d: &Path, folder: &str, tolerance: f64, label: &str) {
+    for k in 0..3 {
+        let (a, b) = (exr_frame(d, folder, k), exr_frame(d, "u", k));
+        let (mean, diff) = mean_and_mean_abs_diff(&a, &b);
+        println!(
+            "{label}, frame {k}: mean |diff| {:.2e} of the mean",
+            diff / mean
+        );
+        assert!(mean > 0.0);
+        assert!(diff < tolerance * mean, "frame {k}: {diff} vs mean {mean}");
+    }
 }
 
 #[test]
 fn frame_k_equals_a_still_render_at_the_same_time() {
-    let d = fresh_dir("animate", "stills");
-    let scene = write_scene(&d, "orbit.toml", &orbit());
-    let pattern = d.join("f/%02d.png");
-    run_quietly("animate", &scene, &pattern);
+    let (d, scene, _) = animated_orbit("stills", "f/%02d.png");
     for k in 0..3 {
-        let o = gargantua(&["scene", &s(&scene), "--frame", &k.to_string()]);
-        assert_success(&o);
-        let text = String::from_utf8(o.stdout).unwrap();
+        let text = frame_scene(&scene, k);
         assert!(!text.contains("[animation]"), "a frame is a still");
         let still_scene = write_scene(&d, &format!("still{k}.toml"), &text);
         let still = d.join(format!("still{k}.png"));
@@ -90,9 +120,7 @@ fn frame_k_equals_a_still_render_at_the_same_time() {
         assert!(a == b, "frame {k} differs from the still render");
     }
     // The keyed values really are interpolated: frame 1 is at t = 2 M (azimuth 15°·smooth).
-    let o = gargantua(&["scene", &s(&scene), "--frame", "1"]);
-    let text = String::from_utf8(o.stdout).unwrap();
-    let v: toml::Table = text.parse().unwrap();
+    let v: toml::Table = frame_scene(&scene, 1).parse().unwrap();
     assert_eq!(v["time"]["t"].as_float(), Some(2.0));
     let az = v["camera"]["azimuth"].as_float().unwrap();
     // Smooth (PCHIP, zero end slopes, two keys = smoothstep): 90·(3s² − 2s³), s = 1/3.
@@ -102,62 +130,27 @@ fn frame_k_equals_a_still_render_at_the_same_time() {
         "{az}"
     );
     assert_eq!(v["camera"]["inclination"].as_float(), Some(80.0));
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
 fn cached_reshade_equals_the_full_render() {
     let d = fresh_dir("animate", "cache");
     let scene = write_scene(&d, "turning.toml", &turning());
-    let cached = d.join("c/%d.exr");
-    let full = d.join("u/%d.exr");
-    let o = gargantua(&["animate", &s(&scene), "-o", &s(&cached), "--cache", "on"]);
-    assert_success(&o);
-    assert!(String::from_utf8_lossy(&o.stderr).contains("ray cache"));
-    assert_success(&gargantua(&[
-        "animate",
-        &s(&scene),
-        "-o",
-        &s(&full),
-        "--cache",
-        "off",
-        "--quiet",
-    ]));
+    assert!(cached_and_full(&d, &scene, &[]).contains("ray cache"));
     // Every sample kept: only f32 rounding of the cached values and the f32 noise remain.
     let exact = d.join("e/%d.exr");
-    assert_success(&gargantua(&[
-        "animate",
-        &s(&scene),
-        "-o",
-        &s(&exact),
-        "--cache",
-        "on",
-        "--cache-tolerance",
-        "0",
-        "--quiet",
-    ]));
-    for k in 0..3 {
-        let a = exr_rgb(&d.join(format!("e/{k}.exr")));
-        let b = exr_rgb(&d.join(format!("u/{k}.exr")));
-        let (mean, diff) = mean_and_mean_abs_diff(&a, &b);
-        println!(
-            "frame {k}, every sample kept: mean |diff| {:.2e} of the mean",
-            diff / mean
-        );
-        assert!(diff < 1e-5 * mean, "frame {k}: {diff} vs mean {mean}");
-    }
+    animate_ok(
+        &scene,
+        &exact,
+        &["--cache", "on", "--cache-tolerance", "0", "--quiet"],
+    );
+    assert_near_the_full_render(&d, "e", 1e-5, "every sample kept");
     let mut previous: Option<Vec<[f32; 3]>> = None;
     for k in 0..3 {
-        let a = exr_rgb(&d.join(format!("c/{k}.exr")));
-        let b = exr_rgb(&d.join(format!("u/{k}.exr")));
+        let (a, b) = (exr_frame(&d, "c", k), exr_frame(&d, "u", k));
         assert_eq!(a.len(), 64 * 36);
         let (mean, diff) = mean_and_mean_abs_diff(&a, &b);
-        let max = a
-            .iter()
-            .flatten()
-            .zip(b.iter().flatten())
-            .map(|(x, y)| (*x as f64 - *y as f64).abs())
-            .fold(0.0, f64::max);
+        let max = abs_diffs(&a, &b).fold(0.0, f64::max);
         println!("frame {k}: mean {mean:.4e}, mean |diff| {diff:.3e} ({:.2e} of the mean), max {max:.3e}", diff / mean);
         assert!(mean > 0.0);
         assert!(
@@ -167,13 +160,7 @@ fn cached_reshade_equals_the_full_render() {
         assert!(a.iter().flatten().all(|v| v.is_finite()));
         // The disk does change between frames (turning and heating up).
         if let Some(p) = &previous {
-            let change: f64 = p
-                .iter()
-                .flatten()
-                .zip(a.iter().flatten())
-                .map(|(x, y)| (*x as f64 - *y as f64).abs())
-                .sum::<f64>()
-                / (3 * a.len()) as f64;
+            let change = abs_diffs(p, &a).sum::<f64>() / (3 * a.len()) as f64;
             assert!(
                 change > 0.02 * mean,
                 "frame {k} barely differs from frame {}",
@@ -182,7 +169,6 @@ fn cached_reshade_equals_the_full_render() {
         }
         previous = Some(a);
     }
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
@@ -195,15 +181,7 @@ fn sharded_runs_together_make_exactly_the_frames_of_one_run() {
     run_quietly("animate", &scene, &whole);
     let parts = d.join("parts/%03d.png");
     // Shard 0 of 3 from the flag, 1 from SLURM (array 1-3), 2 from a Kubernetes index.
-    assert_success(&gargantua(&[
-        "animate",
-        &s(&scene),
-        "-o",
-        &s(&parts),
-        "--quiet",
-        "--shard",
-        "0/3",
-    ]));
+    animate_ok(&scene, &parts, &["--quiet", "--shard", "0/3"]);
     let mine: Vec<bool> = (0..5)
         .map(|k| d.join(format!("parts/{k:03}.png")).exists())
         .collect();
@@ -212,23 +190,27 @@ fn sharded_runs_together_make_exactly_the_frames_of_one_run() {
         [true, false, false, true, false],
         "shard 0/3 renders 0 and 3"
     );
-    assert_success(&gargantua_env(
-        &["animate", &s(&scene), "-o", &s(&parts), "--quiet"],
+    animate_ok_env(
+        &scene,
+        &parts,
+        &["--quiet"],
         &[
             ("SLURM_ARRAY_TASK_ID", "2"),
             ("SLURM_ARRAY_TASK_MIN", "1"),
             ("SLURM_ARRAY_TASK_COUNT", "3"),
         ],
-    ));
+    );
     assert!(d.join("parts/001.png").exists() && d.join("parts/004.png").exists());
     assert!(!d.join("parts/002.png").exists());
-    assert_success(&gargantua_env(
-        &["animate", &s(&scene), "-o", &s(&parts), "--quiet"],
+    animate_ok_env(
+        &scene,
+        &parts,
+        &["--quiet"],
         &[
             ("JOB_COMPLETION_INDEX", "2"),
             ("GARGANTUA_SHARD_COUNT", "3"),
         ],
-    ));
+    );
     for k in 0..5 {
         let a = std::fs::read(d.join(format!("whole/{k:03}.png"))).unwrap();
         let b = std::fs::read(d.join(format!("parts/{k:03}.png"))).unwrap();
@@ -240,18 +222,14 @@ fn sharded_runs_together_make_exactly_the_frames_of_one_run() {
         &[("JOB_COMPLETION_INDEX", "1")],
     );
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("GARGANTUA_SHARD_COUNT"));
+    assert!(stderr(&o).contains("GARGANTUA_SHARD_COUNT"));
     let o = gargantua(&["animate", &s(&scene), "-o", &s(&parts), "--shard", "3/3"]);
     assert_eq!(o.status.code(), Some(2));
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
 fn a_rerun_skips_complete_frames_and_redoes_missing_ones() {
-    let d = fresh_dir("animate", "resume");
-    let scene = write_scene(&d, "orbit.toml", &orbit());
-    let pattern = d.join("f/%d.png");
-    run_quietly("animate", &scene, &pattern);
+    let (d, scene, pattern) = animated_orbit("resume", "f/%d.png");
     let frame2 = std::fs::read(d.join("f/2.png")).unwrap();
     // A frame from an earlier run stays untouched: mark it and check the mark survives.
     let f1 = d.join("f/1.png");
@@ -260,9 +238,7 @@ fn a_rerun_skips_complete_frames_and_redoes_missing_ones() {
     marked.extend_from_slice(b"kept");
     std::fs::write(&f1, &marked).unwrap();
     std::fs::remove_file(d.join("f/2.png")).unwrap();
-    let o = gargantua(&["animate", &s(&scene), "-o", &s(&pattern)]);
-    assert_success(&o);
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = stderr(&animate_ok(&scene, &pattern, &[]));
     assert!(
         err.contains("rendered 1 frame(s) of 3 (2 already complete"),
         "{err}"
@@ -282,8 +258,7 @@ fn a_rerun_skips_complete_frames_and_redoes_missing_ones() {
     );
     let o = gargantua(&["animate", &s(&other), "-o", &s(&pattern)]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("another scene"));
-    let _ = std::fs::remove_dir_all(&d);
+    assert!(stderr(&o).contains("another scene"));
 }
 
 #[test]
@@ -324,7 +299,7 @@ fn bad_keyframes_exit_with_code_2_and_name_the_key() {
         let scene = write_scene(&d, "bad.toml", &format!("{head}{body}"));
         let out = d.join("out/%d.png");
         let o = gargantua(&["animate", &s(&scene), "-o", &s(&out)]);
-        let err = String::from_utf8_lossy(&o.stderr);
+        let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{body}: {err}");
         for n in needles {
             assert!(err.contains(n), "{body}: `{n}` not in: {err}");
@@ -343,12 +318,8 @@ fn bad_keyframes_exit_with_code_2_and_name_the_key() {
         a.extend(args);
         let o = gargantua(&a);
         assert_eq!(o.status.code(), Some(2));
-        assert!(
-            String::from_utf8_lossy(&o.stderr).contains(needle),
-            "{needle}"
-        );
+        assert!(stderr(&o).contains(needle), "{needle}");
     }
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
@@ -386,72 +357,45 @@ fn gif_apng_and_video_outputs() {
     let mp4 = d.join("a.mp4");
     let have_ffmpeg = Command::new("ffmpeg").arg("-version").output().is_ok();
     for k in 0..2 {
-        assert_success(&gargantua(&[
-            "animate",
-            &s(&scene),
-            "-o",
-            &s(&mp4),
-            "--quiet",
-            "--shard",
-            &format!("{k}/2"),
-        ]));
+        animate_ok(&scene, &mp4, &["--quiet", "--shard", &format!("{k}/2")]);
     }
     assert!(!mp4.exists());
     assert!(d.join("a.mp4.frames/000002.png").exists());
     // Without ffmpeg on the PATH the message says so and the frames stay.
-    let o = Command::new(env!("CARGO_BIN_EXE_gargantua"))
-        .args(["animate", &s(&scene), "-o", &s(&mp4), "--assemble"])
-        .env("PATH", d.join("no-such-dir"))
-        .output()
-        .unwrap();
+    let o = gargantua_env(
+        &["animate", &s(&scene), "-o", &s(&mp4), "--assemble"],
+        &[("PATH", &s(&d.join("no-such-dir")))],
+    );
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("ffmpeg was not found"));
+    assert!(stderr(&o).contains("ffmpeg was not found"));
     assert!(d.join("a.mp4.frames/000000.png").exists());
     if !have_ffmpeg {
         eprintln!("SKIPPED: the MP4 part of this test (ffmpeg is not on the PATH)");
         return;
     }
-    assert_success(&gargantua(&[
-        "animate",
-        &s(&scene),
-        "-o",
-        &s(&mp4),
-        "--assemble",
-        "--quiet",
-    ]));
+    animate_ok(&scene, &mp4, &["--assemble", "--quiet"]);
     let bytes = std::fs::read(&mp4).unwrap();
     assert_eq!(&bytes[4..8], b"ftyp", "an MP4 file");
     assert!(!d.join("a.mp4.frames").exists());
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
 fn scene_prints_the_animation_and_it_round_trips() {
-    let o = gargantua(&["scene", "orbit"]);
-    assert_success(&o);
-    let text = String::from_utf8(o.stdout).unwrap();
+    let text = run_ok(&["scene", "orbit"]);
     assert!(text.contains("[animation]") && text.contains("[[animation.keys]]"));
     let d = fresh_dir("animate", "roundtrip");
     let p = write_scene(&d, "resolved.toml", &text);
-    let o2 = gargantua(&["scene", &s(&p)]);
-    assert_success(&o2);
-    assert_eq!(String::from_utf8(o2.stdout).unwrap(), text);
+    assert_eq!(run_ok(&["scene", &s(&p)]), text);
     // The presets render as stills too.
     for preset in ["orbit", "fly-in", "disk-turning"] {
         let out = d.join(format!("{preset}.png"));
-        assert_success(&gargantua(&[
+        assert_success(&gargantua_sized(
             "render",
-            preset,
-            "--width",
-            "32",
-            "--height",
-            "18",
-            "-o",
-            &s(&out),
-            "--quiet",
-        ]));
+            &[preset, "--quiet"],
+            (32, 18),
+            &out,
+        ));
     }
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 /// A camera moving at half the speed of light (moving observer: boosted frame, Doppler-shifted stars) watching
@@ -468,43 +412,9 @@ fn cached_reshade_follows_a_moving_camera_and_light_travel_time() {
     let d = fresh_dir("animate", "ship");
     let scene = write_scene(&d, "ship.toml", &ship());
     // Frame 1's still has light-travel time on, as the animation's frames do.
-    let o = gargantua(&["scene", &s(&scene), "--frame", "1"]);
-    assert_success(&o);
-    assert!(String::from_utf8_lossy(&o.stdout).contains("light_travel_time = true"));
-    let cached = d.join("c/%d.exr");
-    let full = d.join("u/%d.exr");
-    assert_success(&gargantua(&[
-        "animate",
-        &s(&scene),
-        "-o",
-        &s(&cached),
-        "--cache",
-        "on",
-        "--cache-tolerance",
-        "0",
-        "--quiet",
-    ]));
-    assert_success(&gargantua(&[
-        "animate",
-        &s(&scene),
-        "-o",
-        &s(&full),
-        "--cache",
-        "off",
-        "--quiet",
-    ]));
-    for k in 0..3 {
-        let a = exr_rgb(&d.join(format!("c/{k}.exr")));
-        let b = exr_rgb(&d.join(format!("u/{k}.exr")));
-        let (mean, diff) = mean_and_mean_abs_diff(&a, &b);
-        println!(
-            "ship frame {k}: mean |diff| {:.2e} of the mean",
-            diff / mean
-        );
-        assert!(mean > 0.0);
-        assert!(diff < 1e-4 * mean, "frame {k}: {diff} vs mean {mean}");
-    }
-    let _ = std::fs::remove_dir_all(&d);
+    assert!(frame_scene(&scene, 1).contains("light_travel_time = true"));
+    cached_and_full(&d, &scene, &["--cache-tolerance", "0", "--quiet"]);
+    assert_near_the_full_render(&d, "c", 1e-4, "ship");
 }
 
 /// On the GPU back end (shaders compiled once, each frame's scene uploaded into them)
@@ -519,31 +429,16 @@ fn gpu_frames_equal_gpu_stills() {
     for (name, text, frames) in [("orbit", orbit(), [1, 2]), ("turning", turning(), [0, 2])] {
         let scene = write_scene(&dir, &format!("{name}.toml"), &text);
         let pattern = dir.join(format!("{name}/%04d.png"));
-        let o = gargantua(&[
-            "animate",
-            &s(&scene),
-            "--backend",
-            "gpu",
-            "-o",
-            &s(&pattern),
-        ]);
-        assert_success(&o);
-        let err = String::from_utf8_lossy(&o.stderr);
+        let err = stderr(&animate_ok(&scene, &pattern, &["--backend", "gpu"]));
         assert!(err.contains("on the GPU"), "{err}");
         assert!(
             !err.contains("ray cache"),
             "the GPU path must not use the CPU's ray cache: {err}"
         );
         for k in frames {
-            let o = gargantua(&["scene", &s(&scene), "--frame", &k.to_string()]);
-            assert_success(&o);
-            let still = write_scene(
-                &dir,
-                &format!("{name}-{k}.toml"),
-                &String::from_utf8_lossy(&o.stdout),
-            );
+            let still = write_scene(&dir, &format!("{name}-{k}.toml"), &frame_scene(&scene, k));
             let png = dir.join(format!("{name}-{k}.png"));
-            assert_success(&gargantua(&[
+            run_ok(&[
                 "render",
                 &s(&still),
                 "--backend",
@@ -551,7 +446,7 @@ fn gpu_frames_equal_gpu_stills() {
                 "-q",
                 "-o",
                 &s(&png),
-            ]));
+            ]);
             let frame = dir.join(format!("{name}/{k:04}.png"));
             assert!(
                 std::fs::read(&frame).unwrap() == std::fs::read(&png).unwrap(),
@@ -571,22 +466,17 @@ fn gpu_frames_equal_gpu_stills() {
         "-o",
         &s(&dir.join("cache/%04d.png")),
     ]);
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--cache on"));
-    let _ = std::fs::remove_dir_all(&dir);
+    assert_exit(&o, 2);
+    assert!(stderr(&o).contains("--cache on"));
 }
 
 /// The camera circles the hole (camera.azimuth keyed) while the disk turns: one ray
 /// cache serves every frame, its samples and sky directions turned about the spin axis.
 fn circling() -> String {
+    let azimuth = keys("camera.azimuth", &[(0.0, 0.0), (1.0, 50.0)]);
     kerr_animation(
-        "distance = 40\ninclination = 80\nfov = 30\nobserver = \"velocity\"\nvelocity = [0.0, 0.0, 0.3]",
-        &format!("{TURNING_REST}{}", keys("camera.azimuth", &[(0.0, 0.0), (1.0, 50.0)])),
+        &format!("{CAMERA}\nobserver = \"velocity\"\nvelocity = [0.0, 0.0, 0.3]"),
+        &format!("{TURNING_REST}{azimuth}"),
     )
 }
 
@@ -598,33 +488,10 @@ fn cached_reshade_turns_with_the_camera_azimuth() {
     // at different integrator tolerances do. That spread is the bound.
     let d = fresh_dir("animate", "circling");
     let scene = write_scene(&d, "circling.toml", &circling());
-    let cached = d.join("c/%d.exr");
-    let full = d.join("u/%d.exr");
-    let o = gargantua(&[
-        "animate",
-        &s(&scene),
-        "-o",
-        &s(&cached),
-        "--cache",
-        "on",
-        "--cache-tolerance",
-        "0",
-    ]);
-    assert_success(&o);
-    assert!(String::from_utf8_lossy(&o.stderr).contains("ray cache"));
-    assert_success(&gargantua(&[
-        "animate",
-        &s(&scene),
-        "-o",
-        &s(&full),
-        "--cache",
-        "off",
-        "--quiet",
-    ]));
-    let first = exr_rgb(&d.join("u/0.exr"));
+    assert!(cached_and_full(&d, &scene, &["--cache-tolerance", "0"]).contains("ray cache"));
+    let first = exr_frame(&d, "u", 0);
     for k in 0..3 {
-        let a = exr_rgb(&d.join(format!("c/{k}.exr")));
-        let b = exr_rgb(&d.join(format!("u/{k}.exr")));
+        let (a, b) = (exr_frame(&d, "c", k), exr_frame(&d, "u", k));
         let (mean, diff) = mean_and_mean_abs_diff(&a, &b);
         assert!(mean > 0.0);
         if k == 0 {
@@ -633,10 +500,7 @@ fn cached_reshade_turns_with_the_camera_azimuth() {
             continue;
         }
         // The renderer's own spread at this frame: the still at tolerance 10⁻⁷.
-        let still = d.join(format!("still{k}.toml"));
-        let o = gargantua(&["scene", &s(&scene), "--frame", &k.to_string()]);
-        assert_success(&o);
-        std::fs::write(&still, &o.stdout).unwrap();
+        let still = write_scene(&d, &format!("still{k}.toml"), &frame_scene(&scene, k));
         let tight = d.join(format!("tight{k}.exr"));
         assert_success(&gargantua(&[
             "render",
@@ -665,5 +529,4 @@ fn cached_reshade_turns_with_the_camera_azimuth() {
             "frame {k} barely differs from frame 0"
         );
     }
-    let _ = std::fs::remove_dir_all(&d);
 }

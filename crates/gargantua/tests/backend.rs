@@ -4,8 +4,6 @@
 mod common;
 use common::*;
 
-use std::process::Command;
-
 fn tmp(name: &str) -> String {
     let dir = std::env::temp_dir().join(format!("gargantua-backend-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -20,37 +18,11 @@ fn without_an_adapter_gpu_fails_and_auto_falls_back() {
         ("VK_DRIVER_FILES", "/nonexistent.json"),
     ];
     let out = tmp("none.png");
-    let o = gargantua_env(
-        &[
-            "render",
-            "--backend",
-            "gpu",
-            "--width",
-            "32",
-            "--height",
-            "18",
-            "-o",
-            &out,
-        ],
-        &no_driver,
-    );
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let o = gargantua_sized_env("render", &["--backend", "gpu"], (32, 18), &out, &no_driver);
+    assert_exit(&o, 1);
     assert!(stderr(&o).contains("no GPU available"), "{}", stderr(&o));
     assert!(!std::path::Path::new(&out).exists(), "no output on failure");
-    let o = gargantua_env(
-        &[
-            "render",
-            "--backend",
-            "auto",
-            "--width",
-            "32",
-            "--height",
-            "18",
-            "-o",
-            &out,
-        ],
-        &no_driver,
-    );
+    let o = gargantua_sized_env("render", &["--backend", "auto"], (32, 18), &out, &no_driver);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("backend auto: the CPU"),
@@ -80,18 +52,14 @@ fn gpu_render_matches_the_cpu_render() {
         "--set",
         "image.adaptive=false",
     ];
-    let o = gargantua_env(
-        &[&common[..], &["--backend", "cpu", "-o", &cpu]].concat(),
-        &[],
-    );
+    let o = gargantua(&[&common[..], &["--backend", "cpu", "-o", &cpu]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = gargantua_env(
+    let o = gargantua(
         &[
             &common[..],
             &["--backend", "gpu", "-o", &gpu_png, "--stats", &stats],
         ]
         .concat(),
-        &[],
     );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
@@ -127,25 +95,16 @@ fn gpu_refuses_what_only_the_cpu_does() {
         return;
     }
     let out = tmp("custom.png");
-    let o = gargantua_env(
-        &[
-            "render",
-            "scenes/custom-schwarzschild.toml",
-            "--backend",
-            "gpu",
-            "--width",
-            "32",
-            "--height",
-            "18",
-            "-o",
-            &out,
-        ],
-        &[],
+    let o = gargantua_sized(
+        "render",
+        &["scenes/custom-schwarzschild.toml", "--backend", "gpu"],
+        (32, 18),
+        &out,
     );
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_exit(&o, 2);
     assert!(stderr(&o).contains("custom"), "{}", stderr(&o));
-    let o = gargantua_env(&["render", "--backend", "gpu", "--resume", "-o", &out], &[]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = gargantua(&["render", "--backend", "gpu", "--resume", "-o", &out]);
+    assert_exit(&o, 2);
     assert!(stderr(&o).contains("--resume"), "{}", stderr(&o));
 }
 
@@ -157,26 +116,20 @@ fn ctrl_c_stops_a_gpu_render_without_output() {
     }
     use std::io::BufRead;
     let out = tmp("interrupted.png");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_gargantua"))
-        .args([
-            "render",
-            "kerr-6000k",
-            "--backend",
-            "gpu",
-            "--width",
-            "320",
-            "--height",
-            "180",
-            "--spp",
-            "16",
-            "-o",
-            &out,
-        ])
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("spawn gargantua");
+    let mut child = spawn(&[
+        "render",
+        "kerr-6000k",
+        "--backend",
+        "gpu",
+        "--width",
+        "320",
+        "--height",
+        "180",
+        "--spp",
+        "16",
+        "-o",
+        &out,
+    ]);
     let mut lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
     let mut log = String::new();
     for line in lines.by_ref() {
@@ -188,11 +141,7 @@ fn ctrl_c_stops_a_gpu_render_without_output() {
         }
     }
     std::thread::sleep(std::time::Duration::from_millis(300));
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    interrupt(&child);
     for line in lines {
         log += &line.unwrap();
         log += "\n";

@@ -3,8 +3,6 @@
 mod common;
 use common::*;
 
-use std::process::Command;
-
 #[test]
 fn trace_prints_the_report_as_json() {
     let o = gargantua(&[
@@ -120,19 +118,12 @@ fn every_preset_renders_small_without_nan() {
     for name in names {
         let png = dir.join(format!("{name}.png"));
         let stats = dir.join(format!("{name}.json"));
-        let o = gargantua(&[
+        let o = gargantua_sized(
             "render",
-            name,
-            "--width",
-            "64",
-            "--height",
-            "36",
-            "-q",
-            "-o",
-            png.to_str().unwrap(),
-            "--stats",
-            stats.to_str().unwrap(),
-        ]);
+            &[name, "-q", "--stats", &s(&stats)],
+            (64, 36),
+            &png,
+        );
         assert!(o.status.success(), "{name}: {}", stderr(&o));
         let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
         assert_eq!(v["nan_pixels"], 0, "{name}");
@@ -200,28 +191,10 @@ fn bad_scene_files_exit_2_and_keep_the_old_output() {
         "{}",
         stderr(&o)
     );
-    let o = gargantua(&[
-        "render",
-        "--width",
-        "8",
-        "--height",
-        "8",
-        "-q",
-        "-o",
-        "/no/such/dir/x.png",
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = gargantua_sized("render", &["-q"], (8, 8), "/no/such/dir/x.png");
+    assert_exit(&o, 2);
     assert!(stderr(&o).contains("does not exist"));
-    let o = gargantua(&[
-        "render",
-        "--width",
-        "8",
-        "--height",
-        "8",
-        "-q",
-        "-o",
-        dir.join("x.jpg").to_str().unwrap(),
-    ]);
+    let o = gargantua_sized("render", &["-q"], (8, 8), dir.join("x.jpg"));
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains(".png, .exr or .fits"), "{}", stderr(&o));
 }
@@ -377,16 +350,6 @@ fn trace_reports_disk_crossings_with_the_keplerian_redshift() {
     );
 }
 
-fn spawn(args: &[&str]) -> std::process::Child {
-    Command::new(env!("CARGO_BIN_EXE_gargantua"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("spawn gargantua")
-}
-
 /// Waits until the checkpoint holds at least one tile (its header is 28 bytes).
 fn wait_for_tiles(checkpoint: &std::path::Path) {
     for _ in 0..600 {
@@ -412,15 +375,20 @@ const LONG: [&str; 8] = [
     "9",
 ];
 
+/// The arguments of `LONG` rendered quietly into `out`.
+fn long_render(out: &std::path::Path) -> Vec<&str> {
+    let mut args = LONG.to_vec();
+    args.extend(["-q", "-o", out.to_str().unwrap()]);
+    args
+}
+
 /// Renders the uninterrupted reference of `LONG` into `dir`; returns its path, the path
 /// the interrupted render writes, and that render's checkpoint.
 fn reference_render(
     dir: &std::path::Path,
 ) -> (std::path::PathBuf, std::path::PathBuf, std::path::PathBuf) {
     let reference = dir.join("ref.png");
-    let mut args = LONG.to_vec();
-    args.extend(["-q", "-o", reference.to_str().unwrap()]);
-    assert!(gargantua(&args).status.success());
+    assert!(gargantua(&long_render(&reference)).status.success());
     (
         reference,
         dir.join("out.png"),
@@ -432,8 +400,7 @@ fn reference_render(
 fn a_render_killed_with_sigkill_resumes_to_the_identical_image() {
     let dir = fresh_dir("cli", "kill9");
     let (reference, out, checkpoint) = reference_render(&dir);
-    let mut args: Vec<&str> = LONG.to_vec();
-    args.extend(["-q", "-o", out.to_str().unwrap()]);
+    let mut args = long_render(&out);
     let mut child = spawn(&args);
     wait_for_tiles(&checkpoint);
     child.kill().unwrap(); // SIGKILL: no chance to clean up
@@ -443,7 +410,7 @@ fn a_render_killed_with_sigkill_resumes_to_the_identical_image() {
 
     // Without --resume the checkpoint is not thrown away silently.
     let o = gargantua(&args);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_exit(&o, 2);
     assert!(stderr(&o).contains("--resume"));
 
     args.push("--resume");
@@ -464,23 +431,13 @@ fn a_render_killed_with_sigkill_resumes_to_the_identical_image() {
 fn ctrl_c_stops_cleanly_and_keeps_the_work_for_resume() {
     let dir = fresh_dir("cli", "sigint");
     let (reference, out, checkpoint) = reference_render(&dir);
-    let mut args: Vec<&str> = LONG.to_vec();
-    args.extend(["-q", "-o", out.to_str().unwrap()]);
+    let mut args = long_render(&out);
     let child = spawn(&args);
     wait_for_tiles(&checkpoint);
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    interrupt(&child);
     let o = child.wait_with_output().unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(130),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    assert_exit(&o, 130);
+    assert!(stderr(&o).contains("--resume"));
     assert!(checkpoint.exists() && !out.exists());
     args.push("--resume");
     assert!(gargantua(&args).status.success());
@@ -495,17 +452,7 @@ fn killing_a_render_at_any_moment_never_clobbers_the_existing_output() {
     let dir = fresh_dir("cli", "clobber");
     let out = dir.join("keep.png");
     // An earlier, complete picture of another scene.
-    let o = gargantua(&[
-        "render",
-        "luminet",
-        "--width",
-        "64",
-        "--height",
-        "36",
-        "-q",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = gargantua_sized("render", &["luminet", "-q"], (64, 36), &out);
     assert!(o.status.success());
     let old = std::fs::read(&out).unwrap();
     let checkpoint = dir.join("keep.png.checkpoint");

@@ -94,32 +94,20 @@ fn a_gold_preset_writes_i_nu_to_fits_and_exr_and_its_flux_to_the_stats() {
             assert_eq!(exr_i[y * 48 + x], data[(31 - y) * 48 + x]);
         }
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn scenes_without_physical_units_have_no_intensity_and_no_fits() {
     let dir = fresh_dir("formula", "plain");
     let fits = dir.join("x.fits");
-    let o = gargantua(&[
-        "render",
-        "luminet",
-        "--width",
-        "8",
-        "--height",
-        "8",
-        "-q",
-        "-o",
-        fits.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = gargantua_sized("render", &["luminet", "-q"], (8, 8), &fits);
+    assert_exit(&o, 2);
     assert!(
         stderr(&o).contains("FITS image holds I_ν"),
         "{}",
         stderr(&o)
     );
     assert!(!fits.exists());
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -127,6 +115,16 @@ fn bad_physical_input_names_the_key_and_exits_with_2() {
     let dir = fresh_dir("formula", "bad");
     let out = dir.join("x.exr");
     let out = out.to_str().unwrap();
+    // `render SCENE --set SET` is refused, naming `key`.
+    let refused = |scene: &str, set: &str, key: &str| {
+        let o = gargantua(&["render", scene, "--set", set, "-q", "-o", out]);
+        assert_eq!(o.status.code(), Some(2), "{set}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("`{key}`")),
+            "{set}: {}",
+            stderr(&o)
+        );
+    };
     for (set, key) in [
         ("source.mass_msun=0", "source.mass_msun"),
         ("source.mass_msun=-4e6", "source.mass_msun"),
@@ -145,26 +143,10 @@ fn bad_physical_input_names_the_key_and_exits_with_2() {
         ("formula.colour=1", "formula.colour"),
     ] {
         // gold-2 is Schwarzschild (no spin key to trip over when the kind changes).
-        let o = gargantua(&["render", "gold-2", "--set", set, "-q", "-o", out]);
-        assert_eq!(o.status.code(), Some(2), "{set}: {}", stderr(&o));
-        assert!(
-            stderr(&o).contains(&format!("`{key}`")),
-            "{set}: {}",
-            stderr(&o)
-        );
+        refused("gold-2", set, key);
     }
     // Over-spun Kerr has no horizon, which the model's Boyer–Lindquist velocity needs.
-    let o = gargantua(&[
-        "render",
-        "gold-1",
-        "--set",
-        "spacetime.spin=1.2",
-        "-q",
-        "-o",
-        out,
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("`spacetime.spin`"), "{}", stderr(&o));
+    refused("gold-1", "spacetime.spin=1.2", "spacetime.spin");
     // A missing unit is named too, not guessed.
     let scene = dir.join("s.toml");
     let text = std::fs::read_to_string(concat!(
@@ -175,64 +157,30 @@ fn bad_physical_input_names_the_key_and_exits_with_2() {
     .replace("distance_pc = 7778\n", "");
     std::fs::write(&scene, text).unwrap();
     let o = gargantua(&["render", scene.to_str().unwrap(), "-q", "-o", out]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_exit(&o, 2);
     assert!(
         stderr(&o).contains("`source.distance_pc`"),
         "{}",
         stderr(&o)
     );
     // The intensity picture needs the plasma.
-    let o = gargantua(&[
-        "render",
-        "luminet",
-        "--set",
-        "post.channel=intensity",
-        "-q",
-        "-o",
-        out,
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("`post.channel`"), "{}", stderr(&o));
-    std::fs::remove_dir_all(&dir).ok();
+    refused("luminet", "post.channel=intensity", "post.channel");
 }
 
 #[test]
 fn the_gpu_back_end_refuses_the_plasma_and_auto_renders_it_on_the_cpu() {
     let dir = fresh_dir("formula", "gpu");
     let out = dir.join("x.exr");
-    let o = gargantua(&[
-        "render",
-        "gold-2",
-        "--width",
-        "16",
-        "--height",
-        "16",
-        "--backend",
-        "gpu",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = gargantua_sized("render", &["gold-2", "--backend", "gpu"], (16, 16), &out);
     // Without any adapter the GPU cannot even start (a runtime failure); with one it
     // refuses the scene by name (exit 2).
     if o.status.code() == Some(2) {
         assert!(stderr(&o).contains("[formula]"), "{}", stderr(&o));
     }
     assert!(!o.status.success());
-    let o = gargantua(&[
-        "render",
-        "gold-2",
-        "--width",
-        "16",
-        "--height",
-        "16",
-        "--backend",
-        "auto",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = gargantua_sized("render", &["gold-2", "--backend", "auto"], (16, 16), &out);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("the CPU"), "{}", stderr(&o));
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// The Python that reads FITS with astropy: GARGANTUA_PYTHON, or `python3`.
@@ -241,12 +189,7 @@ fn python() -> String {
 }
 
 fn have_astropy() -> bool {
-    Command::new(python())
-        .args(["-c", "import astropy.io.fits, astropy.wcs"])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
+    succeeds(Command::new(python()).args(["-c", "import astropy.io.fits, astropy.wcs"]))
 }
 
 /// The reader astronomers use: astropy opens the FITS image, finds it standard-conforming
@@ -267,19 +210,12 @@ fn astropy_reads_the_fits_image_with_its_units_scale_and_flux() {
     }
     let dir = fresh_dir("formula", "astropy");
     let (fits, stats) = (dir.join("g.fits"), dir.join("s.json"));
-    let o = gargantua(&[
+    let o = gargantua_sized(
         "render",
-        "gold-4",
-        "--width",
-        "40",
-        "--height",
-        "40",
-        "-q",
-        "-o",
-        fits.to_str().unwrap(),
-        "--stats",
-        stats.to_str().unwrap(),
-    ]);
+        &["gold-4", "-q", "--stats", &s(&stats)],
+        (40, 40),
+        &fits,
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
     let flux = v["flux_jy"].as_f64().expect("flux_jy");
@@ -322,5 +258,4 @@ print(header["FREQ"], header["PIXSCALE"], scales[0], scales[1], flux)
         "astropy {} Jy, stats {flux} Jy",
         n[4]
     );
-    std::fs::remove_dir_all(&dir).ok();
 }

@@ -27,9 +27,12 @@
 //! build). Without it the test says it was skipped, unless GARGANTUA_REQUIRE_GYOTO=1 or
 //! GARGANTUA_REQUIRE_GPU=1 is set (CI), where it fails.
 
+mod common;
+use common::{any_set_to_1, fresh_dir, succeeds};
+
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::Instant;
 
 fn data(name: &str) -> PathBuf {
@@ -44,18 +47,11 @@ fn gyoto_program() -> String {
 }
 
 fn have_gyoto() -> bool {
-    Command::new(gyoto_program())
-        .arg("--version")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
+    succeeds(Command::new(gyoto_program()).arg("--version"))
 }
 
 fn required() -> bool {
-    ["GARGANTUA_REQUIRE_GYOTO", "GARGANTUA_REQUIRE_GPU"]
-        .iter()
-        .any(|v| std::env::var(v).as_deref() == Ok("1"))
+    any_set_to_1(&["GARGANTUA_REQUIRE_GYOTO", "GARGANTUA_REQUIRE_GPU"])
 }
 
 /// A square image, row-major, top row first, x to the right.
@@ -299,8 +295,7 @@ fn page_thorne_disk_matches_gyoto() {
         say(&format!("SKIPPED page_thorne_disk_matches_gyoto: `{}` is not installed (Debian: apt-get install gyoto-bin)", gyoto_program()));
         return;
     }
-    let dir = std::env::temp_dir().join(format!("gargantua-gyoto-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = fresh_dir("gyoto", "page-thorne");
     // 64² and 128² take GYOTO about 2.3 and 9 s of CPU time (AMD EPYC), Gargantua 0.05
     // and 0.15 s. GARGANTUA_GYOTO_SIZES=64,128,256 picks the sizes; GARGANTUA_GYOTO_BACKEND
     // = gpu | auto renders Gargantua's side on another back end (default cpu).
@@ -364,5 +359,4 @@ fn page_thorne_disk_matches_gyoto() {
             "{size}²: left/right flux {sides:?}"
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -12,6 +12,12 @@ fn bytes(p: &Path) -> Vec<u8> {
     std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
+/// `render FROM --backend BACKEND -q -o TO`: a picture rendered again from the scene it
+/// carries.
+fn render_again(from: &Path, backend: &str, to: &Path) {
+    run_ok(&["render", &s(from), "--backend", backend, "-q", "-o", &s(to)]);
+}
+
 /// The text chunks of a PNG, read with the png crate alone: (keyword, text).
 fn png_text(path: &Path) -> Vec<(String, String)> {
     let mut reader = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()))
@@ -64,6 +70,9 @@ fn exr_text(path: &Path) -> Vec<(String, String)> {
     }
     out
 }
+
+/// On the CPU, without progress output.
+const CPU_QUIETLY: [&str; 3] = ["--backend", "cpu", "-q"];
 
 const VERSION: &str = concat!("gargantua ", env!("CARGO_PKG_VERSION"));
 
@@ -144,7 +153,7 @@ fn renders_are_byte_identical_carry_their_scene_and_render_again() {
         (&png, "cross.exr"),
     ] {
         let to = d.join(to);
-        run_ok(&["render", &s(from), "--backend", "cpu", "-q", "-o", &s(&to)]);
+        render_again(from, "cpu", &to);
         let original = if to.extension().unwrap() == "png" {
             &png
         } else {
@@ -202,7 +211,6 @@ fn renders_are_byte_identical_carry_their_scene_and_render_again() {
             saved.display()
         );
     }
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
@@ -234,18 +242,7 @@ fn images_without_a_scene_or_broken_ones_are_refused_with_exit_2() {
     // A damaged Gargantua PNG (cut short inside its header chunks), an empty .exr and a
     // missing image: the message names the file.
     let good = d.join("good.png");
-    run_ok(&[
-        "render",
-        "--width",
-        "8",
-        "--height",
-        "6",
-        "--backend",
-        "cpu",
-        "-q",
-        "-o",
-        &s(&good),
-    ]);
+    assert_success(&gargantua_sized("render", &CPU_QUIETLY, (8, 6), &good));
     let cut = d.join("cut.png");
     std::fs::write(&cut, &bytes(&good)[..60]).unwrap();
     let empty = d.join("empty.exr");
@@ -263,11 +260,14 @@ fn images_without_a_scene_or_broken_ones_are_refused_with_exit_2() {
         assert!(!e.contains("panicked"), "{e}");
     }
     assert!(!out.exists(), "nothing written");
-    let _ = std::fs::remove_dir_all(&d);
 }
 
-/// Two frames, the camera moving (every frame rendered in full).
-const MOVING: &str = r#"
+/// Two frames of a Schwarzschild scene with `key` going from `from` at t = 0 to `to` at
+/// t = 4 M.
+fn two_frames(key: &str, from: f64, to: f64) -> String {
+    let keys = keys(key, &[(0.0, from), (4.0, to)]);
+    format!(
+        r#"
 [spacetime]
 kind = "schwarzschild"
 [camera]
@@ -282,31 +282,20 @@ octaves = 2
 fps = 4
 frames = 2
 speed = 8
-[[animation.keys]]
-key = "camera.inclination"
-time = 0
-value = 80
-[[animation.keys]]
-key = "camera.inclination"
-time = 4
-value = 60
-"#;
+{keys}"#
+    )
+}
 
 #[test]
 fn animation_frames_and_containers_are_byte_identical_and_carry_their_scene() {
     let d = fresh_dir("outputs", "animate");
     let scene = d.join("moving.toml");
-    std::fs::write(&scene, MOVING).unwrap();
-    let animate = |out: &Path, extra: &[&str]| {
-        let mut args = vec!["animate".to_string(), s(&scene), "-o".into(), s(out)];
-        args.extend(["--backend", "cpu", "-q"].map(String::from));
-        args.extend(extra.iter().map(|a| a.to_string()));
-        let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        run_ok(&args);
-    };
+    // The camera moving: every frame rendered in full.
+    std::fs::write(&scene, two_frames("camera.inclination", 80.0, 60.0)).unwrap();
+    let animate = |out: &Path| animate_ok(&scene, out, &CPU_QUIETLY);
     for ext in ["png", "exr"] {
-        animate(&d.join(format!("a/%d.{ext}")), &[]);
-        animate(&d.join(format!("b/%d.{ext}")), &[]);
+        animate(&d.join(format!("a/%d.{ext}")));
+        animate(&d.join(format!("b/%d.{ext}")));
         for k in 0..2 {
             let (a, b) = (
                 d.join(format!("a/{k}.{ext}")),
@@ -317,28 +306,19 @@ fn animation_frames_and_containers_are_byte_identical_and_carry_their_scene() {
                 "frame {k}.{ext} differs between runs"
             );
             // Frame k carries its still scene: time and keyed values of that frame.
-            let frame_scene = run_ok(&["scene", &s(&scene), "--frame", &k.to_string()]);
-            assert_eq!(run_ok(&["scene", &s(&a)]), frame_scene);
+            assert_eq!(run_ok(&["scene", &s(&a)]), frame_scene(&scene, k));
         }
     }
     // `render FRAME` is that frame again.
     let again = d.join("again.png");
-    run_ok(&[
-        "render",
-        &s(&d.join("a/1.png")),
-        "--backend",
-        "cpu",
-        "-q",
-        "-o",
-        &s(&again),
-    ]);
+    render_again(&d.join("a/1.png"), "cpu", &again);
     assert!(bytes(&again) == bytes(&d.join("a/1.png")));
 
     // GIF and APNG: the same bytes run to run; the APNG carries the animation scene.
     for ext in ["gif", "apng"] {
         let (a, b) = (d.join(format!("a.{ext}")), d.join(format!("b.{ext}")));
-        animate(&a, &[]);
-        animate(&b, &[]);
+        animate(&a);
+        animate(&b);
         assert!(bytes(&a) == bytes(&b), ".{ext} differs between runs");
     }
     let animation = run_ok(&["scene", &s(&scene)]);
@@ -352,41 +332,24 @@ fn animation_frames_and_containers_are_byte_identical_and_carry_their_scene() {
     assert_eq!(run_ok(&["scene", &s(&apng)]), animation);
     // ... so `animate` of it renders it again.
     let c = d.join("c.apng");
-    run_ok(&["animate", &s(&apng), "-o", &s(&c), "--backend", "cpu", "-q"]);
+    animate_ok(&apng, &c, &CPU_QUIETLY);
     assert!(bytes(&c) == bytes(&apng));
 
     // A fixed camera is re-shaded from the ray cache: the frames say so.
     let turning = d.join("turning.toml");
-    let fixed = MOVING
-        .replace("key = \"camera.inclination\"", "key = \"disk.temperature\"")
-        .replace("value = 80", "value = 5000")
-        .replace("value = 60", "value = 7000");
-    std::fs::write(&turning, fixed).unwrap();
+    std::fs::write(&turning, two_frames("disk.temperature", 5000.0, 7000.0)).unwrap();
     let cached = d.join("cached/%d.png");
-    run_ok(&[
-        "animate",
-        &s(&turning),
-        "-o",
-        &s(&cached),
-        "--backend",
-        "cpu",
-        "-q",
-    ]);
+    animate_ok(&turning, &cached, &CPU_QUIETLY);
     let chunks = png_text(&d.join("cached/1.png"));
     let backend = lookup(&chunks, "gargantua:backend").unwrap();
     assert!(backend.starts_with("cpu, ray cache"), "{backend}");
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 /// On a GPU (skipped without an adapter): the same bytes run to run on the same device,
 /// and the file says which device.
 #[test]
 fn gpu_renders_are_byte_identical_on_one_device() {
-    if let Err(e) = gpu::Gpu::new() {
-        if std::env::var("GARGANTUA_REQUIRE_GPU").as_deref() == Ok("1") {
-            panic!("GARGANTUA_REQUIRE_GPU=1 but {e}");
-        }
-        eprintln!("SKIPPED (no GPU adapter): {e}");
+    if !have_gpu() {
         return;
     }
     let d = fresh_dir("outputs", "gpu");
@@ -406,15 +369,6 @@ fn gpu_renders_are_byte_identical_on_one_device() {
     assert!(backend.starts_with("gpu: "), "{backend}");
     // Rendered again on the GPU from the file: the same bytes.
     let again = d.join("again.png");
-    run_ok(&[
-        "render",
-        &s(&d.join("a.png")),
-        "--backend",
-        "gpu",
-        "-q",
-        "-o",
-        &s(&again),
-    ]);
+    render_again(&d.join("a.png"), "gpu", &again);
     assert!(bytes(&again) == bytes(&d.join("a.png")));
-    let _ = std::fs::remove_dir_all(&d);
 }

@@ -4,28 +4,23 @@
 mod common;
 use common::*;
 
+/// Schwarzschild on a preset with a spin, pictures of one sample a pixel on the CPU.
+const SCHWARZSCHILD_1_SPP_CPU: [&str; 6] = [
+    "--set",
+    "spacetime.kind=schwarzschild",
+    "--spp",
+    "1",
+    "--backend",
+    "cpu",
+];
+
 const NOTE: &str = "note: `spacetime.spin` (0.9, from preset interstellar) does not apply to spacetime.kind = \"schwarzschild\"; left out";
 
 #[test]
 fn schwarzschild_on_the_default_preset_leaves_out_its_spin_saying_so_once() {
-    let dir = std::env::temp_dir().join(format!("gargantua-paper-cuts-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = fresh_dir("paper-cuts", "render");
     let out = dir.join("schwarzschild.png");
-    let o = gargantua(&[
-        "render",
-        "--set",
-        "spacetime.kind=schwarzschild",
-        "--width",
-        "32",
-        "--height",
-        "18",
-        "--spp",
-        "1",
-        "--backend",
-        "cpu",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = gargantua_sized("render", &SCHWARZSCHILD_1_SPP_CPU, (32, 18), &out);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(stderr(&o).matches(NOTE).count(), 1, "{}", stderr(&o));
     // The image carries the scene without the spin.
@@ -41,7 +36,6 @@ fn schwarzschild_on_the_default_preset_leaves_out_its_spin_saying_so_once() {
         "nothing left to leave out: {}",
         stderr(&o)
     );
-    std::fs::remove_dir_all(&dir).ok();
 
     // `scene` loads scenes the same way.
     let o = gargantua(&["scene", "--set", "spacetime.kind=schwarzschild"]);
@@ -51,33 +45,15 @@ fn schwarzschild_on_the_default_preset_leaves_out_its_spin_saying_so_once() {
 
 #[test]
 fn an_animation_leaves_out_the_presets_spin_once_for_all_frames() {
-    let dir =
-        std::env::temp_dir().join(format!("gargantua-paper-cuts-anim-{}", std::process::id()));
+    let dir = fresh_dir("paper-cuts", "animate");
     let pattern = dir.join("%04d.png");
-    let o = gargantua(&[
-        "animate",
-        "orbit",
-        "--set",
-        "spacetime.kind=schwarzschild",
-        "--frames",
-        "2",
-        "--width",
-        "16",
-        "--height",
-        "9",
-        "--spp",
-        "1",
-        "--backend",
-        "cpu",
-        "-q",
-        "-o",
-        pattern.to_str().unwrap(),
-    ]);
+    let mut args = vec!["orbit", "--frames", "2", "-q"];
+    args.extend(SCHWARZSCHILD_1_SPP_CPU);
+    let o = gargantua_sized("animate", &args, (16, 9), &pattern);
     assert!(o.status.success(), "{}", stderr(&o));
     let note = "note: `spacetime.spin` (0.9, from preset orbit) does not apply to spacetime.kind = \"schwarzschild\"; left out";
     assert_eq!(stderr(&o).matches(note).count(), 1, "{}", stderr(&o));
     assert!(dir.join("0001.png").is_file());
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

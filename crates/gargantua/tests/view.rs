@@ -9,22 +9,19 @@
 //! Without them the test says it was skipped, unless GARGANTUA_REQUIRE_GPU=1 or
 //! GARGANTUA_REQUIRE_DISPLAY=1 is set (CI), where it fails.
 
+mod common;
+use common::{any_set_to_1, command, fresh_dir, gargantua, succeeds};
+
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 fn have(tool: &str) -> bool {
-    Command::new("sh")
-        .args(["-c", &format!("command -v {tool}")])
-        .stdout(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
+    succeeds(Command::new("sh").args(["-c", &format!("command -v {tool}")]))
 }
 
 fn required() -> bool {
-    ["GARGANTUA_REQUIRE_GPU", "GARGANTUA_REQUIRE_DISPLAY"]
-        .iter()
-        .any(|v| std::env::var(v).as_deref() == Ok("1"))
+    any_set_to_1(&["GARGANTUA_REQUIRE_GPU", "GARGANTUA_REQUIRE_DISPLAY"])
 }
 
 /// Luma of an sRGB pixel, 0–255.
@@ -43,8 +40,7 @@ fn the_window_shows_the_black_hole_after_a_parameter_change() {
             return;
         }
     }
-    let dir = std::env::temp_dir().join(format!("gargantua-view-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = fresh_dir("view", "window");
     let log = dir.join("log");
     let go = dir.join("go");
     let shot = dir.join("shot.png");
@@ -126,7 +122,6 @@ exit 0
         std::fs::copy(&shot, keep).unwrap();
     }
     check_screenshot(&shot);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// The capture must hold the picture: a large dark shadow in the middle of a bright,
@@ -182,32 +177,27 @@ fn check_screenshot(path: &Path) {
 
 #[test]
 fn view_reports_bad_input_before_opening_a_window() {
-    let bin = env!("CARGO_BIN_EXE_gargantua");
-    let out = Command::new(bin)
-        .args(["view", "no-such-preset"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("neither a scene file nor a preset"), "{err}");
-    let out = Command::new(bin)
-        .args(["view", "--set", "camera.inclination=200"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("camera.inclination"));
-    let out = Command::new(bin)
-        .args(["view", "--window", "10x10"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--window"));
+    for (args, needle) in [
+        (
+            &["view", "no-such-preset"][..],
+            "neither a scene file nor a preset",
+        ),
+        (
+            &["view", "--set", "camera.inclination=200"],
+            "camera.inclination",
+        ),
+        (&["view", "--window", "10x10"], "--window"),
+    ] {
+        let out = gargantua(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{err}");
+    }
 }
 
 #[test]
 fn view_without_a_display_says_so() {
-    let out = Command::new(env!("CARGO_BIN_EXE_gargantua"))
-        .arg("view")
+    let out = command(&["view"])
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
         .output()

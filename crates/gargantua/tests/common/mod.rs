@@ -4,7 +4,7 @@
 #![allow(dead_code)] // each test binary uses its own part
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output, Stdio};
 
 /// The workspace root, where the tests run the binary (scene paths are relative to it).
 pub fn root() -> PathBuf {
@@ -41,6 +41,85 @@ pub fn gargantua(args: &[&str]) -> Output {
     gargantua_env(args, &[])
 }
 
+/// `gargantua COMMAND ARGS… --width W --height H -o OUT` (render or animate) with extra
+/// environment variables: a picture of the given size.
+pub fn gargantua_sized_env(
+    command: &str,
+    args: &[&str],
+    (width, height): (u32, u32),
+    out: impl AsRef<Path>,
+    env: &[(&str, &str)],
+) -> Output {
+    let (width, height, out) = (width.to_string(), height.to_string(), s(out.as_ref()));
+    let mut all = vec![command];
+    all.extend(args);
+    all.extend(["--width", &width, "--height", &height, "-o", &out]);
+    gargantua_env(&all, env)
+}
+
+/// `gargantua COMMAND ARGS… --width W --height H -o OUT`: a picture of the given size.
+pub fn gargantua_sized(
+    command: &str,
+    args: &[&str],
+    size: (u32, u32),
+    out: impl AsRef<Path>,
+) -> Output {
+    gargantua_sized_env(command, args, size, out, &[])
+}
+
+/// `gargantua animate SCENE -o OUT EXTRA…` with extra environment variables, which must
+/// succeed.
+pub fn animate_ok_env(scene: &Path, out: &Path, extra: &[&str], env: &[(&str, &str)]) -> Output {
+    let (scene, out) = (s(scene), s(out));
+    let mut args = vec!["animate", &scene, "-o", &out];
+    args.extend(extra);
+    let o = gargantua_env(&args, env);
+    assert_success(&o);
+    o
+}
+
+/// `gargantua animate SCENE -o OUT EXTRA…`, which must succeed.
+pub fn animate_ok(scene: &Path, out: &Path, extra: &[&str]) -> Output {
+    animate_ok_env(scene, out, extra, &[])
+}
+
+/// `gargantua scene SCENE --frame K`, which must succeed: frame k's still scene.
+pub fn frame_scene(scene: &Path, k: usize) -> String {
+    run_ok(&["scene", &s(scene), "--frame", &k.to_string()])
+}
+
+/// The binary started in the background (from the workspace root), its stdout
+/// discarded and its stderr piped.
+pub fn spawn(args: &[&str]) -> Child {
+    command(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn gargantua")
+}
+
+/// Sends SIGINT (what Ctrl-C sends) to `child`.
+pub fn interrupt(child: &Child) {
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+}
+
+/// Whether the command runs and exits with 0, its output discarded: is a tool there?
+pub fn succeeds(c: &mut Command) -> bool {
+    c.stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// Whether any of these environment variables is set to 1 (as CI sets the REQUIRE ones).
+pub fn any_set_to_1(vars: &[&str]) -> bool {
+    vars.iter().any(|v| std::env::var(v).as_deref() == Ok("1"))
+}
+
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -55,6 +134,11 @@ pub fn assert_success(o: &Output) {
     );
 }
 
+/// Panics with stderr unless the run exited with `code`.
+pub fn assert_exit(o: &Output, code: i32) {
+    assert_eq!(o.status.code(), Some(code), "{}", stderr(o));
+}
+
 /// Runs the binary, asserts success, returns stdout.
 pub fn run_ok(args: &[&str]) -> String {
     let o = gargantua(args);
@@ -62,12 +146,37 @@ pub fn run_ok(args: &[&str]) -> String {
     String::from_utf8(o.stdout).unwrap()
 }
 
+/// A test's own directory, removed when it goes out of scope at the end of a test that
+/// passes, and kept (to look at what the test wrote) when the test fails.
+pub struct TestDir(PathBuf);
+
+impl std::ops::Deref for TestDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for TestDir {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TestDir {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
 /// An empty directory of this test process: `gargantua-{suite}-{name}-{pid}`.
-pub fn fresh_dir(suite: &str, name: &str) -> PathBuf {
+pub fn fresh_dir(suite: &str, name: &str) -> TestDir {
     let d = std::env::temp_dir().join(format!("gargantua-{suite}-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    TestDir(d)
 }
 
 pub fn s(p: &Path) -> String {
@@ -116,6 +225,14 @@ pub fn exr_rgb(path: &Path) -> Vec<[f32; 3]> {
         exr_channel(path, "B"),
     );
     (0..r.len()).map(|i| [r[i], g[i], b[i]]).collect()
+}
+
+/// `[[animation.keys]]` tables of `key` at the (time, value) points.
+pub fn keys(key: &str, points: &[(f64, f64)]) -> String {
+    points
+        .iter()
+        .map(|(t, v)| format!("[[animation.keys]]\nkey = \"{key}\"\ntime = {t}\nvalue = {v}\n"))
+        .collect()
 }
 
 /// `gargantua COMMAND INPUT -o OUTPUT --quiet` (render or animate), which must succeed.
