@@ -48,6 +48,18 @@ impl FrameSource for Recorder {
     }
 }
 
+impl Recorder {
+    /// How many frames the window has asked for.
+    fn count(&self) -> usize {
+        self.requests.lock().unwrap().len()
+    }
+
+    /// The newest request.
+    fn last(&self) -> FrameRequest {
+        self.requests.lock().unwrap().last().unwrap().clone()
+    }
+}
+
 fn small_scene() -> Scene {
     let (mut scene, _) = viewer::load_scene_source("interstellar").unwrap();
     scene.image.width = 64;
@@ -57,6 +69,13 @@ fn small_scene() -> Scene {
 
 fn harness(recorder: &Recorder) -> Harness<'static, ViewerApp> {
     harness_sized(recorder, [1400.0, 3200.0])
+}
+
+/// A recorder and the window drawing from it, at the default size.
+fn recorded_window() -> (Recorder, Harness<'static, ViewerApp>) {
+    let recorder = Recorder::default();
+    let h = harness(&recorder);
+    (recorder, h)
 }
 
 fn harness_sized(recorder: &Recorder, size: [f32; 2]) -> Harness<'static, ViewerApp> {
@@ -84,47 +103,68 @@ fn type_into(h: &mut Harness<'static, ViewerApp>, label: &str, text: &str) {
     }
 }
 
+/// Types `text` into the number field of `label` (see `type_into`) and presses Enter.
+fn type_and_enter(h: &mut Harness<'static, ViewerApp>, label: &str, text: &str) {
+    type_into(h, label, text);
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+}
+
+/// Moves the slider of `label` to `value`.
+fn slide(h: &mut Harness<'static, ViewerApp>, label: &str, value: f64) {
+    h.get_by_role_and_label(Role::Slider, label)
+        .set_value_accesskit(value);
+    h.run_steps(3);
+}
+
+/// Opens the combo box `label` and picks `option`.
+fn choose(h: &mut Harness<'static, ViewerApp>, label: &str, option: &str) {
+    h.get_by_role_and_label(Role::ComboBox, label).click();
+    h.run_steps(2);
+    h.get_by_label(option).click();
+    h.run_steps(3);
+}
+
+/// Opens `dialog` and presses its button `button`.
+fn press_in_dialog(h: &mut Harness<'static, ViewerApp>, dialog: viewer::app::Dialog, button: &str) {
+    h.state_mut().dialog = Some(dialog);
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::Button, button).click();
+    h.run_steps(2);
+}
+
 /// Fills the Save image dialog with `path` at 40 × 24, 1 spp, and presses Save.
 fn press_save_image(h: &mut Harness<'static, ViewerApp>, path: &std::path::Path) {
-    h.state_mut().dialog = Some(viewer::app::Dialog::SaveImage {
+    let dialog = viewer::app::Dialog::SaveImage {
         path: path.display().to_string(),
         width: 40,
         height: 24,
         spp: 1,
-    });
-    h.run_steps(2);
-    h.get_by_role_and_label(Role::Button, "Save").click();
-    h.run_steps(2);
+    };
+    press_in_dialog(h, dialog, "Save");
 }
 
 #[test]
 fn moving_a_slider_changes_the_scene_and_requests_a_frame() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
-    let before = recorder.requests.lock().unwrap().len();
+    let (recorder, mut h) = recorded_window();
+    let before = recorder.count();
     assert_eq!(before, 1, "the window asks for its first picture at once");
     assert!(h.state().shown.is_some(), "the first picture is on screen");
 
-    h.get_by_role_and_label(Role::Slider, "temperature (K)")
-        .set_value_accesskit(9000.0);
-    h.run_steps(3);
+    slide(&mut h, "temperature (K)", 9000.0);
 
     assert_eq!(h.state().edit.disk.temperature, 9000.0);
     assert_eq!(h.state().scene.disk.temperature, 9000.0);
-    let requests = recorder.requests.lock().unwrap();
-    assert_eq!(requests.len(), before + 1, "one new frame is requested");
-    assert_eq!(requests.last().unwrap().scene.disk.temperature, 9000.0);
-    assert_eq!(h.state().requests, requests.len() as u64);
+    assert_eq!(recorder.count(), before + 1, "one new frame is requested");
+    assert_eq!(recorder.last().scene.disk.temperature, 9000.0);
+    assert_eq!(h.state().requests, recorder.count() as u64);
 }
 
 #[test]
 fn an_invalid_value_shows_the_message_and_renders_nothing() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
+    let (recorder, mut h) = recorded_window();
     // Kerr a = 0.9 has its outer horizon at r+ = 1.436 M: a camera at 1 M is inside.
-    h.get_by_role_and_label(Role::Slider, "distance (M)")
-        .set_value_accesskit(1.0);
-    h.run_steps(3);
+    slide(&mut h, "distance (M)", 1.0);
     let error = h.state().error.clone().expect("a validation message");
     assert!(error.contains("camera.distance"), "{error}");
     assert!(error.contains("horizon"), "{error}");
@@ -137,11 +177,7 @@ fn an_invalid_value_shows_the_message_and_renders_nothing() {
     assert!(h
         .query_by_label_contains("Showing the last valid scene")
         .is_some());
-    assert_eq!(
-        recorder.requests.lock().unwrap().len(),
-        1,
-        "no frame requested"
-    );
+    assert_eq!(recorder.count(), 1, "no frame requested");
     assert_eq!(
         h.state().scene.camera.distance,
         70.0,
@@ -149,32 +185,23 @@ fn an_invalid_value_shows_the_message_and_renders_nothing() {
     );
 
     // Back to a valid value: the message goes and a frame is requested.
-    h.get_by_role_and_label(Role::Slider, "distance (M)")
-        .set_value_accesskit(40.0);
-    h.run_steps(3);
+    slide(&mut h, "distance (M)", 40.0);
     assert!(h.state().error.is_none());
     assert_eq!(h.state().scene.camera.distance, 40.0);
-    assert_eq!(recorder.requests.lock().unwrap().len(), 2);
+    assert_eq!(recorder.count(), 2);
 }
 
 #[test]
 fn switching_the_spacetime_kind_keeps_the_scene_valid() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
-    h.get_by_role_and_label(Role::ComboBox, "kind").click();
-    h.run_steps(2);
-    h.get_by_label("Kerr–Newman").click();
-    h.run_steps(3);
+    let mut h = harness(&Recorder::default());
+    choose(&mut h, "kind", "Kerr–Newman");
     let st = &h.state().scene.spacetime;
     assert_eq!(st.kind, scene::SpacetimeKind::KerrNewman);
     assert_eq!(st.spin, Some(0.9), "the spin carries over");
     assert_eq!(st.charge, Some(0.5), "the charge takes its default");
     assert!(h.state().error.is_none());
     // Schwarzschild has no spin: the key is dropped rather than rejected.
-    h.get_by_role_and_label(Role::ComboBox, "kind").click();
-    h.run_steps(2);
-    h.get_by_label("Schwarzschild").click();
-    h.run_steps(3);
+    choose(&mut h, "kind", "Schwarzschild");
     let st = &h.state().scene.spacetime;
     assert_eq!(st.kind, scene::SpacetimeKind::Schwarzschild);
     assert_eq!((st.spin, st.charge), (None, None));
@@ -183,8 +210,7 @@ fn switching_the_spacetime_kind_keeps_the_scene_valid() {
 
 #[test]
 fn dragging_the_picture_orbits_then_refines() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
+    let (recorder, mut h) = recorded_window();
     let (az, inc) = (
         h.state().scene.camera.azimuth,
         h.state().scene.camera.inclination,
@@ -197,20 +223,15 @@ fn dragging_the_picture_orbits_then_refines() {
         h.hover_at(start + egui::vec2(10.0 * i as f32, -4.0 * i as f32));
         h.run_steps(1);
     }
-    {
-        let requests = recorder.requests.lock().unwrap();
-        let last = requests.last().unwrap();
-        assert!(last.interacting, "frames while dragging are previews");
-        assert!((last.scene.camera.azimuth - (az - 50.0 * 0.3)).abs() < 1e-6);
-        assert!((last.scene.camera.inclination - (inc + 20.0 * 0.3)).abs() < 1e-6);
-    }
+    let last = recorder.last();
+    assert!(last.interacting, "frames while dragging are previews");
+    assert!((last.scene.camera.azimuth - (az - 50.0 * 0.3)).abs() < 1e-6);
+    assert!((last.scene.camera.inclination - (inc + 20.0 * 0.3)).abs() < 1e-6);
     h.drop_at(start + egui::vec2(50.0, -20.0));
     h.run_steps(1);
     std::thread::sleep(std::time::Duration::from_millis(300));
     h.run_steps(2);
-    let requests = recorder.requests.lock().unwrap();
-    assert!(!requests.last().unwrap().interacting, "refined once still");
-    drop(requests);
+    assert!(!recorder.last().interacting, "refined once still");
 
     // R puts the camera back.
     h.key_press(egui::Key::R);
@@ -221,8 +242,7 @@ fn dragging_the_picture_orbits_then_refines() {
 
 #[test]
 fn keyboard_shortcuts() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
+    let (recorder, mut h) = recorded_window();
     h.key_press(egui::Key::H);
     h.run_steps(1);
     assert!(h.state().help);
@@ -248,48 +268,26 @@ fn keyboard_shortcuts() {
     }
     assert!(h.state().playing);
     assert!(h.state().scene.time.t > t0, "time runs while playing");
-    assert!(
-        recorder
-            .requests
-            .lock()
-            .unwrap()
-            .last()
-            .unwrap()
-            .interacting
-    );
+    assert!(recorder.last().interacting);
     h.key_press(egui::Key::Space);
     h.run_steps(2);
     assert!(!h.state().playing);
-    assert!(
-        !recorder
-            .requests
-            .lock()
-            .unwrap()
-            .last()
-            .unwrap()
-            .interacting,
-        "the paused frame is refined"
-    );
+    assert!(!recorder.last().interacting, "the paused frame is refined");
 }
 
 #[test]
 fn save_scene_dialog_writes_a_file_that_reads_back_as_the_same_scene() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
+    let mut h = harness(&Recorder::default());
     h.get_by_role_and_label(Role::Slider, "spin a (M; |a| > M naked)")
         .set_value_accesskit(0.5);
-    h.get_by_role_and_label(Role::Slider, "exposure (stops)")
-        .set_value_accesskit(-4.25);
-    h.run_steps(3);
+    slide(&mut h, "exposure (stops)", -4.25);
     let dir = std::env::temp_dir().join(format!("viewer-save-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("saved.toml");
-    h.state_mut().dialog = Some(viewer::app::Dialog::SaveScene {
+    let save = viewer::app::Dialog::SaveScene {
         path: path.display().to_string(),
-    });
-    h.run_steps(2);
-    h.get_by_role_and_label(Role::Button, "Save").click();
-    h.run_steps(2);
+    };
+    press_in_dialog(&mut h, save, "Save");
     assert!(h.state().dialog.is_none(), "{:?}", h.state().message);
 
     let text = std::fs::read_to_string(&path).unwrap();
@@ -304,12 +302,10 @@ fn save_scene_dialog_writes_a_file_that_reads_back_as_the_same_scene() {
     assert_eq!(a.rgb, b.rgb);
 
     // Open scene reads it back into the window.
-    h.state_mut().dialog = Some(viewer::app::Dialog::OpenScene {
+    let open = viewer::app::Dialog::OpenScene {
         path: path.display().to_string(),
-    });
-    h.run_steps(2);
-    h.get_by_role_and_label(Role::Button, "Open").click();
-    h.run_steps(2);
+    };
+    press_in_dialog(&mut h, open, "Open");
     assert_eq!(h.state().scene, back);
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -327,8 +323,7 @@ fn every_preset_round_trips_through_save_scene() {
 
 #[test]
 fn save_image_dialog_renders_the_file_with_progress() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
+    let mut h = harness(&Recorder::default());
     let dir = std::env::temp_dir().join(format!("viewer-png-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("shot.png");
@@ -371,10 +366,8 @@ fn save_image_dialog_renders_the_file_with_progress() {
 
 #[test]
 fn a_typed_value_is_applied_on_enter_with_one_frame_request() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
-    let requests = || recorder.requests.lock().unwrap().len();
-    assert_eq!(requests(), 1);
+    let (recorder, mut h) = recorded_window();
+    assert_eq!(recorder.count(), 1);
     let before = h.state().scene.disk.temperature;
     assert_eq!(before, 13500.0);
     // Key by key: nothing is applied, nothing rendered, no message while typing.
@@ -382,44 +375,30 @@ fn a_typed_value_is_applied_on_enter_with_one_frame_request() {
     assert_eq!(h.state().edit.disk.temperature, before);
     assert_eq!(h.state().scene.disk.temperature, before);
     assert!(h.state().error.is_none() && h.state().message.is_none());
-    assert_eq!(requests(), 1, "no frame while typing");
+    assert_eq!(recorder.count(), 1, "no frame while typing");
     h.key_press(egui::Key::Enter);
     h.run_steps(3);
     assert_eq!(h.state().edit.disk.temperature, 3000.0);
     assert_eq!(h.state().scene.disk.temperature, 3000.0);
-    assert_eq!(requests(), 2, "exactly one frame request");
-    assert_eq!(
-        recorder
-            .requests
-            .lock()
-            .unwrap()
-            .last()
-            .unwrap()
-            .scene
-            .disk
-            .temperature,
-        3000.0
-    );
+    assert_eq!(recorder.count(), 2, "exactly one frame request");
+    assert_eq!(recorder.last().scene.disk.temperature, 3000.0);
     assert!(h.state().error.is_none());
 
     // Leaving the field (a click elsewhere) applies a value too.
     type_into(&mut h, "field of view (° vertical)", "14");
-    assert_eq!(requests(), 2);
+    assert_eq!(recorder.count(), 2);
     h.get_by_role_and_label(Role::SpinButton, "temperature (K)")
         .click();
     h.run_steps(3);
     assert_eq!(h.state().scene.camera.fov, 14.0);
-    assert_eq!(requests(), 3);
+    assert_eq!(recorder.count(), 3);
 }
 
 #[test]
 fn an_invalid_typed_value_marks_the_picture_as_the_last_valid_scene() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
+    let (recorder, mut h) = recorded_window();
     let fov = h.state().scene.camera.fov;
-    type_into(&mut h, "field of view (° vertical)", "500");
-    h.key_press(egui::Key::Enter);
-    h.run_steps(3);
+    type_and_enter(&mut h, "field of view (° vertical)", "500");
     assert_eq!(
         h.state().edit.camera.fov,
         500.0,
@@ -432,35 +411,26 @@ fn an_invalid_typed_value_marks_the_picture_as_the_last_valid_scene() {
     );
     let error = h.state().error.clone().expect("a validation message");
     assert!(error.contains("camera.fov"), "{error}");
-    assert_eq!(
-        recorder.requests.lock().unwrap().len(),
-        1,
-        "nothing rendered"
-    );
+    assert_eq!(recorder.count(), 1, "nothing rendered");
     let banner = h.get_by_label_contains("Showing the last valid scene");
     assert!(banner.value().unwrap().contains("camera.fov"));
     // The banner lies on the picture, right of the panel.
     assert!(banner.rect().left() > 250.0, "{:?}", banner.rect());
 
     // A valid value: the banner goes, one frame is asked for.
-    type_into(&mut h, "field of view (° vertical)", "14");
-    h.key_press(egui::Key::Enter);
-    h.run_steps(3);
+    type_and_enter(&mut h, "field of view (° vertical)", "14");
     assert!(h.state().error.is_none());
     assert_eq!(h.state().scene.camera.fov, 14.0);
     assert!(h
         .query_by_label_contains("Showing the last valid scene")
         .is_none());
-    assert_eq!(recorder.requests.lock().unwrap().len(), 2);
+    assert_eq!(recorder.count(), 2);
 }
 
 #[test]
 fn text_that_is_not_a_number_is_refused_with_the_reason() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
-    type_into(&mut h, "temperature (K)", "abc");
-    h.key_press(egui::Key::Enter);
-    h.run_steps(3);
+    let (recorder, mut h) = recorded_window();
+    type_and_enter(&mut h, "temperature (K)", "abc");
     let (message, is_error) = h.state().message.clone().expect("a message");
     assert!(is_error);
     assert!(
@@ -469,7 +439,7 @@ fn text_that_is_not_a_number_is_refused_with_the_reason() {
     );
     assert!(message.contains("it stays 13500"), "{message}");
     assert_eq!(h.state().scene.disk.temperature, 13500.0);
-    assert_eq!(recorder.requests.lock().unwrap().len(), 1);
+    assert_eq!(recorder.count(), 1);
     // The field shows the value again, and the message is in the status bar.
     assert_eq!(
         h.get_by_role_and_label(Role::SpinButton, "temperature (K)")
@@ -479,9 +449,7 @@ fn text_that_is_not_a_number_is_refused_with_the_reason() {
     );
     assert!(h.query_by_label_contains("“abc” is not a number").is_some());
     // A valid value afterwards clears it.
-    type_into(&mut h, "temperature (K)", "9000");
-    h.key_press(egui::Key::Enter);
-    h.run_steps(3);
+    type_and_enter(&mut h, "temperature (K)", "9000");
     assert!(h.state().message.is_none());
     assert_eq!(h.state().scene.disk.temperature, 9000.0);
 }
@@ -495,20 +463,14 @@ fn messages_never_move_the_layout() {
     };
     let before = rect(&h, "distance (M)");
     // An error, a refused value, a note: all in the status bar or on the picture.
-    h.get_by_role_and_label(Role::Slider, "distance (M)")
-        .set_value_accesskit(1.0);
-    h.run_steps(3);
+    slide(&mut h, "distance (M)", 1.0);
     assert!(h.state().error.is_some());
     assert_eq!(rect(&h, "distance (M)"), before);
-    type_into(&mut h, "field of view (° vertical)", "abc");
-    h.key_press(egui::Key::Enter);
-    h.run_steps(3);
+    type_and_enter(&mut h, "field of view (° vertical)", "abc");
     assert!(h.state().message.is_some());
     assert_eq!(rect(&h, "distance (M)"), before);
     *recorder.notes.lock().unwrap() = vec!["a note from the renderer".into()];
-    h.get_by_role_and_label(Role::Slider, "distance (M)")
-        .set_value_accesskit(40.0);
-    h.run_steps(3);
+    slide(&mut h, "distance (M)", 40.0);
     assert!(h
         .query_by_label_contains("a note from the renderer")
         .is_some());
@@ -524,9 +486,7 @@ fn the_renderers_notes_and_the_scenes_hints_are_in_the_status_bar() {
     *recorder.notes.lock().unwrap() =
         vec!["disk.inner = \"isco\": this spacetime has no innermost stable circular orbit".into()];
     let mut h = harness(&recorder);
-    h.get_by_role_and_label(Role::Slider, "exposure (stops)")
-        .set_value_accesskit(-4.0);
-    h.run_steps(3);
+    slide(&mut h, "exposure (stops)", -4.0);
     assert!(h
         .query_by_label_contains("no innermost stable circular orbit")
         .is_some());
@@ -536,11 +496,7 @@ fn the_renderers_notes_and_the_scenes_hints_are_in_the_status_bar() {
     type_into(&mut h, "spin a (M; |a| > M naked)", "1.3");
     h.key_press(egui::Key::Enter);
     h.run_steps(2);
-    h.get_by_role_and_label(Role::ComboBox, "temperature profile")
-        .click();
-    h.run_steps(2);
-    h.get_by_label("Novikov–Thorne").click();
-    h.run_steps(3);
+    choose(&mut h, "temperature profile", "Novikov–Thorne");
     assert_eq!(h.state().scene.spacetime.spin, Some(1.3));
     let hint = h.get_by_label_contains("no horizon").value().unwrap();
     assert!(hint.contains("Novikov–Thorne temperature peaks"), "{hint}");
@@ -548,8 +504,7 @@ fn the_renderers_notes_and_the_scenes_hints_are_in_the_status_bar() {
 
 #[test]
 fn sliders_fit_their_keys() {
-    let recorder = Recorder::default();
-    let h = harness(&recorder);
+    let h = harness(&Recorder::default());
     let range = |label: &str| {
         let n = h
             .get_by_role_and_label(Role::Slider, label)
@@ -617,12 +572,8 @@ fn the_window_fits_900_by_560() {
 
 #[test]
 fn a_wormhole_has_no_spin_axis_and_no_mass_unit() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
-    h.get_by_role_and_label(Role::ComboBox, "kind").click();
-    h.run_steps(2);
-    h.get_by_label("Ellis wormhole").click();
-    h.run_steps(3);
+    let mut h = harness(&Recorder::default());
+    choose(&mut h, "kind", "Ellis wormhole");
     assert_eq!(
         h.state().scene.spacetime.kind,
         scene::SpacetimeKind::EllisWormhole
@@ -639,8 +590,7 @@ fn a_wormhole_has_no_spin_axis_and_no_mass_unit() {
 
 #[test]
 fn the_presets_menu_opens_at_the_top() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
+    let mut h = harness(&Recorder::default());
     let first = scene::presets::PRESETS[0].0;
     h.get_by_role_and_label(Role::Button, "Presets").click();
     h.run_steps(2);
@@ -660,14 +610,11 @@ fn the_presets_menu_opens_at_the_top() {
 
 #[test]
 fn a_save_error_is_shown_in_the_dialog() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
-    h.state_mut().dialog = Some(viewer::app::Dialog::SaveScene {
+    let mut h = harness(&Recorder::default());
+    let save = viewer::app::Dialog::SaveScene {
         path: "/no/such/dir/scene.png".into(),
-    });
-    h.run_steps(2);
-    h.get_by_role_and_label(Role::Button, "Save").click();
-    h.run_steps(2);
+    };
+    press_in_dialog(&mut h, save, "Save");
     let error = h
         .state()
         .dialog_error
@@ -695,15 +642,13 @@ fn a_save_error_is_shown_in_the_dialog() {
 
 #[test]
 fn the_final_supersampled_pass_can_be_turned_off() {
-    let recorder = Recorder::default();
-    let mut h = harness(&recorder);
+    let (recorder, mut h) = recorded_window();
     assert!(h.state().final_pass);
     h.get_by_role_and_label(Role::Button, "View").click();
     h.run_steps(2);
     h.get_by_label_contains("final supersampled pass").click();
     h.run_steps(2);
     assert!(!h.state().final_pass);
-    let requests = recorder.requests.lock().unwrap();
-    assert_eq!(requests.len(), 2, "the picture is asked for again");
-    assert!(!requests.last().unwrap().interacting);
+    assert_eq!(recorder.count(), 2, "the picture is asked for again");
+    assert!(!recorder.last().interacting);
 }
