@@ -43,7 +43,8 @@ use motion::{radial_phase, real_amplitude};
 pub use quadrature::gauss_kronrod;
 pub use trace::{applies, trace_closed_form, trace_many_with, trace_with, Method};
 
-/// Which configuration the radial roots r₁ … r₄ take (GL §V A; case numbers theirs).
+/// Which configuration the radial roots r₁ … r₄ take (GL §V A). The numbering is ours: One
+/// and Two are both GL's case (2) (rays with r > r₄), Three and Four are GL's (3) and (4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RootCase {
     /// Four real roots, all inside the outer horizon.
