@@ -101,6 +101,8 @@ shared_constants! {
     FLAG_NOISE: u32 = 1 << 6;
     FLAG_LIGHT_TRAVEL: u32 = 1 << 7;
     FLAG_SPECTRAL: u32 = 1 << 8;
+    /// Kerr rays in closed form (`kerr_rays.wgsl`) for a thin disk and the sky.
+    FLAG_CLOSED_FORM: u32 = 1 << 9;
 
     /// `Params::sky_kind`: `render::sky::SkyData`'s variants.
     SKY_BLACK: u32 = 0;
@@ -164,6 +166,28 @@ pub fn shared() -> Vec<(String, Value)> {
         all.push((name.to_string(), Value::F32(*value as f32)));
     }
     all
+}
+
+/// Points of the Gauss–Legendre rule of the closed form's radial azimuth integral
+/// (`kerr_rays.wgsl`, `cf_phi_piece`).
+pub const CLOSED_FORM_GL_ORDER: usize = 16;
+
+/// The Gauss–Legendre rule of the closed form (`render::quadrature`, rounded to f32) as
+/// WGSL `const` arrays `CF_GL_NODES`, `CF_GL_WEIGHTS` and their length `CF_GL_ORDER`.
+pub fn quadrature_declarations() -> String {
+    let rule = render::quadrature::GaussLegendre::new(CLOSED_FORM_GL_ORDER);
+    let list = |v: &[f64]| {
+        v.iter()
+            .map(|x| f32_literal(*x as f32))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let n = CLOSED_FORM_GL_ORDER;
+    format!(
+        "const CF_GL_ORDER: u32 = {n}u;\nconst CF_GL_NODES = array<f32, {n}>({});\nconst CF_GL_WEIGHTS = array<f32, {n}>({});\n",
+        list(&rule.nodes),
+        list(&rule.weights)
+    )
 }
 
 /// The WGSL `const` block of every shared constant.
@@ -253,6 +277,37 @@ mod tests {
                 kind.code() < COUNTER_STEPS as usize,
                 "{kind:?} has a counter"
             );
+        }
+    }
+
+    /// The closed form's quadrature table reads back as the host's rule, bit for bit.
+    #[test]
+    fn the_quadrature_table_is_the_hosts_rule() {
+        let module = crate::shaders::validated(&quadrature_declarations());
+        let rule = render::quadrature::GaussLegendre::new(CLOSED_FORM_GL_ORDER);
+        for (name, want) in [
+            ("CF_GL_NODES", &rule.nodes),
+            ("CF_GL_WEIGHTS", &rule.weights),
+        ] {
+            let (_, c) = module
+                .constants
+                .iter()
+                .find(|(_, c)| c.name.as_deref() == Some(name))
+                .expect("declared");
+            let naga::Expression::Compose { ref components, .. } =
+                module.global_expressions[c.init]
+            else {
+                panic!("{name} is not an array");
+            };
+            let got: Vec<u32> = components
+                .iter()
+                .map(|h| match module.global_expressions[*h] {
+                    naga::Expression::Literal(naga::Literal::F32(v)) => v.to_bits(),
+                    ref e => panic!("not an f32 literal: {e:?}"),
+                })
+                .collect();
+            let want: Vec<u32> = want.iter().map(|v| (*v as f32).to_bits()).collect();
+            assert_eq!(got, want, "{name}");
         }
     }
 

@@ -415,40 +415,7 @@ fn accept(acc: ptr<function, Acc>, x0: vec3<f32>, p0: vec3<f32>, s0: f32, x1: ve
             var pos = b0 * x0 + b1 * d0.dx + b2 * x1 + b3 * d1.dx;
             pos.z = 0.0;
             let k = vec4<f32>(pt, b0 * p0 + b1 * d0.dp + b2 * p1 + b3 * d1.dp);
-            let r = radius(pos, 1.0);
-            if (r >= P.thin_r_in && r <= P.thin_r_out) {
-                let row = table_at_log(P.thin_offset, P.thin_cells, P.thin_r_in, P.thin_r_out, r);
-                let red = redshift(pos, k, 1.0, r, row.z);
-                if (red.z == 0.0) {
-                    return true;
-                }
-                let g = red.x;
-                let f = row.x;
-                let t = P.thin_temperature * pow(max(f, 0.0), 0.25);
-                var t_color = t;
-                if (has(FLAG_COLOR_SHIFT)) {
-                    t_color = g * t;
-                }
-                var gb = 1.0;
-                var t_bright = t;
-                if (has(FLAG_BEAMING)) {
-                    gb = g * g * g * g;
-                    t_bright = g * t;
-                }
-                // Y(gT)/Y(T_peak), or with the bolometric law F/F_max · g⁴.
-                var bright = P.thin_brightness * f * gb;
-                if (has(FLAG_SPECTRAL)) {
-                    bright = P.thin_brightness
-                        * brightness_at(t_bright, P.thin_temperature, P.thin_ln_y_ref);
-                }
-                let c = blackbody_rgb(max(t_color, 1.0));
-                let tr = (*acc).transmittance;
-                (*acc).rgb = (*acc).rgb + tr * c * bright;
-                (*acc).bolometric = (*acc).bolometric + tr * gb * row.y;
-                (*acc).g_sum = (*acc).g_sum + g;
-                (*acc).r_sum = (*acc).r_sum + r;
-                (*acc).weight = (*acc).weight + 1.0;
-                (*acc).transmittance = 0.0;
+            if (!thin_disk_hit(acc, pos, k)) {
                 return false;
             }
         }
@@ -509,6 +476,50 @@ fn accept(acc: ptr<function, Acc>, x0: vec3<f32>, p0: vec3<f32>, s0: f32, x1: ve
                 }
             }
         }
+    }
+    return true;
+}
+
+// The thin disk at the point `pos` of the plane (z = 0) crossed with momentum k = (k_t,
+// k_x, k_y, k_z): adds its emission and answers false (the disk is opaque) where the
+// point is on the disk; true where the ray goes on. Shared by the integrator's step test
+// (`accept`) and the closed form (`kerr_rays.wgsl`).
+fn thin_disk_hit(acc: ptr<function, Acc>, pos: vec3<f32>, k: vec4<f32>) -> bool {
+    let r = radius(pos, 1.0);
+    if (r >= P.thin_r_in && r <= P.thin_r_out) {
+        let row = table_at_log(P.thin_offset, P.thin_cells, P.thin_r_in, P.thin_r_out, r);
+        let red = redshift(pos, k, 1.0, r, row.z);
+        if (red.z == 0.0) {
+            return true;
+        }
+        let g = red.x;
+        let f = row.x;
+        let t = P.thin_temperature * pow(max(f, 0.0), 0.25);
+        var t_color = t;
+        if (has(FLAG_COLOR_SHIFT)) {
+            t_color = g * t;
+        }
+        var gb = 1.0;
+        var t_bright = t;
+        if (has(FLAG_BEAMING)) {
+            gb = g * g * g * g;
+            t_bright = g * t;
+        }
+        // Y(gT)/Y(T_peak), or with the bolometric law F/F_max · g⁴.
+        var bright = P.thin_brightness * f * gb;
+        if (has(FLAG_SPECTRAL)) {
+            bright = P.thin_brightness
+                * brightness_at(t_bright, P.thin_temperature, P.thin_ln_y_ref);
+        }
+        let c = blackbody_rgb(max(t_color, 1.0));
+        let tr = (*acc).transmittance;
+        (*acc).rgb = (*acc).rgb + tr * c * bright;
+        (*acc).bolometric = (*acc).bolometric + tr * gb * row.y;
+        (*acc).g_sum = (*acc).g_sum + g;
+        (*acc).r_sum = (*acc).r_sum + r;
+        (*acc).weight = (*acc).weight + 1.0;
+        (*acc).transmittance = 0.0;
+        return false;
     }
     return true;
 }

@@ -1,5 +1,6 @@
-//! Runs the shader's noise on the device at given points, so tests can hold it against
-//! the CPU's `render::noise::Perlin` (the two must agree for the pictures to match).
+//! Runs parts of the shaders on the device at given points, so tests can hold them
+//! against the CPU: the disk's noise (`render::noise::Perlin`) and the closed-form Kerr
+//! rays (`spacetime::kerr_rays`).
 
 use crate::context::{Gpu, GpuError};
 use crate::layout::Params;
@@ -41,48 +42,154 @@ pub fn fbm_periodic_x(
     lacunarity: f32,
     gain: f32,
 ) -> Result<Vec<f32>, GpuError> {
+    let mut params: Params = bytemuck::Zeroable::zeroed();
+    for (i, w) in perm.iter().enumerate() {
+        params.perm[i / 4][i % 4] = *w;
+    }
+    let f: [f32; 4] = [octaves as f32, lacunarity, gain, 0.0];
+    let uniform = wgpu::BufferUsages::UNIFORM;
+    run(
+        gpu,
+        &probe_source(),
+        "probe",
+        &[
+            (bytemuck::bytes_of(&params), uniform),
+            (bytemuck::cast_slice(points), wgpu::BufferUsages::STORAGE),
+            (&[], wgpu::BufferUsages::empty()),
+            (bytemuck::bytes_of(&f), uniform),
+        ],
+        points.len(),
+        points.len(),
+    )
+}
+
+const CLOSED_FORM_PROBE: &str = r#"
+@group(1) @binding(0) var<storage, read> cf_in: array<vec4<f32>>;
+@group(1) @binding(1) var<storage, read_write> cf_out: array<vec4<f32>>;
+
+@compute @workgroup_size(64, 1, 1)
+fn cf_probe(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= arrayLength(&cf_in) / 2u) {
+        return;
+    }
+    let a = cf_in[2u * i];
+    let b = cf_in[2u * i + 1u];
+    let ray = closed_form_ray(a.xyz, b.xyz, a.w);
+    var head = vec4<f32>(0.0);
+    var tail = vec4<f32>(0.0, 0.0, 0.0, -1.0);
+    if (ray.ok) {
+        head.x = 1.0;
+        head.y = select(0.0, 1.0, ray.escapes);
+        head.z = ray.s_end;
+        var s = 0.0;
+        var n = 0u;
+        loop {
+            s = cf_crossing(ray, n);
+            if (s >= BIG || n >= 1000u) {
+                break;
+            }
+            if (n == 0u) {
+                tail.w = cf_radius(ray, s).x;
+            }
+            n = n + 1u;
+        }
+        head.w = f32(n);
+        if (ray.escapes) {
+            tail = vec4<f32>(cf_escape_direction(ray), tail.w);
+        }
+    }
+    cf_out[2u * i] = head;
+    cf_out[2u * i + 1u] = tail;
+}
+"#;
+
+/// One ray of the shader's closed form (`kerr_rays.wgsl`, `closed_form_ray`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClosedFormRay {
+    /// False: no closed form in f32 (the shader integrates this ray).
+    pub ok: bool,
+    pub escapes: bool,
+    /// Mino time to the end (infinity or the horizon).
+    pub mino_end: f32,
+    /// Equatorial crossings before the end, and the radius of the first (−1: none).
+    pub crossings: u32,
+    pub first_crossing: f32,
+    /// Escape direction (where it escapes).
+    pub direction: [f32; 3],
+}
+
+/// The shader's closed form of each backward ray (Kerr–Schild Cartesian position,
+/// covariant spatial momentum, k_t), in the spacetime and camera of `renderer`.
+pub fn closed_form_rays(
+    gpu: &Gpu,
+    renderer: &render::Renderer,
+    rays: &[([f32; 3], [f32; 3], f32)],
+) -> Result<Vec<ClosedFormRay>, GpuError> {
+    let data = crate::scene_data::build(renderer, None)?;
+    let input: Vec<[f32; 4]> = rays
+        .iter()
+        .flat_map(|(x, p, pt)| [[x[0], x[1], x[2], *pt], [p[0], p[1], p[2], 0.0]])
+        .collect();
+    let source = format!("{}\n{}", crate::shaders::trace_source(), CLOSED_FORM_PROBE);
+    let words = run(
+        gpu,
+        &source,
+        "cf_probe",
+        &[
+            (
+                bytemuck::bytes_of(&data.params),
+                wgpu::BufferUsages::UNIFORM,
+            ),
+            (bytemuck::cast_slice(&input), wgpu::BufferUsages::STORAGE),
+        ],
+        rays.len() * 8,
+        rays.len(),
+    )?;
+    Ok(words
+        .chunks_exact(8)
+        .map(|w| ClosedFormRay {
+            ok: w[0] == 1.0,
+            escapes: w[1] == 1.0,
+            mino_end: w[2],
+            crossings: w[3] as u32,
+            first_crossing: w[7],
+            direction: [w[4], w[5], w[6]],
+        })
+        .collect())
+}
+
+/// Compiles `source` and runs `entry` once per item (64 to a workgroup). The buffers:
+/// `inputs[0]` is the uniform at (group 0, binding 0); with two inputs the second is a
+/// storage buffer at (1, 0) and the output (`out_words` f32) at (1, 1); with four (the
+/// noise probe's layout) they are bindings 0–3 of group 0, the output at binding 2 (the
+/// third input is its placeholder).
+fn run(
+    gpu: &Gpu,
+    source: &str,
+    entry: &str,
+    inputs: &[(&[u8], wgpu::BufferUsages)],
+    out_words: usize,
+    items: usize,
+) -> Result<Vec<f32>, GpuError> {
     let device = &gpu.device;
-    let source = probe_source();
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("noise probe"),
+        label: Some(entry),
         source: wgpu::ShaderSource::Wgsl(source.into()),
     });
     let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("probe"),
+        label: Some(entry),
         layout: None,
         module: &module,
-        entry_point: Some("probe"),
+        entry_point: Some(entry),
         compilation_options: Default::default(),
         cache: None,
     });
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(GpuError::Device(format!("probe shader: {e}")));
     }
-    let mut params: Params = bytemuck::Zeroable::zeroed();
-    for (i, w) in perm.iter().enumerate() {
-        params.perm[i / 4][i % 4] = *w;
-    }
-    let init = |label, contents: &[u8], usage| {
-        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(label),
-            contents,
-            usage,
-        })
-    };
-    let p = init(
-        "params",
-        bytemuck::bytes_of(&params),
-        wgpu::BufferUsages::UNIFORM,
-    );
-    let f: [f32; 4] = [octaves as f32, lacunarity, gain, 0.0];
-    let fb = init("fbm", bytemuck::bytes_of(&f), wgpu::BufferUsages::UNIFORM);
-    let pts = init(
-        "points",
-        bytemuck::cast_slice(points),
-        wgpu::BufferUsages::STORAGE,
-    );
-    let bytes = (points.len() * 4) as u64;
+    let bytes = (out_words * 4) as u64;
     let out = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("values"),
         size: bytes,
@@ -95,35 +202,54 @@ pub fn fbm_periodic_x(
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
-    let layout = pipeline.get_bind_group_layout(0);
-    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: None,
-        layout: &layout,
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: p.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: pts.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: out.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 3,
-                resource: fb.as_entire_binding(),
-            },
-        ],
-    });
+    let buffers: Vec<Option<wgpu::Buffer>> = inputs
+        .iter()
+        .map(|(contents, usage)| {
+            (!usage.is_empty()).then(|| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(entry),
+                    contents,
+                    usage: *usage,
+                })
+            })
+        })
+        .collect();
+    // (group, binding, buffer) of every binding.
+    let mut places: Vec<(u32, u32, &wgpu::Buffer)> = Vec::new();
+    if buffers.len() == 2 {
+        places.push((0, 0, buffers[0].as_ref().expect("uniform")));
+        places.push((1, 0, buffers[1].as_ref().expect("input")));
+        places.push((1, 1, &out));
+    } else {
+        for (i, b) in buffers.iter().enumerate() {
+            places.push((0, i as u32, b.as_ref().unwrap_or(&out)));
+        }
+    }
+    let groups: Vec<wgpu::BindGroup> = (0..=places.iter().map(|p| p.0).max().unwrap_or(0))
+        .map(|g| {
+            let entries: Vec<wgpu::BindGroupEntry> = places
+                .iter()
+                .filter(|p| p.0 == g)
+                .map(|p| wgpu::BindGroupEntry {
+                    binding: p.1,
+                    resource: p.2.as_entire_binding(),
+                })
+                .collect();
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &pipeline.get_bind_group_layout(g),
+                entries: &entries,
+            })
+        })
+        .collect();
     let mut enc = device.create_command_encoder(&Default::default());
     {
         let mut pass = enc.begin_compute_pass(&Default::default());
         pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &group, &[]);
-        pass.dispatch_workgroups((points.len() as u32).div_ceil(64), 1, 1);
+        for (g, group) in groups.iter().enumerate() {
+            pass.set_bind_group(g as u32, group, &[]);
+        }
+        pass.dispatch_workgroups((items as u32).div_ceil(64), 1, 1);
     }
     enc.copy_buffer_to_buffer(&out, 0, &staging, 0, bytes);
     gpu.queue.submit([enc.finish()]);
@@ -150,7 +276,12 @@ pub fn fbm_periodic_x(
 #[cfg(test)]
 mod tests {
     #[test]
-    fn probe_shader_compiles() {
+    fn probe_shaders_compile() {
         crate::shaders::validated(&super::probe_source());
+        crate::shaders::validated(&format!(
+            "{}\n{}",
+            crate::shaders::trace_source(),
+            super::CLOSED_FORM_PROBE
+        ));
     }
 }

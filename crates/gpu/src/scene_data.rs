@@ -116,6 +116,19 @@ pub fn unsupported(renderer: &Renderer) -> Option<String> {
     None
 }
 
+/// Whether the shader follows this picture's rays in closed form (`kerr_rays.wgsl`): as
+/// the CPU's `integrator.method` decides (`auto`: Kerr with only a thin disk and the sky),
+/// for a camera on the home sheet; gas sampled along the ray (the volume disk, orbitals)
+/// is integrated on the GPU whatever the method, as the shader's closed form feeds only
+/// the disk's crossings.
+pub fn closed_form(renderer: &Renderer) -> bool {
+    let em = &renderer.emitters;
+    renderer.method().uses_closed_form(&renderer.spacetime)
+        && em.volume.is_none()
+        && em.orbital.is_none()
+        && renderer.camera.sheet > 0.0
+}
+
 /// Builds the upload for a renderer; `Unsupported` for what [`unsupported`] names. With
 /// `iteration_budget` (software rasterisers, see [`LLVMPIPE_ITERATIONS`]) the accepted and
 /// rejected steps of each of a pixel's rays are capped so the pixel stays within it.
@@ -236,6 +249,9 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
     }
     if em.effects.shift_law == scene::ShiftLaw::Spectral {
         flags |= FLAG_SPECTRAL;
+    }
+    if closed_form(renderer) {
+        flags |= FLAG_CLOSED_FORM;
     }
     let grey = table.lookup(render::sky::GREY_SKY_KELVIN);
     let grey_ln_y = table.ln_luminance_interp(render::sky::GREY_SKY_KELVIN);

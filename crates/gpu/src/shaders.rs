@@ -3,7 +3,8 @@
 
 /// The ray tracer's WGSL files by subject, joined in this order: the noise, the tracer
 /// (bindings, metrics, ray ends, integrator, entry point), the colour table and skies,
-/// the emitters. WGSL lets a module-scope declaration be used before it is declared.
+/// the emitters, the closed-form Kerr rays. WGSL lets a module-scope declaration be used
+/// before it is declared.
 const TRACE_FILES: &str = concat!(
     include_str!("noise.wgsl"),
     "\n",
@@ -12,6 +13,8 @@ const TRACE_FILES: &str = concat!(
     include_str!("sky.wgsl"),
     "\n",
     include_str!("emitters.wgsl"),
+    "\n",
+    include_str!("kerr_rays.wgsl"),
 );
 
 /// What every shader starts with: the shared structs and constants.
@@ -25,7 +28,12 @@ pub(crate) fn prelude() -> String {
 
 /// The ray-tracing shader (entry point `render_tile`).
 pub fn trace_source() -> String {
-    format!("{}\n{}", prelude(), TRACE_FILES)
+    format!(
+        "{}{}\n{}",
+        prelude(),
+        crate::constants::quadrature_declarations(),
+        TRACE_FILES
+    )
 }
 
 /// The post-processing shader (entry points `prepare`, `blur_h`, `blur_v`, `combine`).

@@ -745,7 +745,18 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
         acc.g_sum = 0.0;
         acc.r_sum = 0.0;
         acc.weight = 0.0;
-        let res = trace_ray(P.cam_pos.xyz, k.yzw, k.x, P.cam_sheet, &acc);
+        var res: RayOut;
+        var closed = false;
+        if (has(FLAG_CLOSED_FORM)) {
+            // Kerr in closed form (kerr_rays.wgsl); rays it cannot trust in f32 are
+            // integrated (the accumulator is untouched then).
+            let cf = trace_closed_form(P.cam_pos.xyz, k.yzw, k.x, &acc);
+            closed = cf.ok;
+            res = cf.out;
+        }
+        if (!closed) {
+            res = trace_ray(P.cam_pos.xyz, k.yzw, k.x, P.cam_sheet, &acc);
+        }
         atomicAdd(&counters[res.fate], 1u);
         atomicAdd(&counters[COUNTER_STEPS], res.steps);
         if (res.fate == FATE_ESCAPED && res.universe < 0) {

@@ -67,10 +67,9 @@ fn scene(text: &str, extra: &[&str]) -> Scene {
         format!("image.height={H}"),
         "image.spp=4".into(),
         "image.adaptive=false".into(),
-        // The GPU integrates every ray numerically (the closed-form Kerr rays are CPU-only
-        // so far): compare it with the CPU's integrator, not with its closed form, whose
-        // exact sky directions differ from the integrator's O(aM/r²) ones at the
-        // picture's escape radius by enough to move point stars.
+        // Both back ends integrate: the closed forms are compared in tests/closed_form.rs
+        // (the integrator's O(aM/r²) sky directions at the picture's escape radius
+        // differ from the exact ones by enough to move point stars).
         "integrator.method=numerical".into(),
     ];
     o.extend(extra.iter().map(|s| s.to_string()));

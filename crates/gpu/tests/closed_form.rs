@@ -1,0 +1,330 @@
+//! The shader's closed-form Kerr rays (`kerr_rays.wgsl`, f32) against the CPU's
+//! (`spacetime::kerr_rays`, f64): ray by ray through the probe (fate, escape direction,
+//! equatorial crossings, and which rays the shader hands to its integrator), and as
+//! pictures (a thin disk with stars, `integrator.method = "auto"` on both back ends).
+//!
+//! Without an adapter the tests print that they were skipped, unless
+//! GARGANTUA_REQUIRE_GPU=1, where they fail.
+
+use gpu::{Gpu, GpuRenderer, Outcome};
+use render::Renderer;
+use scene::Scene;
+use spacetime::kerr_rays::{AnalyticFate, KerrRay};
+use std::sync::atomic::AtomicBool;
+
+fn gpu() -> Option<Gpu> {
+    match Gpu::new() {
+        Ok(g) => {
+            eprintln!("GPU: {}", g.describe());
+            Some(g)
+        }
+        Err(e) => {
+            if std::env::var("GARGANTUA_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("GARGANTUA_REQUIRE_GPU=1 but {e}");
+            }
+            eprintln!("SKIPPED (no GPU adapter): {e}");
+            None
+        }
+    }
+}
+
+/// The interstellar preset with a thin disk, and `extra` overrides.
+fn thin_scene(extra: &[String]) -> Scene {
+    let text = scene::presets::find("interstellar").expect("preset");
+    let mut o: Vec<String> = vec!["disk.model=thin".into()];
+    o.extend(extra.iter().cloned());
+    Scene::from_toml_with_overrides(text, "preset", &o).expect("scene")
+}
+
+/// Angle between two directions.
+fn angle(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let dot: f64 = (0..3).map(|i| a[i] * b[i]).sum();
+    let cross = [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ];
+    let c = (0..3).map(|i| cross[i] * cross[i]).sum::<f64>().sqrt();
+    c.atan2(dot)
+}
+
+fn percentile(v: &mut [f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+/// Over spins, inclinations (a camera in the plane among them) and camera distances, a
+/// 48 × 48 grid of pixels that spans
+/// the shadow, the photon ring and the sky around: the rays the shader keeps end as the
+/// CPU's do, escape within the f32 accuracy recorded here, and cross the plane as often
+/// and (the first time, within 100 M) where the CPU's do; and it keeps all but a few per
+/// cent.
+#[test]
+fn shader_closed_form_rays_match_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    let mut total = 0usize;
+    let mut kept = 0usize;
+    let mut fate_mismatch = 0usize;
+    let mut crossing_mismatch = 0usize;
+    let mut dir_err = Vec::new();
+    let mut cross_err = Vec::new();
+    for spin in [0.0, 0.5, 0.9, 0.998] {
+        for (inclination, distance, fov) in [
+            (84.0, 70.0, 40.0),
+            (45.0, 1000.0, 2.5),
+            (5.0, 70.0, 40.0),
+            (90.0, 20.0, 100.0),
+        ] {
+            let scene = thin_scene(&[
+                format!("spacetime.spin={spin}"),
+                format!("camera.inclination={inclination}"),
+                format!("camera.distance={distance}"),
+                format!("camera.fov={fov}"),
+                "image.width=48".into(),
+                "image.height=48".into(),
+            ]);
+            let cpu = Renderer::new(&scene).expect("renderer");
+            let kn = match &cpu.spacetime {
+                spacetime::Spacetime::KerrNewman(kn) => *kn,
+                _ => unreachable!("Kerr"),
+            };
+            let mut states = Vec::new();
+            let mut rays = Vec::new();
+            for py in 0..48 {
+                for px in 0..48 {
+                    let Some(s) = cpu
+                        .camera
+                        .ray(&cpu.spacetime, px as f64 + 0.5, py as f64 + 0.5)
+                    else {
+                        continue;
+                    };
+                    let Ok(ray) = KerrRay::new(&kn, &s) else {
+                        continue;
+                    };
+                    let f = |v: f64| v as f32;
+                    states.push((
+                        [f(s.pos[1]), f(s.pos[2]), f(s.pos[3])],
+                        [f(s.p[1]), f(s.p[2]), f(s.p[3])],
+                        f(s.p[0]),
+                    ));
+                    rays.push(ray);
+                }
+            }
+            let got = gpu::probe::closed_form_rays(&gpu, &cpu, &states).expect("probe");
+            let mut case_kept = 0;
+            let mut case_worst = 0.0f64;
+            for (g, c) in got.iter().zip(&rays) {
+                total += 1;
+                if !g.ok {
+                    continue;
+                }
+                kept += 1;
+                case_kept += 1;
+                let cpu_dir = match c.fate {
+                    AnalyticFate::Escaped { direction, .. } => Some(direction),
+                    AnalyticFate::Horizon => None,
+                };
+                if g.escapes != cpu_dir.is_some() {
+                    fate_mismatch += 1;
+                    continue;
+                }
+                if let Some(d) = cpu_dir {
+                    let e = angle(d, g.direction.map(|v| v as f64));
+                    case_worst = case_worst.max(e);
+                    dir_err.push(e);
+                }
+                // A crossing at the launch itself (a camera in the plane) is no crossing
+                // to the renderers (the shader skips it as the CPU's driver does).
+                let r_cam = kn.radius(c.start.pos[1], c.start.pos[2], c.start.pos[3], 1.0);
+                let mut crossings = c.crossings();
+                if crossings
+                    .first()
+                    .is_some_and(|x| (x.radius - r_cam).abs() < 1e-6 * r_cam)
+                {
+                    crossings.remove(0);
+                }
+                if crossings.len() != g.crossings as usize {
+                    if crossing_mismatch < 5 {
+                        eprintln!(
+                            "crossings: CPU {:?}, GPU {} (first at {}), {:?}, s_end {} vs {}",
+                            crossings.iter().map(|c| c.radius).collect::<Vec<_>>(),
+                            g.crossings,
+                            g.first_crossing,
+                            c.case,
+                            c.mino_end,
+                            g.mino_end
+                        );
+                    }
+                    crossing_mismatch += 1;
+                } else if let Some(first) = crossings.first().filter(|c| c.radius < 100.0) {
+                    // Within 100 M, where disks are (farther out r = r₃ + r₄₃/(1 − n sn²)
+                    // loses digits in f32 as 1 − n sn² → 0).
+                    cross_err.push((g.first_crossing as f64 - first.radius).abs() / first.radius);
+                }
+            }
+            eprintln!(
+                "a = {spin}, i = {inclination}°, r = {distance}: {case_kept} of {} rays kept, worst escape direction {case_worst:.2e} rad",
+                rays.len()
+            );
+        }
+    }
+    let fallback = 1.0 - kept as f64 / total as f64;
+    let dir_median = percentile(&mut dir_err, 0.5);
+    let dir_p99 = percentile(&mut dir_err, 0.99);
+    let dir_max = percentile(&mut dir_err, 1.0);
+    let cross_p99 = percentile(&mut cross_err, 0.99);
+    let cross_max = percentile(&mut cross_err, 1.0);
+    eprintln!(
+        "{total} rays: {:.2} % integrated instead; of the rest {fate_mismatch} end otherwise, {crossing_mismatch} cross the plane a different number of times; escape direction median {dir_median:.2e}, p99 {dir_p99:.2e}, max {dir_max:.2e} rad; first crossing radius p99 {cross_p99:.2e}, max {cross_max:.2e} (relative)",
+        100.0 * fallback
+    );
+    assert!(fallback < 0.05, "integrated: {fallback}");
+    assert!(
+        fate_mismatch * 1000 <= kept,
+        "fates: {fate_mismatch} of {kept}"
+    );
+    assert!(
+        crossing_mismatch * 200 <= kept,
+        "crossings: {crossing_mismatch} of {kept}"
+    );
+    assert!(
+        dir_p99 < 1e-3 && dir_max < 1e-2,
+        "directions: p99 {dir_p99}, max {dir_max}"
+    );
+    assert!(
+        cross_p99 < 1e-3 && cross_max < 1e-2,
+        "crossing radii: p99 {cross_p99}, max {cross_max}"
+    );
+}
+
+fn render(gpu: &Gpu, cpu: &Renderer) -> render::renderer::Frame {
+    let r = GpuRenderer::new(gpu, cpu).expect("GPU renderer");
+    match r.render(&AtomicBool::new(false), &|_| {}).expect("render") {
+        Outcome::Complete(f) => f,
+        Outcome::Interrupted { .. } => unreachable!("never stopped"),
+    }
+}
+
+/// With GARGANTUA_CROSSCHECK_DIR=DIR, the frames side by side (linear, clamped) as
+/// DIR/closed-form-NAME.png, to look at.
+fn save(name: &str, frames: &[&render::renderer::Frame]) {
+    let Ok(dir) = std::env::var("GARGANTUA_CROSSCHECK_DIR") else {
+        return;
+    };
+    let (w, h) = (frames[0].width as u32, frames[0].height as u32);
+    let img = image::RgbImage::from_fn(w * frames.len() as u32, h, |x, y| {
+        let f = frames[(x / w) as usize];
+        let c = f.rgb[(y * w + x % w) as usize];
+        image::Rgb(c.map(|v| (v.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0) as u8))
+    });
+    img.save(std::path::Path::new(&dir).join(format!("closed-form-{name}.png")))
+        .unwrap();
+}
+
+/// Mean and 99th percentile of |a − b| per pixel, relative to a's mean brightness.
+fn difference(a: &[[f32; 3]], b: &[[f32; 3]]) -> (f64, f64) {
+    let lum = |c: &[f32; 3]| (c[0] as f64 + c[1] as f64 + c[2] as f64) / 3.0;
+    let mean = a.iter().map(lum).sum::<f64>() / a.len() as f64;
+    let mut d: Vec<f64> = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| {
+            (0..3)
+                .map(|k| (x[k] as f64 - y[k] as f64).abs())
+                .sum::<f64>()
+                / 3.0
+        })
+        .collect();
+    let m = d.iter().sum::<f64>() / d.len() as f64;
+    let p99 = percentile(&mut d, 0.99);
+    (m / mean, p99 / mean)
+}
+
+/// The thin-disk picture in closed form on the GPU (what `auto` picks) against the
+/// CPU's closed form, within the tolerances of the preset cross-check, and against the
+/// GPU's own integrator; the closed form is seen to run (one "step" per crossing).
+#[test]
+fn closed_form_pictures_match_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    // The disk alone (black sky), and the disk with the preset's stars.
+    for (spin, sky) in [("0.9", "black"), ("0.0", "black"), ("0.9", "stars")] {
+        let base: Vec<String> = vec![
+            format!("spacetime.spin={spin}"),
+            format!("sky.kind={sky}"),
+            "image.width=96".into(),
+            "image.height=54".into(),
+            "image.spp=4".into(),
+            "image.adaptive=false".into(),
+        ];
+        let cpu = Renderer::new(&thin_scene(&base)).expect("renderer");
+        assert!(
+            gpu::scene_data::closed_form(&cpu),
+            "auto follows Kerr in closed form"
+        );
+        let cpu_frame = cpu.render(&|_| {});
+        let gpu_frame = render(&gpu, &cpu);
+        let mut numerical = base.clone();
+        numerical.push("integrator.method=numerical".into());
+        let gpu_numerical = render(&gpu, &Renderer::new(&thin_scene(&numerical)).unwrap());
+        let rays = (96 * 54 * 4) as f64;
+        let steps = gpu_frame.stats.steps as f64 / rays;
+        let steps_numerical = gpu_numerical.stats.steps as f64 / rays;
+        let (mean, p99) = difference(&cpu_frame.rgb, &gpu_frame.rgb);
+        let (mean_n, p99_n) = difference(&gpu_numerical.rgb, &gpu_frame.rgb);
+        eprintln!(
+            "a = {spin}, {sky} sky: GPU closed form vs CPU closed form: mean {:.3} %, p99 {:.3} %; vs GPU integrator: mean {:.3} %, p99 {:.3} %; {steps:.2} crossings per ray against {steps_numerical:.1} steps",
+            100.0 * mean,
+            100.0 * p99,
+            100.0 * mean_n,
+            100.0 * p99_n
+        );
+        assert!(
+            mean < 0.01 && p99 < 0.05,
+            "against the CPU: mean {mean}, p99 {p99}"
+        );
+        assert!(
+            steps < 5.0 && steps_numerical > 10.0,
+            "steps {steps} vs {steps_numerical}"
+        );
+    }
+}
+
+/// Moving cameras in closed form on both back ends: a retrograde orbit at 20 M looking
+/// along its motion, and an explicit velocity (any tetrad launches the closed form). The
+/// sky is uniform, shifted per ray by the camera's motion: sub-pixel stars seen by a
+/// camera this close move by the f32 error of directions that graze the photon shell
+/// (up to 3 × 10⁻³ rad here, against 10⁻⁵ for the distant camera above).
+#[test]
+fn moving_cameras_in_closed_form_match_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    for camera in [
+        "observer = \"orbit\"\norbit = \"retrograde\"\ndistance = 20\ninclination = 90\nfov = 100\ntarget = [0.0, -20.0, 0.0]",
+        "observer = \"velocity\"\nvelocity = [-0.6, 0.1, 0.4]\ndistance = 25\ninclination = 70\nfov = 60",
+    ] {
+        let text = format!(
+            "[spacetime]\nkind = \"kerr\"\nspin = 0.9\n\n[camera]\n{camera}\n\n\
+             [disk]\nmodel = \"thin\"\ntemperature = 7000\nouter = 14\n\n\
+             [sky]\nkind = \"uniform\"\nbrightness = 0.3\n\n\
+             [effects]\nbeaming = true\ncolor_shift = true\n\n\
+             [image]\nwidth = 96\nheight = 54\nspp = 4\nadaptive = false\n"
+        );
+        let scene = Scene::from_toml_with_overrides(&text, "moving", &[]).expect("scene");
+        let cpu = Renderer::new(&scene).expect("renderer");
+        assert!(gpu::scene_data::closed_form(&cpu));
+        let cpu_frame = cpu.render(&|_| {});
+        let gpu_frame = render(&gpu, &cpu);
+        let (mean, p99) = difference(&cpu_frame.rgb, &gpu_frame.rgb);
+        save("moving", &[&cpu_frame, &gpu_frame]);
+        let steps = gpu_frame.stats.steps as f64 / (96.0 * 54.0 * 4.0);
+        eprintln!(
+            "{}: mean {:.5} %, p99 {:.5} %, {steps:.2} crossings per ray",
+            camera.lines().next().unwrap(),
+            100.0 * mean,
+            100.0 * p99
+        );
+        assert!(mean < 0.01 && p99 < 0.05, "mean {mean}, p99 {p99}");
+    }
+}
