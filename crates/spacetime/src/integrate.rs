@@ -233,6 +233,20 @@ pub trait StepObserver {
     fn needs_time(&self) -> bool {
         true
     }
+    /// For a closed-form driver: `Some(range)` when the observer needs nothing of the ray
+    /// but its crossings of the equatorial plane at Boyer–Lindquist radii in `range` (an
+    /// opaque thin disk; an empty range: none, the sky alone) and its end. The driver then
+    /// hands it exactly those crossings through [`StepObserver::crossing`] and no
+    /// [`StepObserver::accept`] chords. The default, `None`, asks for every state.
+    fn crossings_only(&self) -> Option<std::ops::RangeInclusive<f64>> {
+        None
+    }
+    /// A crossing of the equatorial plane: `state` is the exact point of the ray on the
+    /// plane (z = 0) with its momentum there, `r` its Boyer–Lindquist radius. Return
+    /// `false` to stop the ray (absorbed).
+    fn crossing(&mut self, _state: &RayState, _r: f64) -> bool {
+        true
+    }
 }
 
 /// A step observer that does nothing.

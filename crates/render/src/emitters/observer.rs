@@ -230,6 +230,25 @@ impl<'a> PixelObserver<'a> {
     }
 }
 
+impl PixelObserver<'_> {
+    /// The opaque thin disk at a crossing of the plane at `pos` with momentum `k`, radius
+    /// r on the disk: shades it into the pixel and answers true (absorbed), or false where
+    /// the photon's redshift has no value there (the ray passes).
+    fn thin_disk(&mut self, pos: &Vec4, k: &Vec4, r: f64) -> bool {
+        let Some(thin) = &self.emitters.thin else {
+            return false;
+        };
+        let motion = &self.emitters.motion;
+        let omega = motion.omega(self.spacetime, r);
+        let energies = motion.photon_energies(self.spacetime, pos, k, 1.0, r, omega);
+        let Some((g, _)) = energies.and_then(|e| self.redshift(e)) else {
+            return false;
+        };
+        thin.shade(self.emitters, g, r, &mut self.acc);
+        true
+    }
+}
+
 impl StepObserver for PixelObserver<'_> {
     /// Each length below is turned into an affine step by dividing it by a speed: |k|, as
     /// the caps were tuned, but no more than twice the coordinate speed |dx/dλ|. Where
@@ -324,18 +343,34 @@ impl StepObserver for PixelObserver<'_> {
         sampled
     }
 
+    fn crossings_only(&self) -> Option<std::ops::RangeInclusive<f64>> {
+        let e = self.emitters;
+        if e.volume.is_some() || e.formula.is_some() || e.orbital.is_some() {
+            return None;
+        }
+        Some(match &e.thin {
+            Some(thin) => thin.r_in..=thin.r_out,
+            // Nothing in the plane: no crossing is wanted (an empty range).
+            None => f64::INFINITY..=0.0,
+        })
+    }
+
+    fn crossing(&mut self, state: &RayState, r: f64) -> bool {
+        match &self.emitters.thin {
+            Some(thin) if r >= thin.r_in && r <= thin.r_out => {
+                !self.thin_disk(&state.pos, &state.p, r)
+            }
+            _ => true,
+        }
+    }
+
     fn accept(&mut self, from: &RayState, to: &RayState, dlambda: f64) -> bool {
         if let Some(thin) = &self.emitters.thin {
             if let Some((pos, k, r)) = midplane_crossing(self.spacetime, from, to, dlambda) {
                 if r >= thin.r_in && r <= thin.r_out {
-                    let motion = &self.emitters.motion;
-                    let omega = motion.omega(self.spacetime, r);
-                    let energies = motion.photon_energies(self.spacetime, &pos, &k, 1.0, r, omega);
-                    let Some((g, _)) = energies.and_then(|e| self.redshift(e)) else {
-                        return true;
-                    };
-                    thin.shade(self.emitters, g, r, &mut self.acc);
-                    return false;
+                    // Absorbed where shaded; where the photon's redshift has no value the
+                    // ray goes on (without the other emitters for this step, as ever).
+                    return !self.thin_disk(&pos, &k, r);
                 }
             }
         }

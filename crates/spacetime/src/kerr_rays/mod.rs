@@ -244,6 +244,15 @@ fn radial_roots(a_: f64, b_: f64, c_: f64) -> Option<(f64, f64, f64)> {
 impl KerrRay {
     /// The closed form of the backward ray `start` in `kn`, or why there is none.
     pub fn new(kn: &KerrNewman, start: &RayState) -> Result<KerrRay, NotAnalytic> {
+        let mut ray = KerrRay::without_direction(kn, start)?;
+        ray.find_escape_direction();
+        Ok(ray)
+    }
+
+    /// [`KerrRay::new`] but for the escape direction (about a third of its cost): an
+    /// escaping ray's fate holds NaN for it until [`KerrRay::find_escape_direction`], for
+    /// drivers that may not need it (a ray a disk absorbs).
+    pub fn without_direction(kn: &KerrNewman, start: &RayState) -> Result<KerrRay, NotAnalytic> {
         let (mass, a) = (kn.mass, kn.spin);
         if !(mass > 0.0) || kn.charge != 0.0 || !(kn.extremality() > 0.0) {
             return Err(NotAnalytic("needs Kerr with M > 0, |a| < M and no charge"));
@@ -494,14 +503,10 @@ impl KerrRay {
         if outgoing {
             let y_inf = ray.phase_at_radius(f64::INFINITY);
             ray.mino_end = (y_inf - y0) / c;
-            let p = ray.angles(ray.mino_end);
-            let phi_r = ray.phi_radial(ray.mino_end, f64::INFINITY);
-            let phi = phi0 - ray.a_offset(r0) + phi_r + p.2;
-            let (sp, cp) = phi.sin_cos();
             ray.fate = AnalyticFate::Escaped {
-                direction: [p.1 * cp, p.1 * sp, p.0],
-                theta: p.0.clamp(-1.0, 1.0).acos(),
-                phi: crate::kerr_newman::wrap_angle(phi),
+                direction: [f64::NAN; 3],
+                theta: f64::NAN,
+                phi: f64::NAN,
             };
         } else {
             let y_h = ray.phase_at_radius(r_plus);
@@ -511,5 +516,22 @@ impl KerrRay {
             return Err(NotAnalytic("no finite Mino time to the end"));
         }
         Ok(ray)
+    }
+
+    /// Fills in an escaping ray's direction at infinity: θ∞ from the polar motion at the
+    /// end, φ̃∞ = φ̃₀ − A(r₀) + Δφ_r + Δφ_θ (docs/physics.md).
+    pub fn find_escape_direction(&mut self) {
+        if !matches!(self.fate, AnalyticFate::Escaped { .. }) {
+            return;
+        }
+        let p = self.angles(self.mino_end);
+        let phi_r = self.phi_radial(self.mino_end, f64::INFINITY);
+        let phi = self.phi0 - self.a_offset(self.r0) + phi_r + p.2;
+        let (sp, cp) = phi.sin_cos();
+        self.fate = AnalyticFate::Escaped {
+            direction: [p.1 * cp, p.1 * sp, p.0],
+            theta: p.0.clamp(-1.0, 1.0).acos(),
+            phi: crate::kerr_newman::wrap_angle(phi),
+        };
     }
 }

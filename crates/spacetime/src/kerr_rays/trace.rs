@@ -55,11 +55,11 @@ pub fn trace_closed_form<O: crate::StepObserver>(
     options: &crate::TraceOptions,
     observer: &mut O,
 ) -> Result<crate::RayResult, NotAnalytic> {
-    use crate::{Fate, RayResult};
+    use crate::RayResult;
     let Some(kn) = spacetime.kerr_hole() else {
         return Err(NotAnalytic("needs Kerr with M > 0, |a| < M and no charge"));
     };
-    let ray = KerrRay::new(kn, &start)?;
+    let mut ray = KerrRay::without_direction(kn, &start)?;
     let sampled = observer.closed_form();
     // An observer that samples nothing (radius 0) or reads no time gets positions and
     // momenta only (`StepObserver::needs_time`).
@@ -84,6 +84,9 @@ pub fn trace_closed_form<O: crate::StepObserver>(
             }
         }
     };
+    if let Some(range) = observer.crossings_only() {
+        return Ok(follow_crossings(kn, ray, start, s_stop, range, observer));
+    }
     // Events: crossings (true) and the crossings of the sampled radius (false).
     let mut events: Vec<(f64, bool)> = ray
         .crossing_minos()
@@ -192,18 +195,74 @@ pub fn trace_closed_form<O: crate::StepObserver>(
     }
     result.end = state;
     result.affine = affine;
-    result.fate = if absorbed {
-        Fate::Absorbed
-    } else {
-        match ray.fate {
-            AnalyticFate::Horizon => Fate::Horizon,
-            AnalyticFate::Escaped { direction, .. } => Fate::Escaped {
-                direction,
-                universe: 1,
-            },
-        }
-    };
+    result.fate = final_fate(&mut ray, absorbed);
     Ok(result)
+}
+
+/// The fate of a closed-form ray: absorbed, or its own end (the escape direction found
+/// now, where it is needed).
+fn final_fate(ray: &mut KerrRay, absorbed: bool) -> crate::Fate {
+    use crate::Fate;
+    if absorbed {
+        return Fate::Absorbed;
+    }
+    ray.find_escape_direction();
+    match ray.fate {
+        AnalyticFate::Horizon => Fate::Horizon,
+        AnalyticFate::Escaped { direction, .. } => Fate::Escaped {
+            direction,
+            universe: 1,
+        },
+    }
+}
+
+/// [`trace_closed_form`] for an observer that needs only crossings of the plane within
+/// `range` (`StepObserver::crossings_only`): each such crossing before `s_stop` is handed
+/// to it as the exact state on the plane, nothing else; the escape direction is found
+/// only for a ray that is not absorbed. A crossing within rounding of the launch (a
+/// camera in the plane) is the launch itself, not a crossing.
+fn follow_crossings<O: crate::StepObserver>(
+    kn: &KerrNewman,
+    mut ray: KerrRay,
+    start: crate::RayState,
+    s_stop: f64,
+    range: std::ops::RangeInclusive<f64>,
+    observer: &mut O,
+) -> crate::RayResult {
+    let mut result = crate::RayResult::at_start(start, ray.r0, 0.0);
+    let mut reached = s_stop;
+    let mut absorbed = false;
+    if !range.is_empty() {
+        let launch = 1e-9 * 2.0 * ray.ak / ray.omega;
+        for s in ray.crossing_minos() {
+            if s >= s_stop {
+                break;
+            }
+            if s < launch {
+                continue;
+            }
+            let (r, _) = ray.radius(s);
+            result.min_radius = result.min_radius.min(r);
+            if !range.contains(&r) {
+                continue;
+            }
+            let p = ray.point_positional(s);
+            let mut state = ray.state(kn, &p);
+            state.pos[3] = 0.0;
+            result.steps += 1;
+            result.end = state;
+            if !observer.crossing(&state, p.r) {
+                absorbed = true;
+                reached = s;
+                break;
+            }
+        }
+    }
+    if ray.mino_turn.is_some_and(|st| st <= reached) {
+        result.min_radius = result.min_radius.min(ray.roots[3]);
+    }
+    result.fate = final_fate(&mut ray, absorbed);
+    result
 }
 
 /// Traces rays with the chosen method: the closed form for every ray it covers (with
