@@ -235,15 +235,18 @@ pub trait StepObserver {
     }
     /// For a closed-form driver: `Some(range)` when the observer needs nothing of the ray
     /// but its crossings of the equatorial plane at Boyer–Lindquist radii in `range` (an
-    /// opaque thin disk; an empty range: none, the sky alone) and its end. The driver then
-    /// hands it exactly those crossings through [`StepObserver::crossing`] and no
+    /// opaque thin disk; an empty range: none, the sky alone) and its end, and what it
+    /// does with a crossing is the same at every azimuth (it reads r, k_t and k_φ, not
+    /// φ). The driver then hands it exactly those crossings through
+    /// [`StepObserver::crossing`], each turned about the axis to φ̃ = 0, and no
     /// [`StepObserver::accept`] chords. The default, `None`, asks for every state.
     fn crossings_only(&self) -> Option<std::ops::RangeInclusive<f64>> {
         None
     }
-    /// A crossing of the equatorial plane: `state` is the exact point of the ray on the
-    /// plane (z = 0) with its momentum there, `r` its Boyer–Lindquist radius. Return
-    /// `false` to stop the ray (absorbed).
+    /// A crossing of the equatorial plane: `state` is the point of the ray on the plane
+    /// (z = 0) with its momentum there, exact but for a rotation about the axis (see
+    /// [`StepObserver::crossings_only`]), `r` its Boyer–Lindquist radius. Return `false`
+    /// to stop the ray (absorbed).
     fn crossing(&mut self, _state: &RayState, _r: f64) -> bool {
         true
     }

@@ -344,6 +344,8 @@ impl StepObserver for PixelObserver<'_> {
     }
 
     fn crossings_only(&self) -> Option<std::ops::RangeInclusive<f64>> {
+        // The thin disk is axisymmetric: its shading reads r, k_t and k_φ (the gas's g and
+        // the flux at r), never the azimuth.
         let e = self.emitters;
         if e.volume.is_some() || e.formula.is_some() || e.orbital.is_some() {
             return None;

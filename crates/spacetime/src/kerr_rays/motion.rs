@@ -423,7 +423,29 @@ impl KerrRay {
         )
     }
 
-    /// Radial parts from the launch: (∫a(2Mr − aλ)/Δ ds, ∫[(r² + a²)(r² + a² − aλ)/Δ − a² + aλ] ds, ∫r² ds).
+    /// The ray's point at the equatorial crossing of Mino time `s` (one of
+    /// [`Self::crossing_minos`]) turned about the axis to φ̃ = 0: its r, dr/ds and
+    /// dθ/ds = −√u₊ ω cn(2jK) dn(2jK) = −√u₊ ω (−1)^j on the plane, t left at the launch's.
+    /// For observers whose response is the same at every azimuth (a thin disk), at the
+    /// cost of one Jacobi evaluation: no Π and no radial azimuth integral.
+    pub fn crossing_point_at_zero_azimuth(&self, s: f64) -> Point {
+        let (r, dr) = self.radius(s);
+        let j = ((self.x0 + self.omega * s) / (2.0 * self.ak)).round();
+        let cn = if (j as i64) % 2 == 0 { 1.0 } else { -1.0 };
+        Point {
+            r,
+            theta: std::f64::consts::FRAC_PI_2,
+            phi: 0.0,
+            t: self.t0,
+            affine: 0.0,
+            dr,
+            dtheta: -self.u_plus.sqrt() * self.omega * cn,
+            cos_theta: 0.0,
+            sin_theta: 1.0,
+        }
+    }
+
+    /// Radial parts from the launch:    /// Radial parts from the launch: (∫a(2Mr − aλ)/Δ ds, ∫[(r² + a²)(r² + a² − aλ)/Δ − a² + aλ] ds, ∫r² ds).
     pub(super) fn radial_parts(&self, s: f64, r: f64, base: Option<RadialBase>) -> (f64, f64, f64) {
         let (bp, bm) = self.pole_weights_phi();
         let (ap, am) = self.pole_weights_t();

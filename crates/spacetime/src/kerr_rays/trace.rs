@@ -66,25 +66,35 @@ pub fn trace_closed_form<O: crate::StepObserver>(
     let positional = sampled <= 0.0 || !observer.needs_time();
     let r_start = linalg::norm3(&linalg::spatial(&start.pos));
     let scale = spacetime.scale();
+    let crossings_only = observer.crossings_only();
+    // Where the integrator would stop: the escape radius on the way out, the capture
+    // radius on the way in. An observer of crossings only whose radii lie within that
+    // needs no Mino time for it (the crossings beyond are outside its radii anyway).
     let s_stop = match ray.fate {
         AnalyticFate::Escaped { .. } => {
             let r_esc = options
                 .escape_radius
                 .unwrap_or_else(|| (1e4 * scale).max(2.0 * r_start))
                 .max(ray.r0 * (1.0 + 1e-9));
-            ray.mino_at_radius(r_esc).unwrap_or(ray.mino_end)
+            if crossings_only.as_ref().is_some_and(|c| *c.end() < r_esc) {
+                ray.mino_end
+            } else {
+                ray.mino_at_radius(r_esc).unwrap_or(ray.mino_end)
+            }
         }
         AnalyticFate::Horizon => {
             let floor = ray.r_plus + spacetime.horizon_margin();
             let r_stop = options.capture_inside.min(ray.r0).max(floor);
             if r_stop >= ray.r0 {
                 0.0
+            } else if crossings_only.as_ref().is_some_and(|c| *c.start() > r_stop) {
+                ray.mino_end
             } else {
                 ray.mino_at_radius(r_stop).unwrap_or(ray.mino_end)
             }
         }
     };
-    if let Some(range) = observer.crossings_only() {
+    if let Some(range) = crossings_only {
         return Ok(follow_crossings(kn, ray, start, s_stop, range, observer));
     }
     // Events: crossings (true) and the crossings of the sampled radius (false).
@@ -218,7 +228,7 @@ fn final_fate(ray: &mut KerrRay, absorbed: bool) -> crate::Fate {
 
 /// [`trace_closed_form`] for an observer that needs only crossings of the plane within
 /// `range` (`StepObserver::crossings_only`): each such crossing before `s_stop` is handed
-/// to it as the exact state on the plane, nothing else; the escape direction is found
+/// to it as the exact state on the plane turned about the axis to φ̃ = 0, nothing else; the escape direction is found
 /// only for a ray that is not absorbed. A crossing within rounding of the launch (a
 /// camera in the plane) is the launch itself, not a crossing.
 fn follow_crossings<O: crate::StepObserver>(
@@ -246,7 +256,9 @@ fn follow_crossings<O: crate::StepObserver>(
             if !range.contains(&r) {
                 continue;
             }
-            let p = ray.point_positional(s);
+            // The observer of crossings only reads nothing that depends on the azimuth
+            // (`StepObserver::crossings_only`): the crossing at φ̃ = 0.
+            let p = ray.crossing_point_at_zero_azimuth(s);
             let mut state = ray.state(kn, &p);
             state.pos[3] = 0.0;
             result.steps += 1;
