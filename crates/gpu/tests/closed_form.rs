@@ -6,27 +6,13 @@
 //! Without an adapter the tests print that they were skipped, unless
 //! GARGANTUA_REQUIRE_GPU=1, where they fail.
 
+mod common;
+use common::{compare, gpu};
 use gpu::{Gpu, GpuRenderer, Outcome};
 use render::Renderer;
 use scene::Scene;
 use spacetime::kerr_rays::{AnalyticFate, KerrRay};
 use std::sync::atomic::AtomicBool;
-
-fn gpu() -> Option<Gpu> {
-    match Gpu::new() {
-        Ok(g) => {
-            eprintln!("GPU: {}", g.describe());
-            Some(g)
-        }
-        Err(e) => {
-            if std::env::var("GARGANTUA_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("GARGANTUA_REQUIRE_GPU=1 but {e}");
-            }
-            eprintln!("SKIPPED (no GPU adapter): {e}");
-            None
-        }
-    }
-}
 
 /// The interstellar preset with a thin disk, and `extra` overrides.
 fn thin_scene(extra: &[String]) -> Scene {
@@ -224,25 +210,6 @@ fn save(name: &str, frames: &[&render::renderer::Frame]) {
         .unwrap();
 }
 
-/// Mean and 99th percentile of |a − b| per pixel, relative to a's mean brightness.
-fn difference(a: &[[f32; 3]], b: &[[f32; 3]]) -> (f64, f64) {
-    let lum = |c: &[f32; 3]| (c[0] as f64 + c[1] as f64 + c[2] as f64) / 3.0;
-    let mean = a.iter().map(lum).sum::<f64>() / a.len() as f64;
-    let mut d: Vec<f64> = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| {
-            (0..3)
-                .map(|k| (x[k] as f64 - y[k] as f64).abs())
-                .sum::<f64>()
-                / 3.0
-        })
-        .collect();
-    let m = d.iter().sum::<f64>() / d.len() as f64;
-    let p99 = percentile(&mut d, 0.99);
-    (m / mean, p99 / mean)
-}
-
 /// The thin-disk picture in closed form on the GPU (what `auto` picks) against the
 /// CPU's closed form, within the tolerances of the preset cross-check, and against the
 /// GPU's own integrator; the closed form is seen to run (one "step" per crossing).
@@ -272,8 +239,10 @@ fn closed_form_pictures_match_the_cpu() {
         let rays = (96 * 54 * 4) as f64;
         let steps = gpu_frame.stats.steps as f64 / rays;
         let steps_numerical = gpu_numerical.stats.steps as f64 / rays;
-        let (mean, p99) = difference(&cpu_frame.rgb, &gpu_frame.rgb);
-        let (mean_n, p99_n) = difference(&gpu_numerical.rgb, &gpu_frame.rgb);
+        let c = compare(&cpu_frame.rgb, &gpu_frame.rgb);
+        let (mean, p99) = (c.mean_rel, c.p99_rel);
+        let n = compare(&gpu_numerical.rgb, &gpu_frame.rgb);
+        let (mean_n, p99_n) = (n.mean_rel, n.p99_rel);
         eprintln!(
             "a = {spin}, {sky} sky: GPU closed form vs CPU closed form: mean {:.3} %, p99 {:.3} %; vs GPU integrator: mean {:.3} %, p99 {:.3} %; {steps:.2} crossings per ray against {steps_numerical:.1} steps",
             100.0 * mean,
@@ -316,7 +285,8 @@ fn moving_cameras_in_closed_form_match_the_cpu() {
         assert!(gpu::scene_data::closed_form(&cpu));
         let cpu_frame = cpu.render(&|_| {});
         let gpu_frame = render(&gpu, &cpu);
-        let (mean, p99) = difference(&cpu_frame.rgb, &gpu_frame.rgb);
+        let c = compare(&cpu_frame.rgb, &gpu_frame.rgb);
+        let (mean, p99) = (c.mean_rel, c.p99_rel);
         save("moving", &[&cpu_frame, &gpu_frame]);
         let steps = gpu_frame.stats.steps as f64 / (96.0 * 54.0 * 4.0);
         eprintln!(

@@ -13,6 +13,8 @@
 //! worst pixels, GARGANTUA_CROSSCHECK_SPREAD measures the CPU against itself at half the
 //! tolerance (how sensitive the picture is to the discretisation).
 
+mod common;
+use common::{compare, gpu, luminance, Comparison};
 use gpu::{Gpu, GpuError, GpuRenderer, Outcome};
 use render::renderer::Frame;
 use render::Renderer;
@@ -21,22 +23,6 @@ use std::sync::atomic::AtomicBool;
 
 const W: u32 = 96;
 const H: u32 = 54;
-
-fn gpu() -> Option<Gpu> {
-    match Gpu::new() {
-        Ok(g) => {
-            eprintln!("GPU: {}", g.describe());
-            Some(g)
-        }
-        Err(e) => {
-            if std::env::var("GARGANTUA_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("GARGANTUA_REQUIRE_GPU=1 but {e}");
-            }
-            eprintln!("SKIPPED (no GPU adapter): {e}");
-            None
-        }
-    }
-}
 
 fn presets() -> Vec<(String, String)> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes");
@@ -81,37 +67,6 @@ fn gpu_frame(gpu: &Gpu, cpu: &Renderer) -> Result<Frame, GpuError> {
     match r.render(&AtomicBool::new(false), &|_| {})? {
         Outcome::Complete(f) => Ok(f),
         Outcome::Interrupted { .. } => unreachable!("never stopped"),
-    }
-}
-
-fn luminance(c: [f32; 3]) -> f64 {
-    (c[0] as f64 + c[1] as f64 + c[2] as f64) / 3.0
-}
-
-struct Comparison {
-    mean_rel: f64,
-    p99_rel: f64,
-}
-
-fn compare(cpu: &[[f32; 3]], gpu: &[[f32; 3]]) -> Comparison {
-    let mean = cpu.iter().map(|&c| luminance(c)).sum::<f64>() / cpu.len() as f64;
-    let mut diffs: Vec<f64> = cpu
-        .iter()
-        .zip(gpu)
-        .map(|(a, b)| {
-            (0..3)
-                .map(|k| (a[k] as f64 - b[k] as f64).abs())
-                .sum::<f64>()
-                / 3.0
-        })
-        .collect();
-    let mean_diff = diffs.iter().sum::<f64>() / diffs.len() as f64;
-    diffs.sort_by(f64::total_cmp);
-    let p99 = diffs[(diffs.len() as f64 * 0.99) as usize];
-    let m = mean.max(1e-30);
-    Comparison {
-        mean_rel: mean_diff / m,
-        p99_rel: p99 / m,
     }
 }
 

@@ -1,20 +1,12 @@
 //! The shader's Perlin noise against the CPU's (render::noise), at the coordinates the
 //! disk uses: the f32 reference must agree to rounding, the f64 one to ~10⁻⁵.
 
+mod common;
 use render::noise::Perlin;
 
 #[test]
 fn shader_noise_matches_the_cpu() {
-    let gpu = match gpu::Gpu::new() {
-        Ok(g) => g,
-        Err(e) => {
-            if std::env::var("GARGANTUA_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("GARGANTUA_REQUIRE_GPU=1 but {e}");
-            }
-            eprintln!("SKIPPED (no GPU adapter): {e}");
-            return;
-        }
-    };
+    let Some(gpu) = common::gpu() else { return };
     let perlin = Perlin::new(7);
     let mut state = 12345u32;
     let mut next = || render::noise::pcg32_next(&mut state) as f32 / u32::MAX as f32;
