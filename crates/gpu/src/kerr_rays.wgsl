@@ -11,8 +11,10 @@
 // seen — the escape direction.
 
 // ---------------------------------------------------------------------------------------
-// Carlson's symmetric integrals by duplication (Carlson 1995; DLMF 19.36.1): each step
-// quarters the spread of the arguments; the series after it is exact to O(spread⁶).
+// Carlson's symmetric integrals by duplication (Carlson 1995, "Numerical computation of
+// real or complex elliptic integrals", Numer. Algorithms 10, 13–26, §2; DLMF §19.36(i)):
+// each step quarters the spread of the arguments; the series after it is exact to
+// O(spread⁶).
 
 const CF_SPREAD: f32 = 2e-3;
 
@@ -42,7 +44,7 @@ fn cf_rf(x_in: f32, y_in: f32, z_in: f32) -> f32 {
     return (1.0 - e2 / 10.0 + e3 / 14.0 + e2 * e2 / 24.0 - 3.0 * e2 * e3 / 44.0) / sqrt(a);
 }
 
-// R_C(x, y), y > 0 (Carlson 1995 eq. 2.49).
+// R_C(x, y), y > 0, by the same duplication and its series in s = (y − A)/A.
 fn cf_rc(x_in: f32, y_in: f32) -> f32 {
     var x = x_in;
     var y = y_in;
@@ -60,7 +62,7 @@ fn cf_rc(x_in: f32, y_in: f32) -> f32 {
     return (1.0 + s * s * (0.3 + s * (1.0 / 7.0 + s * (0.375 + s * 9.0 / 22.0)))) / sqrt(a);
 }
 
-// R_J(x, y, z, p) for p > 0 (Carlson 1995 eqs. 2.36–2.39).
+// R_J(x, y, z, p) for p > 0: the duplication with its R_C sum, then the series.
 fn cf_rj(x_in: f32, y_in: f32, z_in: f32, p_in: f32) -> f32 {
     var x = x_in;
     var y = y_in;
