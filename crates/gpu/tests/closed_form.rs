@@ -298,3 +298,64 @@ fn moving_cameras_in_closed_form_match_the_cpu() {
         assert!(mean < 0.01 && p99 < 0.05, "mean {mean}, p99 {p99}");
     }
 }
+
+/// A camera at 2.5 M, among the spherical photon orbits, looking out past the shadow: many of
+/// its rays start below their turning point (r₀ < r₄), which neither closed form follows
+/// — both back ends integrate those and follow the rest in closed form, and the pictures
+/// (the disk, the sky and the shadow's edge between them) agree as the others do.
+#[test]
+fn rays_without_a_closed_form_are_integrated_on_both_back_ends() {
+    let Some(gpu) = gpu() else { return };
+    let o: Vec<String> = [
+        "camera.distance=2.5",
+        "camera.inclination=80",
+        "camera.fov=90",
+        "camera.target=[10.0, 6.0, 0.0]",
+        "sky.kind=uniform",
+        "sky.brightness=0.05",
+        "image.width=96",
+        "image.height=54",
+        "image.spp=4",
+        "image.adaptive=false",
+    ]
+    .map(String::from)
+    .to_vec();
+    let cpu = Renderer::new(&thin_scene(&o)).expect("renderer");
+    let kn = match &cpu.spacetime {
+        spacetime::Spacetime::KerrNewman(kn) => *kn,
+        _ => unreachable!("Kerr"),
+    };
+    let mut without = 0;
+    let mut rays = 0;
+    for py in 0..54 {
+        for px in 0..96 {
+            if let Some(s) = cpu
+                .camera
+                .ray(&cpu.spacetime, px as f64 + 0.5, py as f64 + 0.5)
+            {
+                rays += 1;
+                without += KerrRay::new(&kn, &s).is_err() as usize;
+            }
+        }
+    }
+    let cpu_frame = cpu.render(&|_| {});
+    let gpu_frame = render(&gpu, &cpu);
+    save("inside", &[&cpu_frame, &gpu_frame]);
+    let c = compare(&cpu_frame.rgb, &gpu_frame.rgb);
+    let steps = gpu_frame.stats.steps as f64 / (96.0 * 54.0 * 4.0);
+    eprintln!(
+        "{without} of {rays} pixel-centre rays have no closed form; GPU vs CPU: mean {:.3} %, p99 {:.3} %; {steps:.2} steps or crossings per ray",
+        100.0 * c.mean_rel,
+        100.0 * c.p99_rel
+    );
+    assert!(
+        without * 10 > rays,
+        "the scene should need the integrator: {without} of {rays}"
+    );
+    assert!(
+        c.mean_rel < 0.01 && c.p99_rel < 0.05,
+        "mean {}, p99 {}",
+        c.mean_rel,
+        c.p99_rel
+    );
+}
