@@ -67,6 +67,12 @@ impl KerrRay {
 
     /// (r, dr/ds) at Mino time s.
     pub fn radius(&self, s: f64) -> (f64, f64) {
+        let (r, dr, _) = self.radius_with_jacobi(s);
+        (r, dr)
+    }
+
+    /// (r, dr/ds) at Mino time s and the radial Jacobi functions there (of Y = y0 + c s).
+    pub(super) fn radius_with_jacobi(&self, s: f64) -> (f64, f64, elliptic::Jacobi) {
         let y = self.y0 + self.c * s;
         match &self.radial {
             Radial::Real { r, n, par, kk } => {
@@ -75,7 +81,7 @@ impl KerrRay {
                 let r43 = r[3] - r[2];
                 let rr = r[2] + r43 / q;
                 let dr = r43 * 2.0 * n * jf.sn * jf.cn * jf.dn / (q * q) * self.c;
-                (rr, dr)
+                (rr, dr, jf)
             }
             Radial::Two {
                 r1,
@@ -92,7 +98,7 @@ impl KerrRay {
                 // d/dX of (P + Q cn)/(U + V cn) = (QU − PV)(−sn dn)/(U + V cn)².
                 let (pp, qq, uu, vv) = (b * r2 - a * r1, b * r2 + a * r1, b - a, b + a);
                 let dr = (qq * uu - pp * vv) * (-jf.sn * jf.dn) / (den * den) * self.c;
-                (rr, dr)
+                (rr, dr, jf)
             }
             Radial::NoReal {
                 z,
@@ -106,7 +112,7 @@ impl KerrRay {
                 let (sp, cp) = psi.sin_cos();
                 let rr = -z + a1 * sp / cp;
                 let dr = a1 / (cp * cp) * jf.dn * self.c;
-                (rr, dr)
+                (rr, dr, jf)
             }
         }
     }
@@ -204,6 +210,12 @@ impl KerrRay {
 
     /// [∫dY/(r − r₊), ∫dY/(r − r₋)] at phase Y (cases 1, 2), or at infinity.
     pub(super) fn pole_integrals(&self, y: Option<f64>) -> [f64; 2] {
+        self.pole_integrals_with(y, None)
+    }
+
+    /// [`Self::pole_integrals`] with the radial Jacobi functions at Y, where the caller
+    /// has them already.
+    fn pole_integrals_with(&self, y: Option<f64>, jf: Option<&elliptic::Jacobi>) -> [f64; 2] {
         let Radial::Real { r, n, par, kk } = &self.radial else {
             return [0.0; 2];
         };
@@ -211,10 +223,13 @@ impl KerrRay {
         let (r41, r43) = (r4 - r1, r4 - r3);
         let (red, y) = match (y, self.red_r0, self.red_inf) {
             (Some(y), Some(red), _) if y == self.y0 => (red, y),
-            (Some(y), _, _) => (
-                elliptic::Reduced::new(&elliptic::jacobi(y, par, *kk).am, par),
-                y,
-            ),
+            (Some(y), _, _) => {
+                let am = match jf {
+                    Some(jf) => jf.am,
+                    None => elliptic::jacobi(y, par, *kk).am,
+                };
+                (elliptic::Reduced::new(&am, par), y)
+            }
             (None, _, Some(red)) => (red, red.f()),
             (None, _, None) => {
                 let am = Amplitude {
@@ -246,12 +261,18 @@ impl KerrRay {
 
     /// −∫ a(2Mr − aλ)/Δ ds from the launch to Mino time s (radius r there).
     pub(super) fn phi_radial(&self, s: f64, r: f64) -> f64 {
+        self.phi_radial_with(s, r, None)
+    }
+
+    /// [`Self::phi_radial`] with the radial Jacobi functions at s, where the caller has
+    /// them already (cases 1, 2).
+    fn phi_radial_with(&self, s: f64, r: f64, jf: Option<&elliptic::Jacobi>) -> f64 {
         let (bp, bm) = self.pole_weights_phi();
         match self.radial {
             _ if self.spin == 0.0 => 0.0,
             Radial::Real { .. } => {
                 let y = self.y0 + self.c * s;
-                let g = self.pole_integrals((!r.is_infinite()).then_some(y));
+                let g = self.pole_integrals_with((!r.is_infinite()).then_some(y), jf);
                 let g0 = match self.g0.get() {
                     Some(g0) => [g0[3], g0[4]],
                     None => self.pole_integrals(Some(self.y0)),
@@ -323,14 +344,15 @@ impl KerrRay {
     }
 
     /// r and dr/ds at Mino time s, the polar Jacobi functions there and (cos θ, sin θ):
-    /// cos θ = √u₊ sn(X_θ), sin θ = √(1 − u₊ sn²) (GL §III).
-    fn radius_and_polar(&self, s: f64) -> (f64, f64, elliptic::Jacobi, f64, f64) {
-        let (r, dr) = self.radius(s);
+    /// cos θ = √u₊ sn(X_θ), sin θ = √(1 − u₊ sn²) (GL §III); last, the radial Jacobi
+    /// functions (of Y) there.
+    fn radius_and_polar(&self, s: f64) -> (f64, f64, elliptic::Jacobi, f64, f64, elliptic::Jacobi) {
+        let (r, dr, radial) = self.radius_with_jacobi(s);
         let xt = self.x0 + self.omega * s;
         let jf = elliptic::jacobi(xt, &self.apar, self.ak);
         let ct = self.u_plus.sqrt() * jf.sn;
         let st = (self.one_minus_u + self.u_plus * jf.cn * jf.cn).sqrt();
-        (r, dr, jf, ct, st)
+        (r, dr, jf, ct, st, radial)
     }
 
     /// The point of the ray at Mino time s ∈ [0, mino_end).
@@ -341,7 +363,7 @@ impl KerrRay {
     /// [`Self::point`], reusing the radial parts already known at an earlier point
     /// (cases 3, 4 then integrate only the increment); returns them at s too.
     pub fn point_from(&self, s: f64, base: Option<RadialBase>) -> (Point, RadialBase) {
-        let (r, dr, jf, ct, st) = self.radius_and_polar(s);
+        let (r, dr, jf, ct, st, _) = self.radius_and_polar(s);
         let ang = self.angular_integrals(&jf.am);
         let a2 = self.spin * self.spin;
         let int_inv_sin2 = (ang[0] - self.ang0_pi) / self.omega;
@@ -387,14 +409,14 @@ impl KerrRay {
         s: f64,
         base: Option<RadialBase>,
     ) -> (Point, Option<RadialBase>) {
-        let (r, dr, jf, ct, st) = self.radius_and_polar(s);
+        let (r, dr, jf, ct, st, jf_radial) = self.radius_and_polar(s);
         let dphi_theta = if self.lambda != 0.0 {
             -self.lambda * (self.angular_pi(&jf.am) - self.ang0_pi) / self.omega
         } else {
             0.0
         };
         let (phi_r, new_base) = match self.radial {
-            Radial::Real { .. } => (self.phi_radial(s, r), None),
+            Radial::Real { .. } => (self.phi_radial_with(s, r, Some(&jf_radial)), None),
             _ => {
                 let parts = self.radial_parts(s, r, base);
                 (
@@ -445,7 +467,7 @@ impl KerrRay {
         }
     }
 
-    /// Radial parts from the launch:    /// Radial parts from the launch: (∫a(2Mr − aλ)/Δ ds, ∫[(r² + a²)(r² + a² − aλ)/Δ − a² + aλ] ds, ∫r² ds).
+    /// Radial parts from the launch: (∫a(2Mr − aλ)/Δ ds, ∫[(r² + a²)(r² + a² − aλ)/Δ − a² + aλ] ds, ∫r² ds).
     pub(super) fn radial_parts(&self, s: f64, r: f64, base: Option<RadialBase>) -> (f64, f64, f64) {
         let (bp, bm) = self.pole_weights_phi();
         let (ap, am) = self.pole_weights_t();
