@@ -315,16 +315,7 @@ fn cf_polish(r_in: f32, a_: f32, b_: f32, c_: f32) -> f32 {
 // radial_phase).
 fn cf_phase_at(ray: CfRay, r: f32) -> f32 {
     if (ray.form == CF_CASE_REAL) {
-        // sin²ψ = r₃₁(r − r₄)/(r₄₁(r − r₃)), cos²ψ = r₄₃(r − r₁)/(r₄₁(r − r₃)).
-        let r41 = ray.r4 - ray.r1;
-        var s2 = (ray.r3 - ray.r1) / r41;
-        var c2 = (ray.r4 - ray.r3) / r41;
-        if (r < BIG) {
-            let den = r41 * (r - ray.r3);
-            s2 = (ray.r3 - ray.r1) * (r - ray.r4) / den;
-            c2 = (ray.r4 - ray.r3) * (r - ray.r1) / den;
-        }
-        let f = cf_f(sqrt(max(s2, 0.0)), sqrt(max(c2, 0.0)), ray.m_r, ray.mc_r);
+        let f = cf_real_phase(ray, r);
         if (ray.y0 >= 0.0 || ray.turning) {
             return f;
         }
@@ -352,6 +343,20 @@ fn cf_phase_at(ray: CfRay, r: f32) -> f32 {
     let turns = round(psi / PI);
     let pr = psi - turns * PI;
     return cf_f(sin(pr), cos(pr), ray.m_r, ray.mc_r) + 2.0 * turns * ray.k_r;
+}
+
+// F(ψ(r)|k) of cases 1, 2 (real_phase): sin²ψ = r₃₁(r − r₄)/(r₄₁(r − r₃)),
+// cos²ψ = r₄₃(r − r₁)/(r₄₁(r − r₃)); r = BIG: infinity.
+fn cf_real_phase(ray: CfRay, r: f32) -> f32 {
+    let r41 = ray.r4 - ray.r1;
+    var s2 = (ray.r3 - ray.r1) / r41;
+    var c2 = (ray.r4 - ray.r3) / r41;
+    if (r < BIG) {
+        let den = r41 * (r - ray.r3);
+        s2 = (ray.r3 - ray.r1) * (r - ray.r4) / den;
+        c2 = (ray.r4 - ray.r3) * (r - ray.r1) / den;
+    }
+    return cf_f(sqrt(max(s2, 0.0)), sqrt(max(c2, 0.0)), ray.m_r, ray.mc_r);
 }
 
 // F of an amplitude in [0, π] given by (sin, cos), cos possibly negative.
@@ -508,10 +513,7 @@ fn closed_form_ray(x: vec3<f32>, p: vec3<f32>, pt: f32) -> CfRay {
         }
         ray.k_r = BIG;
         ray.c = 0.5 * sqrt(r31 * r42);
-        let den = r41 * (r0 - ray.r3);
-        let s2r = (ray.r3 - ray.r1) * (r0 - ray.r4) / den;
-        let c2r = r43 * (r0 - ray.r1) / den;
-        ray.y0 = nu_r * cf_f(sqrt(max(s2r, 0.0)), sqrt(max(c2r, 0.0)), ray.m_r, ray.mc_r);
+        ray.y0 = nu_r * cf_real_phase(ray, r0);
     } else if (zd.y >= 0.0) {
         let s1 = sqrt(zd.y);
         let r1 = cf_polish(-z - s1, a_, b_, c_);
@@ -699,11 +701,12 @@ fn trace_closed_form(x: vec3<f32>, p: vec3<f32>, pt: f32, acc: ptr<function, Acc
                 // y = (r sin φ̃ + a cos φ̃), z = 0.
                 let pos = vec3<f32>(r, a, 0.0);
                 // BL covariant k = E (1, (dr/ds)/Δ, dθ/ds, −λ); dθ/ds = −√u₊ ω cn dn / sin θ
-                // with cn = ±1, dn = 1, sin θ = 1 on the plane.
+                // with dn = 1, sin θ = 1 on the plane and cn(X_θ) = cn(2jK) = (−1)^j.
                 let delta = r * r - 2.0 * mass * r + a * a;
-                let jt = cf_jacobi(ray.x0 + ray.omega * s, ray.m_t, ray.mc_t, ray.k_t);
+                let j = round((ray.x0 + ray.omega * s) / (2.0 * ray.k_t));
+                let cn = select(-1.0, 1.0, i32(j) % 2 == 0);
                 let k_r = ray.energy * rd.y / delta;
-                let k_th = -ray.energy * sqrt(ray.u_plus) * ray.omega * jt.cn;
+                let k_th = -ray.energy * sqrt(ray.u_plus) * ray.omega * cn;
                 let k_ph = -ray.energy * ray.lambda;
                 // Spheroidal Kerr–Schild k_r, then Cartesian at φ̃ = 0, θ = π/2:
                 // k_r = k_x, k_φ̃ = −a k_x + r k_y, k_θ = −r k_z.

@@ -53,11 +53,15 @@ pub fn fbm_periodic_x(
         &probe_source(),
         "probe",
         &[
-            (bytemuck::bytes_of(&params), uniform),
-            (bytemuck::cast_slice(points), wgpu::BufferUsages::STORAGE),
-            (&[], wgpu::BufferUsages::empty()),
-            (bytemuck::bytes_of(&f), uniform),
+            ((0, 0), bytemuck::bytes_of(&params), uniform),
+            (
+                (0, 1),
+                bytemuck::cast_slice(points),
+                wgpu::BufferUsages::STORAGE,
+            ),
+            ((0, 3), bytemuck::bytes_of(&f), uniform),
         ],
+        (0, 2),
         points.len(),
         points.len(),
     )
@@ -138,11 +142,17 @@ pub fn closed_form_rays(
         "cf_probe",
         &[
             (
+                (0, 0),
                 bytemuck::bytes_of(&data.params),
                 wgpu::BufferUsages::UNIFORM,
             ),
-            (bytemuck::cast_slice(&input), wgpu::BufferUsages::STORAGE),
+            (
+                (1, 0),
+                bytemuck::cast_slice(&input),
+                wgpu::BufferUsages::STORAGE,
+            ),
         ],
+        (1, 1),
         rays.len() * 8,
         rays.len(),
     )?;
@@ -159,16 +169,15 @@ pub fn closed_form_rays(
         .collect())
 }
 
-/// Compiles `source` and runs `entry` once per item (64 to a workgroup). The buffers:
-/// `inputs[0]` is the uniform at (group 0, binding 0); with two inputs the second is a
-/// storage buffer at (1, 0) and the output (`out_words` f32) at (1, 1); with four (the
-/// noise probe's layout) they are bindings 0–3 of group 0, the output at binding 2 (the
-/// third input is its placeholder).
+/// Compiles `source` and runs `entry` once per item (64 to a workgroup), with each input
+/// buffer bound at its (group, binding) and the output (`out_words` f32) at `out`; returns
+/// the output.
 fn run(
     gpu: &Gpu,
     source: &str,
     entry: &str,
-    inputs: &[(&[u8], wgpu::BufferUsages)],
+    inputs: &[((u32, u32), &[u8], wgpu::BufferUsages)],
+    out: (u32, u32),
     out_words: usize,
     items: usize,
 ) -> Result<Vec<f32>, GpuError> {
@@ -190,7 +199,7 @@ fn run(
         return Err(GpuError::Device(format!("probe shader: {e}")));
     }
     let bytes = (out_words * 4) as u64;
-    let out = device.create_buffer(&wgpu::BufferDescriptor {
+    let output = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("values"),
         size: bytes,
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
@@ -202,29 +211,21 @@ fn run(
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
-    let buffers: Vec<Option<wgpu::Buffer>> = inputs
+    let buffers: Vec<((u32, u32), wgpu::Buffer)> = inputs
         .iter()
-        .map(|(contents, usage)| {
-            (!usage.is_empty()).then(|| {
-                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some(entry),
-                    contents,
-                    usage: *usage,
-                })
-            })
+        .map(|(place, contents, usage)| {
+            let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(entry),
+                contents,
+                usage: *usage,
+            });
+            (*place, buffer)
         })
         .collect();
     // (group, binding, buffer) of every binding.
-    let mut places: Vec<(u32, u32, &wgpu::Buffer)> = Vec::new();
-    if buffers.len() == 2 {
-        places.push((0, 0, buffers[0].as_ref().expect("uniform")));
-        places.push((1, 0, buffers[1].as_ref().expect("input")));
-        places.push((1, 1, &out));
-    } else {
-        for (i, b) in buffers.iter().enumerate() {
-            places.push((0, i as u32, b.as_ref().unwrap_or(&out)));
-        }
-    }
+    let mut places: Vec<(u32, u32, &wgpu::Buffer)> =
+        buffers.iter().map(|((g, b), buf)| (*g, *b, buf)).collect();
+    places.push((out.0, out.1, &output));
     let groups: Vec<wgpu::BindGroup> = (0..=places.iter().map(|p| p.0).max().unwrap_or(0))
         .map(|g| {
             let entries: Vec<wgpu::BindGroupEntry> = places
@@ -251,7 +252,7 @@ fn run(
         }
         pass.dispatch_workgroups((items as u32).div_ceil(64), 1, 1);
     }
-    enc.copy_buffer_to_buffer(&out, 0, &staging, 0, bytes);
+    enc.copy_buffer_to_buffer(&output, 0, &staging, 0, bytes);
     gpu.queue.submit([enc.finish()]);
     let (tx, rx) = std::sync::mpsc::channel();
     staging.map_async(wgpu::MapMode::Read, .., move |r| {

@@ -251,14 +251,13 @@ fn follow_crossings<O: crate::StepObserver>(
             if s < launch {
                 continue;
             }
-            let (r, _) = ray.radius(s);
-            result.min_radius = result.min_radius.min(r);
-            if !range.contains(&r) {
-                continue;
-            }
             // The observer of crossings only reads nothing that depends on the azimuth
             // (`StepObserver::crossings_only`): the crossing at φ̃ = 0.
             let p = ray.crossing_point_at_zero_azimuth(s);
+            result.min_radius = result.min_radius.min(p.r);
+            if !range.contains(&p.r) {
+                continue;
+            }
             let mut state = ray.state(kn, &p);
             state.pos[3] = 0.0;
             result.steps += 1;
