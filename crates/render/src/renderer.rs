@@ -264,9 +264,10 @@ impl Renderer {
         // `auto` follows Kerr rays in closed form where that is the faster way: when only
         // a ray's crossings of the plane and its end matter (a thin disk, the sky). Gas
         // sampled along the ray (the volume disk, `[formula]`, orbitals) needs a dense
-        // state every sampling step, and one closed-form state (≈ 1.5 µs) costs about four
-        // integrator steps (≈ 0.35 µs): the default volume preset rendered 0.45× as fast
-        // in closed form (docs/BENCHMARKS.md), so there `auto` integrates.
+        // state every sampling step; chained from the one before (`kerr_rays::dense`)
+        // those cost about what integrator steps do, so the volume presets render at
+        // 0.8–1.1× the integrator's speed in closed form (docs/BENCHMARKS.md) and there
+        // `auto` integrates.
         // `integrator.method = "analytic"` asks for the closed form anyway.
         let mut method = scene.integrator.method.method();
         let sampled =

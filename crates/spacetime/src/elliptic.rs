@@ -299,6 +299,113 @@ pub fn jacobi(u: f64, p: &Parameter, k: f64) -> Jacobi {
     }
 }
 
+/// sn, cn, dn of u + v from their values at u and at v (the addition theorem, DLMF
+/// 22.8.1–3), valid for every real m: with D = 1 − m sn²u sn²v,
+/// sn(u + v) = (sn u cn v dn v + sn v cn u dn u)/D, cn(u + v) = (cn u cn v − sn u sn v
+/// dn u dn v)/D, dn(u + v) = (dn u dn v − m sn u sn v cn u cn v)/D.
+pub fn jacobi_add(u: [f64; 3], v: [f64; 3], m: f64) -> [f64; 3] {
+    let [s1, c1, d1] = u;
+    let [s2, c2, d2] = v;
+    let inv = 1.0 / (1.0 - m * s1 * s1 * s2 * s2);
+    [
+        (s1 * c2 * d2 + s2 * c1 * d1) * inv,
+        (c1 * c2 - s1 * s2 * d1 * d2) * inv,
+        (d1 * d2 - m * s1 * s2 * c1 * c2) * inv,
+    ]
+}
+
+/// The Maclaurin series of sn, cn and dn (u|m) in u, for short steps of a Jacobi argument
+/// ([`jacobi_add`] then moves a known point by them): a handful of multiplications where
+/// [`jacobi`]'s AGM takes sines and arcsines at every level.
+///
+/// The coefficients follow from sn′ = cn dn, cn′ = −sn dn, dn′ = −m sn cn (DLMF 22.13.1–3)
+/// term by term. The series converge within the nearest pole of sn, at |u| = K′(m) ≥ π/2
+/// for 0 ≤ m < 1 and, through the imaginary-modulus map, at |u| ≥ (π/2)/√(1 − m) for
+/// m < 0; [`Self::reach`] is a fifth of that bound, where the first term left out is below
+/// 5⁻²⁴ ≈ 10⁻¹⁷ of the sum (checked against [`jacobi`] in the tests).
+#[derive(Clone, Copy, Debug)]
+pub struct JacobiSeries {
+    m: f64,
+    /// Coefficients of u^(2j+1) in sn, of u^(2j) in cn and dn.
+    sn: [f64; SERIES_TERMS],
+    cn: [f64; SERIES_TERMS],
+    dn: [f64; SERIES_TERMS],
+    /// The largest |u| the series is used for.
+    pub reach: f64,
+}
+
+const SERIES_TERMS: usize = 12;
+
+/// [`JacobiSeries::step`] takes steps of up to 2^this times the reach.
+pub const MAX_SERIES_HALVINGS: u32 = 3;
+
+impl JacobiSeries {
+    pub fn new(m: f64) -> JacobiSeries {
+        const N: usize = 2 * SERIES_TERMS;
+        let (mut a, mut b, mut e) = ([0.0; N], [0.0; N], [0.0; N]);
+        b[0] = 1.0;
+        e[0] = 1.0;
+        // sn is odd and cn, dn even: for even k only the sn term is new, for odd k the
+        // cn and dn terms, each a sum over the non-zero coefficients.
+        for k in 0..N - 1 {
+            let inv = 1.0 / (k + 1) as f64;
+            if k % 2 == 0 {
+                let ce: f64 = (0..=k).step_by(2).map(|i| b[i] * e[k - i]).sum();
+                a[k + 1] = ce * inv;
+            } else {
+                let ae: f64 = (1..=k).step_by(2).map(|i| a[i] * e[k - i]).sum();
+                let ab: f64 = (1..=k).step_by(2).map(|i| a[i] * b[k - i]).sum();
+                b[k + 1] = -ae * inv;
+                e[k + 1] = -m * ab * inv;
+            }
+        }
+        JacobiSeries {
+            m,
+            sn: std::array::from_fn(|j| a[2 * j + 1]),
+            cn: std::array::from_fn(|j| b[2 * j]),
+            dn: std::array::from_fn(|j| e[2 * j]),
+            reach: 0.2 * 0.5 * PI / (1.0 - m).max(1.0).sqrt(),
+        }
+    }
+
+    pub fn m(&self) -> f64 {
+        self.m
+    }
+
+    /// [sn, cn, dn](u|m) for |u| ≤ [`Self::reach`].
+    pub fn eval(&self, u: f64) -> [f64; 3] {
+        let u2 = u * u;
+        let (mut s, mut c, mut d) = (0.0, 0.0, 0.0);
+        for j in (0..SERIES_TERMS).rev() {
+            s = s * u2 + self.sn[j];
+            c = c * u2 + self.cn[j];
+            d = d * u2 + self.dn[j];
+        }
+        [s * u, c, d]
+    }
+
+    /// [sn, cn, dn] at u + h from their values at u, or `None` if |h| is beyond
+    /// 2^[`MAX_SERIES_HALVINGS`] times [`Self::reach`] (a step of more than the reach is the
+    /// series at h/2ʲ, doubled j times by the addition theorem).
+    pub fn step(&self, at: [f64; 3], h: f64) -> Option<[f64; 3]> {
+        let ratio = h.abs() / self.reach;
+        if !(ratio <= (1 << MAX_SERIES_HALVINGS) as f64) {
+            return None;
+        }
+        // The fewest halvings that bring h within the reach.
+        let halvings = if ratio <= 1.0 {
+            0
+        } else {
+            ratio.log2().ceil() as u32
+        };
+        let mut v = self.eval(h / (1 << halvings) as f64);
+        for _ in 0..halvings {
+            v = jacobi_add(v, v, self.m);
+        }
+        Some(jacobi_add(at, v, self.m))
+    }
+}
+
 /// Quarter period K for a parameter (convenience).
 pub fn quarter_period(p: &Parameter) -> f64 {
     p.k()
@@ -328,6 +435,57 @@ mod tests {
                 assert!((phi.sin() - j.sn).abs() < 1e-12 && (phi.cos() - j.cn).abs() < 1e-12);
             }
         }
+    }
+
+    #[test]
+    fn series_and_addition_agree_with_the_agm() {
+        let mut worst: f64 = 0.0;
+        for &m in &[0.0, 0.3, 0.9, 0.999999, 1.0 - 1e-12, -0.5, -7.0, -300.0] {
+            let p = Parameter::new(m);
+            let k = p.k();
+            let series = JacobiSeries::new(m);
+            let mut moved_worst: f64 = 0.0;
+            for i in -40..=40 {
+                let h_series = i as f64 / 40.0 * series.reach;
+                let got = series.eval(h_series);
+                let j = jacobi(h_series, &p, k);
+                for (g, w) in got.iter().zip([j.sn, j.cn, j.dn]) {
+                    worst = worst.max((g - w).abs());
+                }
+                let h = i as f64 / 10.0 * series.reach;
+                // Moving a point of the period by h.
+                for &u in &[0.3 * k, -1.7 * k, 3.2 * k] {
+                    let at = jacobi(u, &p, k);
+                    let moved = series.step([at.sn, at.cn, at.dn], h).unwrap();
+                    let want = jacobi(u + h, &p, k);
+                    for (g, w) in moved.iter().zip([want.sn, want.cn, want.dn]) {
+                        moved_worst = moved_worst.max((g - w).abs());
+                    }
+                }
+            }
+            // The reference is the AGM at arguments up to 3.2 K + 4 reach, itself good to
+            // about 10⁻¹³ there after the argument reduction and the imaginary-modulus map
+            // (at m = −300 it strays to 8 × 10⁻¹¹ near u = 0.73, where mpmath at 40 digits
+            // puts the addition theorem's result within 3 × 10⁻¹⁴: that m is checked from
+            // u = 0 only, below, where the series with up to three doublings, each of which
+            // at most doubles an error, is within 10⁻¹³).
+            if m > -100.0 {
+                assert!(
+                    moved_worst < 3e-13,
+                    "m {m}: moved by the addition theorem {moved_worst:e}"
+                );
+            }
+            for i in 0..=80 {
+                let h = i as f64 / 10.0 * series.reach;
+                let moved = series.step([0.0, 1.0, 1.0], h).unwrap();
+                let want = jacobi(h, &p, k);
+                for (g, w) in moved.iter().zip([want.sn, want.cn, want.dn]) {
+                    assert!((g - w).abs() < 1e-13, "m {m}, h {h}: {g} vs {w}");
+                }
+            }
+            assert!(series.step([0.0, 1.0, 1.0], 8.01 * series.reach).is_none());
+        }
+        assert!(worst < 2e-15, "series against the AGM: {worst:e}");
     }
 
     fn quad(g: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {

@@ -250,12 +250,53 @@ impl KerrNewman {
     /// coordinates at (r, θ, φ̃), with dt̄ = dt + (2Mr − Q²)/Δ dr and dφ̃ = dφ + a/Δ dr
     /// (ingoing Kerr coordinates). Row = KS coordinate, column = BL coordinate.
     pub fn jacobian_ks_from_bl(&self, r: f64, theta: f64, phi: f64) -> Mat4 {
+        self.jacobian_ks_from_bl_at(r, theta.sin_cos(), phi.sin_cos())
+    }
+
+    /// The covariant Kerr–Schild components of a covector given in Boyer–Lindquist ones
+    /// (k_t, k_r, k_θ, k_φ) at (r, θ, φ̃), with θ and φ̃ as (sin, cos) pairs. The covector
+    /// transforms as k_BL = Jᵀ k_KS with J = [`Self::jacobian_ks_from_bl`]; t̄ enters J only
+    /// through its first column and row, so k̄_t = k_t and the spatial part solves a 3 × 3
+    /// system (Cramer's rule, by cross products). NaN where that system is singular (on
+    /// the axis, where φ̃ is no coordinate).
+    pub fn covariant_ks_from_bl(
+        &self,
+        r: f64,
+        theta: (f64, f64),
+        phi: (f64, f64),
+        k_bl: &Vec4,
+    ) -> Vec4 {
+        let j = self.jacobian_ks_from_bl_at(r, theta, phi);
+        // Rows of Jᵀ's spatial block: the r, θ and φ̃ columns of J.
+        let col = |n: usize| [j[1][n], j[2][n], j[3][n]];
+        let (cr, ct, cp) = (col(1), col(2), col(3));
+        let cross = |u: [f64; 3], v: [f64; 3]| {
+            [
+                u[1] * v[2] - u[2] * v[1],
+                u[2] * v[0] - u[0] * v[2],
+                u[0] * v[1] - u[1] * v[0],
+            ]
+        };
+        let (tp, pr, rt) = (cross(ct, cp), cross(cp, cr), cross(cr, ct));
+        let det = cr[0] * tp[0] + cr[1] * tp[1] + cr[2] * tp[2];
+        if !(det != 0.0 && det.is_finite()) {
+            return [f64::NAN; 4];
+        }
+        let inv = 1.0 / det;
+        let b = [k_bl[1] - j[0][1] * k_bl[0], k_bl[2], k_bl[3]];
+        let v: [f64; 3] =
+            std::array::from_fn(|i| (b[0] * tp[i] + b[1] * pr[i] + b[2] * rt[i]) * inv);
+        [k_bl[0], v[0], v[1], v[2]]
+    }
+
+    /// [`Self::jacobian_ks_from_bl`] with θ and φ̃ given as (sin, cos) pairs.
+    pub fn jacobian_ks_from_bl_at(&self, r: f64, theta: (f64, f64), phi: (f64, f64)) -> Mat4 {
         let (m, a, q) = (self.mass, self.spin, self.charge);
         let delta = self.delta(r);
         let dt_dr = (2.0 * m * r - q * q) / delta;
         let dphi_dr = a / delta;
-        let (st, ct) = theta.sin_cos();
-        let (sp, cp) = phi.sin_cos();
+        let (st, ct) = theta;
+        let (sp, cp) = phi;
         let x = (r * cp - a * sp) * st;
         let y = (r * sp + a * cp) * st;
         // ∂/∂φ̃ of (x, y) is (−y, x); ∂/∂r at fixed φ̃ is (cos φ̃ sinθ, sin φ̃ sinθ).

@@ -34,12 +34,14 @@ use crate::kerr_newman::KerrNewman;
 use crate::linalg::{self, Vec4};
 use crate::RayState;
 
+mod dense;
 mod motion;
 mod quadrature;
 mod trace;
 
 use motion::{radial_phase, real_amplitude};
 
+pub use dense::{Dense, DIFFERENCE_LIMIT, MAX_HALVINGS, RESEED_EVERY};
 pub use quadrature::gauss_kronrod;
 pub use trace::{applies, trace_closed_form, trace_many_with, trace_with, Method};
 

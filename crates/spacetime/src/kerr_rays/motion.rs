@@ -74,47 +74,60 @@ impl KerrRay {
     /// (r, dr/ds) at Mino time s and the radial Jacobi functions there (of Y = y0 + c s).
     pub(super) fn radius_with_jacobi(&self, s: f64) -> (f64, f64, elliptic::Jacobi) {
         let y = self.y0 + self.c * s;
+        let (par, kk) = self.radial_parameter();
+        let jf = elliptic::jacobi(y, par, kk);
+        let (r, dr) = self.radius_from([jf.sn, jf.cn, jf.dn]);
+        (r, dr, jf)
+    }
+
+    /// The radial phase's elliptic parameter and its quarter period.
+    pub(super) fn radial_parameter(&self) -> (&Parameter, f64) {
         match &self.radial {
-            Radial::Real { r, n, par, kk } => {
-                let jf = elliptic::jacobi(y, par, *kk);
-                let q = 1.0 - n * jf.sn * jf.sn;
+            Radial::Real { par, kk, .. }
+            | Radial::Two { par, kk, .. }
+            | Radial::NoReal { par, kk, .. } => (par, *kk),
+        }
+    }
+
+    /// (r, dr/ds) from [sn, cn, dn] of the radial phase Y (the case's form of r(Y)).
+    pub(super) fn radius_from(&self, [sn, cn, dn]: [f64; 3]) -> (f64, f64) {
+        match &self.radial {
+            Radial::Real { r, n, .. } => {
+                let q = 1.0 - n * sn * sn;
                 let r43 = r[3] - r[2];
                 let rr = r[2] + r43 / q;
-                let dr = r43 * 2.0 * n * jf.sn * jf.cn * jf.dn / (q * q) * self.c;
-                (rr, dr, jf)
+                let dr = r43 * 2.0 * n * sn * cn * dn / (q * q) * self.c;
+                (rr, dr)
             }
-            Radial::Two {
-                r1,
-                r2,
-                a,
-                b,
-                par,
-                kk,
-            } => {
-                let jf = elliptic::jacobi(y, par, *kk);
-                let num = (b * r2 - a * r1) + (b * r2 + a * r1) * jf.cn;
-                let den = (b - a) + (b + a) * jf.cn;
+            Radial::Two { r1, r2, a, b, .. } => {
+                let num = (b * r2 - a * r1) + (b * r2 + a * r1) * cn;
+                let den = (b - a) + (b + a) * cn;
                 let rr = num / den;
                 // d/dX of (P + Q cn)/(U + V cn) = (QU − PV)(−sn dn)/(U + V cn)².
                 let (pp, qq, uu, vv) = (b * r2 - a * r1, b * r2 + a * r1, b - a, b + a);
-                let dr = (qq * uu - pp * vv) * (-jf.sn * jf.dn) / (den * den) * self.c;
-                (rr, dr, jf)
+                let dr = (qq * uu - pp * vv) * (-sn * dn) / (den * den) * self.c;
+                (rr, dr)
             }
-            Radial::NoReal {
-                z,
-                a1,
-                psi0,
-                par,
-                kk,
-            } => {
-                let jf = elliptic::jacobi(y, par, *kk);
-                let psi = jf.am.angle() - psi0;
-                let (sp, cp) = psi.sin_cos();
+            Radial::NoReal { z, a1, psi0, .. } => {
+                // tan and cos of ψ = am Y − ψ₀ from sn = sin am, cn = cos am (no angle).
+                let (s0, c0) = psi0.sin_cos();
+                let (sp, cp) = (sn * c0 - cn * s0, cn * c0 + sn * s0);
                 let rr = -z + a1 * sp / cp;
-                let dr = a1 / (cp * cp) * jf.dn * self.c;
-                (rr, dr, jf)
+                let dr = a1 / (cp * cp) * dn * self.c;
+                (rr, dr)
             }
         }
+    }
+
+    /// (cos θ, sin θ, d cos θ/ds, dθ/ds) from [sn, cn, dn] of the polar phase X_θ:
+    /// cos θ = √u₊ sn, sin θ = √(1 − u₊ sn²) = √(1 − u₊ + u₊ cn²) (GL §III),
+    /// d cos θ/ds = √u₊ ω cn dn, dθ/ds = −(d cos θ/ds)/sin θ.
+    pub(super) fn polar_from(&self, [sn, cn, dn]: [f64; 3]) -> (f64, f64, f64, f64) {
+        let su = self.u_plus.sqrt();
+        let ct = su * sn;
+        let st = (self.one_minus_u + self.u_plus * cn * cn).sqrt();
+        let dc = su * self.omega * cn * dn;
+        (ct, st, dc, -dc / st)
     }
 
     /// Closed-form radial antiderivatives at phase Y (cases 1, 2): [Y, ∫r dY, ∫r² dY,
@@ -350,8 +363,7 @@ impl KerrRay {
         let (r, dr, radial) = self.radius_with_jacobi(s);
         let xt = self.x0 + self.omega * s;
         let jf = elliptic::jacobi(xt, &self.apar, self.ak);
-        let ct = self.u_plus.sqrt() * jf.sn;
-        let st = (self.one_minus_u + self.u_plus * jf.cn * jf.cn).sqrt();
+        let (ct, st, _, _) = self.polar_from([jf.sn, jf.cn, jf.dn]);
         (r, dr, jf, ct, st, radial)
     }
 
@@ -363,7 +375,17 @@ impl KerrRay {
     /// [`Self::point`], reusing the radial parts already known at an earlier point
     /// (cases 3, 4 then integrate only the increment); returns them at s too.
     pub fn point_from(&self, s: f64, base: Option<RadialBase>) -> (Point, RadialBase) {
-        let (r, dr, jf, ct, st, _) = self.radius_and_polar(s);
+        let (p, b, _, _) = self.point_with_phases(s, base);
+        (p, b)
+    }
+
+    /// [`Self::point_from`] with [sn, cn, dn] of the radial and the polar phase at s.
+    pub(super) fn point_with_phases(
+        &self,
+        s: f64,
+        base: Option<RadialBase>,
+    ) -> (Point, RadialBase, [f64; 3], [f64; 3]) {
+        let (r, dr, jf, ct, st, jr) = self.radius_and_polar(s);
         let ang = self.angular_integrals(&jf.am);
         let a2 = self.spin * self.spin;
         let int_inv_sin2 = (ang[0] - self.ang0_pi) / self.omega;
@@ -393,6 +415,8 @@ impl KerrRay {
                 r,
                 parts: [phi_r, t_r, aff_r],
             },
+            [jr.sn, jr.cn, jr.dn],
+            [jf.sn, jf.cn, jf.dn],
         )
     }
 
@@ -409,6 +433,16 @@ impl KerrRay {
         s: f64,
         base: Option<RadialBase>,
     ) -> (Point, Option<RadialBase>) {
+        let (p, b, _, _) = self.point_positional_with_phases(s, base);
+        (p, b)
+    }
+
+    /// [`Self::point_positional_from`] with [sn, cn, dn] of the radial and the polar phase.
+    pub(super) fn point_positional_with_phases(
+        &self,
+        s: f64,
+        base: Option<RadialBase>,
+    ) -> (Point, Option<RadialBase>, [f64; 3], [f64; 3]) {
         let (r, dr, jf, ct, st, jf_radial) = self.radius_and_polar(s);
         let dphi_theta = if self.lambda != 0.0 {
             -self.lambda * (self.angular_pi(&jf.am) - self.ang0_pi) / self.omega
@@ -442,6 +476,8 @@ impl KerrRay {
                 sin_theta: st,
             },
             new_base,
+            [jf_radial.sn, jf_radial.cn, jf_radial.dn],
+            [jf.sn, jf.cn, jf.dn],
         )
     }
 
@@ -542,19 +578,9 @@ impl KerrRay {
         let e = self.energy;
         let delta = kn.delta(p.r);
         let k_bl = [e, e * p.dr / delta, e * p.dtheta, -e * self.lambda];
-        let j = kn.jacobian_ks_from_bl(p.r, p.theta, p.phi);
-        let mut jt = [[0.0; 4]; 4];
-        for (m, row) in j.iter().enumerate() {
-            for (n, v) in row.iter().enumerate() {
-                jt[n][m] = *v;
-            }
-        }
-        let k = match linalg::invert(&jt) {
-            Some(inv) => linalg::mat_vec(&inv, &k_bl),
-            None => [f64::NAN; 4],
-        };
-        let a = self.spin;
         let (sp, cp) = p.phi.sin_cos();
+        let k = kn.covariant_ks_from_bl(p.r, (p.sin_theta, p.cos_theta), (sp, cp), &k_bl);
+        let a = self.spin;
         let pos: Vec4 = [
             p.t,
             (p.r * cp - a * sp) * p.sin_theta,

@@ -120,6 +120,8 @@ pub fn trace_closed_form<O: crate::StepObserver>(
     let mut r = ray.r0;
     let mut affine = 0.0;
     let mut base: Option<RadialBase> = None;
+    // Dense states, each from the one before where that is safe (`dense`).
+    let mut dense = ray.dense(!positional);
     let mut sigma = ray.r0 * ray.r0 + ray.spin * ray.spin * (start.pos[3] / ray.r0).powi(2);
     let mut next_event = 0;
     let mut at_crossing = false;
@@ -163,20 +165,12 @@ pub fn trace_closed_form<O: crate::StepObserver>(
             s_next = s_stop.min(s + 1e-12 * s_stop.max(1.0));
             crossing = false;
         }
-        let p = if positional {
-            let (mut p, b) = ray.point_positional_from(s_next, base);
-            if b.is_some() {
-                base = b;
-            }
+        let mut p = ray.dense_point(&mut dense, s_next, &mut base);
+        if positional {
             // The affine step by the trapezoid rule (used by nothing that samples).
             let sigma_next = p.r * p.r + ray.spin * ray.spin * p.cos_theta * p.cos_theta;
             p.affine = affine + 0.5 * (sigma + sigma_next) * (s_next - s) / ray.energy;
-            p
-        } else {
-            let (p, b) = ray.point_from(s_next, base);
-            base = Some(b);
-            p
-        };
+        }
         let mut next = ray.state(kn, &p);
         if crossing {
             // Exactly on the plane, on the side the ray moves to (dz/ds = −r sin θ dθ/ds).

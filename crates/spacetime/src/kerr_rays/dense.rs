@@ -1,0 +1,498 @@
+//! Dense states along a closed-form ray: the closely spaced points a volume emitter
+//! samples, each from the one before it at a fraction of the cost of a fresh exact point.
+//!
+//! An exact point ([`KerrRay::point_from`]) evaluates two Jacobi functions by the AGM
+//! (sines and arcsines at every level) and three to five Carlson R_J for φ, t and the
+//! affine parameter, about 0.6 µs. A volume sampled every few tenths of M asks for that
+//! about thirty times per ray, where an integrator step costs a third as much. Between
+//! close points:
+//!
+//! - r and θ stay exact: the Jacobi functions of the radial and polar phases move by the
+//!   addition theorem with the Maclaurin series of the step ([`JacobiSeries`]; a step of
+//!   up to eight times its reach is the series at a half, quarter or eighth, doubled), to
+//!   about 10⁻¹² relative over a chain (measured, against exact points).
+//! - φ̃, t̄ and the affine parameter are integrals over s of known functions f of r, r′,
+//!   cos θ and (cos θ)′ (below), whose first and second derivatives in s follow from
+//!   r″ = R′(r)/2, r‴ = R″(r) r′/2 and (cos θ)″ = cos θ (a² − η − λ² − 2a² cos²θ) (from
+//!   r′² = R(r) and (cos θ)′² = (1 − cos²θ)(η + a² cos²θ) − λ² cos²θ). A step's
+//!   increment is the two-point Hermite rule of degree 5:
+//!   ∫f = h(f₀ + f₁)/2 + h²(f₀′ − f₁′)/10 + h³(f₀″ + f₁″)/120 − h⁷f⁽⁶⁾/100800.
+//!   Its difference from the degree-3 rule h(f₀ + f₁)/2 + h²(f₀′ − f₁′)/12 estimates that
+//!   rule's error (h⁵f⁽⁴⁾/720), of which the degree-5 rule's is the fraction ≈ 0.2 (h/L)²
+//!   on the functions' scale L (for λ/sin²θ, L is about sin θ in the polar phase, so on
+//!   the longest steps that fraction is not small). A step whose difference exceeds
+//!   [`DIFFERENCE_LIMIT`] is halved, each half with a point of its own from the series
+//!   (one more Jacobi step, no R_J), down to [`MAX_HALVINGS`] levels. Measured over 800
+//!   chains sampled like a volume (affine steps of 0.05 to 2 M): φ̃ within 2 × 10⁻⁹ rad of
+//!   the exact points, t̄ and the affine parameter within 2 × 10⁻¹² relative.
+//!
+//! Anything else — a step beyond the series' reach, r moving by more than half its
+//! distance to the horizon, sin²θ by more than half itself, a step still above the limit
+//! after the halvings, or every [`RESEED_EVERY`]-th point — gets an exact point, which
+//! restarts the chain, so errors cannot pile up along it.
+//!
+//! The rates (Kerr–Schild φ̃ = φ + ∫a/Δ dr, t̄ = t + ∫2Mr/Δ dr; see the module docs for the
+//! Boyer–Lindquist ones), with ′ = d/ds and R(r) the radial potential:
+//!   φ̃′ = a(r′ − 2Mr + aλ)/Δ − λ/(1 − cos²θ),
+//!   t̄′ = [2Mr r′ − (r² + a²)(r² + a² − aλ)]/Δ + a² − aλ − a² cos²θ,
+//!   affine′ = (r² + a² cos²θ)/E.
+
+use super::{KerrRay, Point, RadialBase};
+use crate::elliptic::JacobiSeries;
+
+/// The largest difference between the degree-5 and degree-3 Hermite rules on a chained
+/// step (in rad, or M for t̄ and the affine parameter).
+pub const DIFFERENCE_LIMIT: f64 = 1e-8;
+
+/// How often a chained step may be halved to meet [`DIFFERENCE_LIMIT`].
+pub const MAX_HALVINGS: u32 = 4;
+
+/// An exact point at least this often along a chain.
+pub const RESEED_EVERY: u32 = 32;
+
+/// A dense-state chain along one ray ([`KerrRay::dense`]).
+#[derive(Clone, Debug)]
+pub struct Dense {
+    /// The series of the radial and the polar phase, made at the first chained step (most
+    /// rays of a picture never take one).
+    series: Option<(JacobiSeries, JacobiSeries)>,
+    with_time: bool,
+    last: Option<Link>,
+    /// Points from the chain and exact points, for the benchmarks.
+    pub chained: u64,
+    pub exact: u64,
+}
+
+/// The chain's last point with what the next step needs.
+#[derive(Clone, Copy, Debug)]
+struct Link {
+    s: f64,
+    radial: [f64; 3],
+    polar: [f64; 3],
+    point: Point,
+    /// The rates and their first and second derivatives in s.
+    rate: Rates,
+    since_exact: u32,
+}
+
+/// [φ̃, t̄, affine] rates f and f′, f″ (the last two entries 0 without time).
+type Rates = [[f64; 3]; 3];
+
+/// A point of a chained step: its phases, r, θ and rates.
+#[derive(Clone, Copy, Debug)]
+struct Knot {
+    radial: [f64; 3],
+    polar: [f64; 3],
+    r: f64,
+    dr: f64,
+    cos_theta: f64,
+    sin_theta: f64,
+    dtheta: f64,
+    rate: Rates,
+}
+
+impl KerrRay {
+    /// A chain of dense states; `with_time` also follows t̄ and the affine parameter
+    /// (otherwise they stay at the launch's t̄ and 0, as in [`Self::point_positional`]).
+    pub fn dense(&self, with_time: bool) -> Dense {
+        Dense {
+            series: None,
+            with_time,
+            last: None,
+            chained: 0,
+            exact: 0,
+        }
+    }
+
+    /// The point at Mino time `s` (after the chain's last one): from the last point where
+    /// that is safe, else exact. `base` is the radial parts of cases 3, 4 as for
+    /// [`Self::point_from`], kept up to date by exact points.
+    pub fn dense_point(&self, dense: &mut Dense, s: f64, base: &mut Option<RadialBase>) -> Point {
+        if dense.last.is_some() && dense.series.is_none() {
+            dense.series = Some((
+                JacobiSeries::new(self.radial_parameter().0.m),
+                JacobiSeries::new(self.apar.m),
+            ));
+        }
+        if let Some(link) = dense.last.and_then(|l| self.chained_link(dense, &l, s)) {
+            dense.chained += 1;
+            dense.last = Some(link);
+            return link.point;
+        }
+        dense.exact += 1;
+        let (point, radial, polar) = if dense.with_time {
+            let (p, b, radial, polar) = self.point_with_phases(s, *base);
+            *base = Some(b);
+            (p, radial, polar)
+        } else {
+            let (p, b, radial, polar) = self.point_positional_with_phases(s, *base);
+            if b.is_some() {
+                *base = b;
+            }
+            (p, radial, polar)
+        };
+        let rate = self.rates_at(
+            point.r,
+            point.dr,
+            point.cos_theta,
+            -point.sin_theta * point.dtheta,
+            dense.with_time,
+        );
+        dense.last = Some(Link {
+            s,
+            radial,
+            polar,
+            point,
+            rate,
+            since_exact: 0,
+        });
+        point
+    }
+
+    /// The step from `last` to `s` by the addition theorem and the Hermite rule, or
+    /// `None` where it is not safe (see the module docs).
+    fn chained_link(&self, dense: &Dense, last: &Link, s: f64) -> Option<Link> {
+        if last.since_exact + 1 >= RESEED_EVERY {
+            return None;
+        }
+        let h = s - last.s;
+        let series = dense.series.as_ref()?;
+        let end = self.knot(series, last.radial, last.polar, h, dense.with_time)?;
+        let p0 = &last.point;
+        let (r, st) = (end.r, end.sin_theta);
+        // Neither near the horizon (the rates go as 1/Δ) nor near the axis (1/sin²θ) may
+        // a step cover much of the distance to them.
+        let near = (r.min(p0.r) - self.r_plus).max(0.0);
+        let sin2 = (st * st).min(p0.sin_theta * p0.sin_theta);
+        let (d_r, d_sin2) = (
+            (r - p0.r).abs(),
+            (st * st - p0.sin_theta * p0.sin_theta).abs(),
+        );
+        if !(d_r <= 0.5 * near && d_sin2 <= 0.5 * sin2) {
+            return None;
+        }
+        let start = Knot {
+            radial: last.radial,
+            polar: last.polar,
+            rate: last.rate,
+            ..end
+        };
+        let step = self.hermite(series, &start, &end, h, dense.with_time, 0)?;
+        let point = Point {
+            r,
+            theta: end.cos_theta.clamp(-1.0, 1.0).acos(),
+            phi: p0.phi + step[0],
+            t: if dense.with_time {
+                p0.t + step[1]
+            } else {
+                p0.t
+            },
+            affine: if dense.with_time {
+                p0.affine + step[2]
+            } else {
+                p0.affine
+            },
+            dr: end.dr,
+            dtheta: end.dtheta,
+            cos_theta: end.cos_theta,
+            sin_theta: st,
+        };
+        Some(Link {
+            s,
+            radial: end.radial,
+            polar: end.polar,
+            point,
+            rate: end.rate,
+            since_exact: last.since_exact + 1,
+        })
+    }
+
+    /// The point h (in s) after one with phases `radial`, `polar`: its phases by the
+    /// addition theorem, its r, θ and rates; `None` beyond the series' reach.
+    fn knot(
+        &self,
+        series: &(JacobiSeries, JacobiSeries),
+        radial: [f64; 3],
+        polar: [f64; 3],
+        h: f64,
+        with_time: bool,
+    ) -> Option<Knot> {
+        let radial = series.0.step(radial, self.c * h)?;
+        let polar = series.1.step(polar, self.omega * h)?;
+        let (r, dr) = self.radius_from(radial);
+        let (cos_theta, sin_theta, dc, dtheta) = self.polar_from(polar);
+        Some(Knot {
+            radial,
+            polar,
+            r,
+            dr,
+            cos_theta,
+            sin_theta,
+            dtheta,
+            rate: self.rates_at(r, dr, cos_theta, dc, with_time),
+        })
+    }
+
+    /// The increments of [φ̃, t̄, affine] from `a` to `b`, h apart, by the degree-5 Hermite
+    /// rule where its difference from the degree-3 rule is within [`DIFFERENCE_LIMIT`];
+    /// else the two halves, each so (a point in the middle costs one more [`Self::knot`]),
+    /// down to [`MAX_HALVINGS`] levels.
+    fn hermite(
+        &self,
+        series: &(JacobiSeries, JacobiSeries),
+        a: &Knot,
+        b: &Knot,
+        h: f64,
+        with_time: bool,
+        depth: u32,
+    ) -> Option<[f64; 3]> {
+        let used = if with_time { 3 } else { 1 };
+        let mut step = [0.0; 3];
+        let mut fine = true;
+        for i in 0..used {
+            let [f0, d0, e0] = a.rate[i];
+            let [f1, d1, e1] = b.rate[i];
+            let slopes = h * h * (d0 - d1);
+            let curvatures = h * h * h * (e0 + e1);
+            // Degree 5 minus degree 3: h²(f₀′ − f₁′)/60 + h³(f₀″ + f₁″)/120.
+            let difference = slopes / 60.0 + curvatures / 120.0;
+            fine &= difference.abs() <= DIFFERENCE_LIMIT;
+            step[i] = 0.5 * h * (f0 + f1) + slopes / 10.0 + curvatures / 120.0;
+        }
+        if fine {
+            return Some(step);
+        }
+        if depth >= MAX_HALVINGS {
+            return None;
+        }
+        let mid = self.knot(series, a.radial, a.polar, 0.5 * h, with_time)?;
+        let first = self.hermite(series, a, &mid, 0.5 * h, with_time, depth + 1)?;
+        let second = self.hermite(series, &mid, b, 0.5 * h, with_time, depth + 1)?;
+        Some(std::array::from_fn(|i| first[i] + second[i]))
+    }
+
+    /// The rates at (r, r′, cos θ, (cos θ)′) with their first and second derivatives in
+    /// s (module docs); t̄ and the affine parameter only `with_time`.
+    fn rates_at(&self, r: f64, dr: f64, c: f64, dc: f64, with_time: bool) -> Rates {
+        let (a, m, l, eta) = (self.spin, self.mass, self.lambda, self.eta);
+        // R = r⁴ + A r² + B r + C: r″ = R′/2, r‴ = R″ r′/2.
+        let big_a = a * a - eta - l * l;
+        let big_b = 2.0 * m * (eta + (l - a) * (l - a));
+        let ddr = 0.5 * ((4.0 * r * r + 2.0 * big_a) * r + big_b);
+        let dddr = 0.5 * (12.0 * r * r + 2.0 * big_a) * dr;
+        let ddc = c * (a * a - eta - l * l - 2.0 * a * a * c * c);
+        // Δ and its derivatives in s.
+        let delta = [
+            r * r - 2.0 * m * r + a * a,
+            2.0 * (r - m) * dr,
+            2.0 * dr * dr + 2.0 * (r - m) * ddr,
+        ];
+        // −λ/S, S = 1 − cos²θ.
+        let big_s = [1.0 - c * c, -2.0 * c * dc, -2.0 * (dc * dc + c * ddc)];
+        let inv_s = 1.0 / big_s[0];
+        let polar = [
+            -l * inv_s,
+            l * big_s[1] * inv_s * inv_s,
+            l * (big_s[2] - 2.0 * big_s[1] * big_s[1] * inv_s) * inv_s * inv_s,
+        ];
+        let phi_radial = over_delta(
+            [
+                a * (dr - 2.0 * m * r + a * l),
+                a * (ddr - 2.0 * m * dr),
+                a * (dddr - 2.0 * m * ddr),
+            ],
+            delta,
+        );
+        let phi = std::array::from_fn(|k| phi_radial[k] + polar[k]);
+        if !with_time {
+            return [phi, [0.0; 3], [0.0; 3]];
+        }
+        // P = (r² + a²)(r² + a² − aλ) and its r-derivatives; Q = 2Mr r′.
+        let ra = r * r + a * a;
+        let pp = [
+            ra * (ra - a * l),
+            2.0 * r * (2.0 * ra - a * l),
+            12.0 * r * r + 4.0 * a * a - 2.0 * a * l,
+        ];
+        let t_radial = over_delta(
+            [
+                2.0 * m * r * dr - pp[0],
+                2.0 * m * (dr * dr + r * ddr) - pp[1] * dr,
+                2.0 * m * (3.0 * dr * ddr + r * dddr) - pp[2] * dr * dr - pp[1] * ddr,
+            ],
+            delta,
+        );
+        // a² cos²θ and its derivatives.
+        let cos2 = [
+            a * a * c * c,
+            2.0 * a * a * c * dc,
+            2.0 * a * a * (dc * dc + c * ddc),
+        ];
+        let t = [
+            t_radial[0] + a * a - a * l - cos2[0],
+            t_radial[1] - cos2[1],
+            t_radial[2] - cos2[2],
+        ];
+        let inv_e = 1.0 / self.energy;
+        let affine = [
+            (r * r + cos2[0]) * inv_e,
+            (2.0 * r * dr + cos2[1]) * inv_e,
+            (2.0 * (dr * dr + r * ddr) + cos2[2]) * inv_e,
+        ];
+        [phi, t, affine]
+    }
+}
+
+/// U/Δ and its first two derivatives from those of U and Δ (the quotient rule twice).
+fn over_delta(u: [f64; 3], d: [f64; 3]) -> [f64; 3] {
+    let inv = 1.0 / d[0];
+    let g = u[0] * inv;
+    let g1 = (u[1] - g * d[1]) * inv;
+    let g2 = (u[2] - 2.0 * g1 * d[1] - g * d[2]) * inv;
+    [g, g1, g2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kerr_newman::KerrNewman;
+    use crate::launch::{bardeen_ray, CameraPlacement};
+    use crate::Spacetime;
+    use rand::{RngExt, SeedableRng};
+
+    /// Rays of every kind over spins, inclinations and distances, with their Kerr hole.
+    fn rays(seed: u64, count: usize) -> Vec<(KerrNewman, KerrRay)> {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let mut out = Vec::new();
+        while out.len() < count {
+            let kn = KerrNewman {
+                mass: 1.0,
+                spin: [0.0, 0.5, 0.9, 0.998][out.len() % 4],
+                charge: 0.0,
+            };
+            let st = Spacetime::KerrNewman(kn);
+            let cam = CameraPlacement {
+                distance: rng.random_range(15.0..100.0),
+                inclination: rng.random_range(0.05..1.55),
+                azimuth: 0.3,
+            };
+            let w = if out.len() % 3 == 0 { 3.0 } else { 12.0 };
+            let (al, be) = (rng.random_range(-w..w), rng.random_range(-w..w));
+            let Ok(start) = bardeen_ray(&st, &cam, al, be) else {
+                continue;
+            };
+            if let Ok(ray) = KerrRay::new(&kn, &start) {
+                out.push((kn, ray));
+            }
+        }
+        out
+    }
+
+    /// The rates are the derivatives of the exact φ̃, t̄ and affine parameter, and their
+    /// own first and second derivatives are those of the rates (five-point central
+    /// differences: a step of 10⁻⁴ of the Mino range keeps both the truncation and the
+    /// AGM's rounding, divided by the step, below 10⁻⁹).
+    #[test]
+    fn rates_are_the_derivatives_of_the_exact_point() {
+        let mut checked = 0;
+        for (_, ray) in rays(3, 200) {
+            let s_end = ray.mino_end.min(20.0);
+            for k in 1..8 {
+                let s = s_end * k as f64 / 8.0;
+                let h = 1e-4 * s_end;
+                let at = |s: f64| {
+                    let p = ray.point(s);
+                    let d = -p.sin_theta * p.dtheta;
+                    let f = ray.rates_at(p.r, p.dr, p.cos_theta, d, true);
+                    (p, f)
+                };
+                let (p, f) = at(s);
+                if p.r - ray.r_plus < 0.5 || p.sin_theta < 0.2 {
+                    continue;
+                }
+                let around: Vec<_> = [-2.0, -1.0, 1.0, 2.0]
+                    .iter()
+                    .map(|j| at(s + j * h))
+                    .collect();
+                let stencil = |v: [f64; 4]| (v[0] - 8.0 * v[1] + 8.0 * v[2] - v[3]) / (12.0 * h);
+                for i in 0..3 {
+                    let exact = |p: &Point| [p.phi, p.t, p.affine][i];
+                    let fd = [
+                        stencil(std::array::from_fn(|j| exact(&around[j].0))),
+                        stencil(std::array::from_fn(|j| around[j].1[i][0])),
+                        stencil(std::array::from_fn(|j| around[j].1[i][1])),
+                    ];
+                    for d in 0..3 {
+                        let scale = 1.0 + f[i][d].abs();
+                        assert!(
+                            (fd[d] - f[i][d]).abs() < 1e-6 * scale,
+                            "{:?} quantity {i}, derivative {}: {} vs {} at r {}",
+                            ray.case,
+                            d + 1,
+                            fd[d],
+                            f[i][d],
+                            p.r
+                        );
+                    }
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 500, "{checked} points");
+    }
+
+    /// Chained points against exact ones along rays sampled as a volume samples them
+    /// (affine steps of 0.05 to 2 M): r and cos θ to rounding, φ̃, t̄ and the affine
+    /// parameter to the error the difference limit allows; and most points chained.
+    #[test]
+    fn chained_points_match_exact_points() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(9);
+        let mut worst = [0.0f64; 5];
+        let (mut chained, mut exact) = (0, 0);
+        for (_, ray) in rays(4, 400) {
+            for with_time in [false, true] {
+                let mut dense = ray.dense(with_time);
+                let mut base = None;
+                let s_end = ray.mino_end.min(40.0);
+                let mut s = 0.0;
+                let mut r = ray.r0;
+                loop {
+                    let step: f64 = rng.random_range(0.05..2.0);
+                    s += step / (r * r);
+                    if s >= s_end {
+                        break;
+                    }
+                    let p = ray.dense_point(&mut dense, s, &mut base);
+                    let want = if with_time {
+                        ray.point(s)
+                    } else {
+                        ray.point_positional(s)
+                    };
+                    r = p.r;
+                    if want.r - ray.r_plus < 1e-3 || want.r > 2.0 * ray.r0 + 50.0 {
+                        break;
+                    }
+                    let errors = [
+                        (p.r - want.r).abs() / want.r,
+                        (p.cos_theta - want.cos_theta).abs(),
+                        (p.phi - want.phi).abs(),
+                        (p.t - want.t).abs() / (1.0 + want.t.abs()),
+                        (p.affine - want.affine).abs() / (1.0 + want.affine.abs()),
+                    ];
+                    for (w, e) in worst.iter_mut().zip(errors) {
+                        *w = w.max(e);
+                    }
+                }
+                chained += dense.chained;
+                exact += dense.exact;
+            }
+        }
+        eprintln!("chained {chained}, exact {exact}; worst r {:e}, cos θ {:e}, φ̃ {:e}, t̄ {:e}, affine {:e}", worst[0], worst[1], worst[2], worst[3], worst[4]);
+        assert!(worst[0] < 1e-11 && worst[1] < 1e-11, "r, cos θ: {worst:?}");
+        assert!(
+            worst[2] < 5e-9 && worst[3] < 5e-9 && worst[4] < 5e-9,
+            "φ̃, t̄, affine: {worst:?}"
+        );
+        assert!(chained > 3 * exact, "chained {chained}, exact {exact}");
+    }
+}
