@@ -90,3 +90,34 @@ fn analytic_is_refused_with_the_formula_plasma_and_auto_integrates_it() {
         spacetime::kerr_rays::Method::Numerical
     );
 }
+
+/// `auto` follows every Kerr preset without the `[formula]` plasma in closed form: the
+/// thin disk, the volume disk (dense states) and the moving cameras; elsewhere it
+/// integrates.
+#[test]
+fn auto_takes_the_closed_form_for_every_kerr_preset_but_the_formula_plasma() {
+    use spacetime::kerr_rays::Method;
+    let mut analytic = 0;
+    for &(name, text) in scene::presets::PRESETS {
+        let scene = Scene::from_toml_with_overrides(text, name, &[]).unwrap();
+        let renderer = Renderer::new(&scene).unwrap();
+        let kerr = spacetime::kerr_rays::applies(&renderer.spacetime);
+        let formula = renderer.emitters.formula.is_some();
+        let want = if formula {
+            Method::Numerical
+        } else {
+            Method::Auto
+        };
+        assert_eq!(renderer.method(), want, "{name}");
+        let closed = renderer.method().uses_closed_form(&renderer.spacetime);
+        assert_eq!(closed, kerr && !formula, "{name}");
+        analytic += closed as usize;
+        if name == "interstellar" || name == "kerr-6000k" {
+            assert!(
+                renderer.method().uses_closed_form(&renderer.spacetime),
+                "{name}"
+            );
+        }
+    }
+    assert!(analytic >= 15, "{analytic} presets in closed form");
+}

@@ -120,6 +120,21 @@ impl KerrNewman {
         g
     }
 
+    /// dx^μ/dλ = η^{μν} p_ν − f L l^μ alone (the first of [`Self::hamilton`]'s equations,
+    /// without the gradients), for callers that need the coordinate velocity of a state
+    /// they did not integrate (the closed form's observers).
+    pub fn velocity(&self, pos: &Vec4, p: &Vec4, sheet: f64) -> Vec4 {
+        let (a, q) = (self.spin, self.charge);
+        let (x, y, z) = (pos[1], pos[2], pos[3]);
+        let (r2, _) = radius_squared(x, y, z, a * a);
+        let r = sheet * r2.sqrt();
+        let inv_ra = 1.0 / (r2 + a * a);
+        let f = r2 * (2.0 * self.mass * r - q * q) / (r2 * r2 + a * a * z * z);
+        let (lx, ly, lz) = ((r * x + a * y) * inv_ra, (r * y - a * x) * inv_ra, z / r);
+        let fl = f * (-p[0] + lx * p[1] + ly * p[2] + lz * p[3]);
+        [-p[0] + fl, p[1] - fl * lx, p[2] - fl * ly, p[3] - fl * lz]
+    }
+
     /// Hamilton's equations for H = ½ g^{μν} p_μ p_ν = ½(η^{μν} p_μ p_ν − f L²),
     /// L = l^μ p_μ = −p_t + l·p:
     ///   dx^μ/dλ = η^{μν} p_ν − f L l^μ,

@@ -250,6 +250,16 @@ fn hamilton_equations_match_finite_differences_of_the_hamiltonian() {
             ];
             let ham = |x: &[f64; 4], q: &[f64; 4]| 0.5 * linalg::quad(&st.g_con(x, 1.0), q, q);
             let (dx, dp, h) = st.hamilton(&pos, &p, 1.0);
+            if let Spacetime::KerrNewman(kn) = &st {
+                // The velocity alone (the closed form's observers) is Hamilton's dx/dλ.
+                let v = kn.velocity(&pos, &p, 1.0);
+                for i in 0..4 {
+                    assert!(
+                        (v[i] - dx[i]).abs() < 1e-14 * (1.0 + dx[i].abs()),
+                        "velocity[{i}]"
+                    );
+                }
+            }
             assert!((h - ham(&pos, &p)).abs() < 1e-12);
             let eps = 1e-6;
             for i in 0..4 {

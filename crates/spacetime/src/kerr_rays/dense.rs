@@ -48,7 +48,7 @@ pub const DIFFERENCE_LIMIT: f64 = 1e-8;
 pub const MAX_HALVINGS: u32 = 4;
 
 /// An exact point at least this often along a chain.
-pub const RESEED_EVERY: u32 = 32;
+pub const RESEED_EVERY: u32 = 64;
 
 /// A dense-state chain along one ray ([`KerrRay::dense`]).
 #[derive(Clone, Debug)]

@@ -130,7 +130,7 @@ pub fn trace_closed_form<O: crate::StepObserver>(
         x.pos[3].abs() <= 1e-9 * (x.pos[1].abs() + x.pos[2].abs() + x.pos[3].abs())
     };
     while s < s_stop {
-        let (vel, _, _) = kn.hamilton(&state.pos, &state.p, 1.0);
+        let vel = kn.velocity(&state.pos, &state.p, 1.0);
         let mut cap = observer.max_step(&state, &vel);
         if !(cap < f64::INFINITY) && r <= sampled {
             // Within the sampled radius but where the observer sets no cap (the hole
