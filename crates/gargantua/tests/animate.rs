@@ -482,10 +482,12 @@ fn circling() -> String {
 
 #[test]
 fn cached_reshade_turns_with_the_camera_azimuth() {
-    // The turned cache samples each ray where the integrator stepped at azimuth 0; a
-    // full render at the new azimuth steps elsewhere along the same (turned) ray, so the
-    // two differ by the sampling of the emission integral, as much as two full renders
-    // at different integrator tolerances do. That spread is the bound.
+    // The turned cache samples each ray where it was sampled at azimuth 0 and keeps the
+    // samples in f32; a full render at the new azimuth samples the same (turned) ray
+    // afresh, in f64. So the two differ by the sampling of the emission integral, as much
+    // as two full renders of the frame by other means do: by the integrator at a tighter
+    // tolerance, where `auto` follows this Kerr scene in closed form. That spread is the
+    // bound.
     let d = fresh_dir("animate", "circling");
     let scene = write_scene(&d, "circling.toml", &circling());
     assert!(cached_and_full(&d, &scene, &["--cache-tolerance", "0"]).contains("ray cache"));
@@ -499,7 +501,7 @@ fn cached_reshade_turns_with_the_camera_azimuth() {
             assert!(diff < 1e-5 * mean, "frame 0: {diff} vs mean {mean}");
             continue;
         }
-        // The renderer's own spread at this frame: the still at tolerance 10⁻⁷.
+        // The renderer's own spread at this frame: the still integrated at tolerance 10⁻⁷.
         let still = write_scene(&d, &format!("still{k}.toml"), &frame_scene(&scene, k));
         let tight = d.join(format!("tight{k}.exr"));
         assert_success(&gargantua(&[
@@ -507,14 +509,16 @@ fn cached_reshade_turns_with_the_camera_azimuth() {
             &s(&still),
             "--set",
             "image.tolerance=1e-7",
+            "--set",
+            "integrator.method=numerical",
             "-o",
             &s(&tight),
             "--quiet",
         ]));
         let (_, spread) = mean_and_mean_abs_diff(&exr_rgb(&tight), &b);
         println!(
-            "circling frame {k}: cache vs full render {:.2e} of the mean; full render at \
-             tolerance 1e-7 vs 1e-6 {:.2e}",
+            "circling frame {k}: cache vs full render {:.2e} of the mean; full render \
+             integrated at tolerance 1e-7 vs the full render {:.2e}",
             diff / mean,
             spread / mean
         );

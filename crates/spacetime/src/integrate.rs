@@ -225,11 +225,10 @@ pub trait StepObserver {
     fn closed_form(&mut self) -> f64 {
         f64::INFINITY
     }
-    /// Whether the observer reads the states' coordinate time t (light-travel time) and
-    /// needs `dlambda` exactly. Without it a closed-form ray gives positions and momenta
-    /// only, t left at the launch's and `dlambda` by the trapezoid rule on Σ ds/E
-    /// (relative error ~ (Δr/r)², below 10⁻³ for the chords the emitters allow), at half
-    /// the cost per state.
+    /// Whether the observer reads the states' coordinate time t (light-travel time).
+    /// Without it a closed-form ray leaves t at the launch's, and its exact points (where
+    /// the dense states cannot be chained) cost half as much; `dlambda` is the Hermite
+    /// rule's either way (`kerr_rays::dense`: within 10⁻⁹ relative along a chain).
     fn needs_time(&self) -> bool {
         true
     }

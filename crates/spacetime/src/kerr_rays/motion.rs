@@ -359,7 +359,10 @@ impl KerrRay {
     /// r and dr/ds at Mino time s, the polar Jacobi functions there and (cos θ, sin θ):
     /// cos θ = √u₊ sn(X_θ), sin θ = √(1 − u₊ sn²) (GL §III); last, the radial Jacobi
     /// functions (of Y) there.
-    fn radius_and_polar(&self, s: f64) -> (f64, f64, elliptic::Jacobi, f64, f64, elliptic::Jacobi) {
+    pub(super) fn radius_and_polar(
+        &self,
+        s: f64,
+    ) -> (f64, f64, elliptic::Jacobi, f64, f64, elliptic::Jacobi) {
         let (r, dr, radial) = self.radius_with_jacobi(s);
         let xt = self.x0 + self.omega * s;
         let jf = elliptic::jacobi(xt, &self.apar, self.ak);

@@ -132,14 +132,21 @@ pub fn trace_closed_form<O: crate::StepObserver>(
     while s < s_stop {
         let vel = kn.velocity(&state.pos, &state.p, 1.0);
         let mut cap = observer.max_step(&state, &vel);
-        if !(cap < f64::INFINITY) && r <= sampled {
-            // Within the sampled radius but where the observer sets no cap (the hole
-            // inside a volume, or an observer that gives no radius): short chords, as
-            // the integrator's error control makes them — a twentieth of the radius
-            // (or its own cap, if smaller) — so that no straight chord between two
-            // states cuts across what the curved ray passes.
+        if r <= sampled {
+            // Within the sampled radius: where the observer sets no cap (the hole inside
+            // a volume, or an observer that gives no radius), short chords as the
+            // integrator's error control makes them — a twentieth of the radius (or its
+            // own cap, if smaller) —, and where it does, chords within the integrator's
+            // own cap on every step, `max_step_fraction` of the radius (a coarse
+            // preview's steps are long), so that no straight chord between two states
+            // cuts across what the curved ray passes.
             let v = (vel[1] * vel[1] + vel[2] * vel[2] + vel[3] * vel[3]).sqrt();
-            cap = options.max_step_fraction.min(CHORD_FRACTION) * r / v.max(1e-300);
+            let fraction = if cap < f64::INFINITY {
+                options.max_step_fraction
+            } else {
+                options.max_step_fraction.min(CHORD_FRACTION)
+            };
+            cap = cap.min(fraction * r / v.max(1e-300));
         }
         while next_event < events.len() && events[next_event].0 <= s {
             next_event += 1;
@@ -165,12 +172,7 @@ pub fn trace_closed_form<O: crate::StepObserver>(
             s_next = s_stop.min(s + 1e-12 * s_stop.max(1.0));
             crossing = false;
         }
-        let mut p = ray.dense_point(&mut dense, s_next, &mut base);
-        if positional {
-            // The affine step by the trapezoid rule (used by nothing that samples).
-            let sigma_next = p.r * p.r + ray.spin * ray.spin * p.cos_theta * p.cos_theta;
-            p.affine = affine + 0.5 * (sigma + sigma_next) * (s_next - s) / ray.energy;
-        }
+        let p = ray.dense_point(&mut dense, s_next, &mut base);
         let mut next = ray.state(kn, &p);
         if crossing {
             // Exactly on the plane, on the side the ray moves to (dz/ds = −r sin θ dθ/ds).
