@@ -117,11 +117,10 @@ pub fn unsupported(renderer: &Renderer) -> Option<String> {
 }
 
 /// Whether the shader follows this picture's rays in closed form (`kerr_rays.wgsl`): as
-/// the CPU's `integrator.method` decides (`auto`: Kerr, unless the `[formula]` plasma is
-/// on), for a camera on the home sheet, and only for a thin disk and the sky: gas sampled
-/// along the ray (the volume disk, orbitals) is integrated on the GPU whatever the
-/// method, as the shader's closed form feeds only the disk's crossings (the CPU's dense
-/// states are not ported to WGSL).
+/// the CPU's `integrator.method` decides (`auto`: Kerr with only a thin disk and the sky),
+/// for a camera on the home sheet; gas sampled along the ray (the volume disk, orbitals)
+/// is integrated on the GPU whatever the method, as the shader's closed form feeds only
+/// the disk's crossings (the CPU's dense states are not ported to WGSL).
 pub fn closed_form(renderer: &Renderer) -> bool {
     let em = &renderer.emitters;
     renderer.method().uses_closed_form(&renderer.spacetime)

@@ -91,33 +91,36 @@ fn analytic_is_refused_with_the_formula_plasma_and_auto_integrates_it() {
     );
 }
 
-/// `auto` follows every Kerr preset without the `[formula]` plasma in closed form: the
-/// thin disk, the volume disk (dense states) and the moving cameras; elsewhere it
-/// integrates.
+/// `auto` follows a Kerr preset in closed form exactly where only the plane's crossings
+/// and the ray's end matter (a thin disk, the sky); with gas sampled along the ray (the
+/// volume disk, `[formula]`, orbitals), where the closed form is not faster, and outside
+/// Kerr it integrates.
 #[test]
-fn auto_takes_the_closed_form_for_every_kerr_preset_but_the_formula_plasma() {
+fn auto_takes_the_closed_form_where_it_is_faster() {
     use spacetime::kerr_rays::Method;
     let mut analytic = 0;
     for &(name, text) in scene::presets::PRESETS {
         let scene = Scene::from_toml_with_overrides(text, name, &[]).unwrap();
         let renderer = Renderer::new(&scene).unwrap();
         let kerr = spacetime::kerr_rays::applies(&renderer.spacetime);
-        let formula = renderer.emitters.formula.is_some();
-        let want = if formula {
+        let e = &renderer.emitters;
+        let sampled = e.volume.is_some() || e.formula.is_some() || e.orbital.is_some();
+        let want = if sampled {
             Method::Numerical
         } else {
             Method::Auto
         };
         assert_eq!(renderer.method(), want, "{name}");
         let closed = renderer.method().uses_closed_form(&renderer.spacetime);
-        assert_eq!(closed, kerr && !formula, "{name}");
+        assert_eq!(closed, kerr && !sampled, "{name}");
         analytic += closed as usize;
-        if name == "interstellar" || name == "kerr-6000k" {
-            assert!(
-                renderer.method().uses_closed_form(&renderer.spacetime),
-                "{name}"
-            );
-        }
     }
-    assert!(analytic >= 15, "{analytic} presets in closed form");
+    assert!(analytic >= 1, "{analytic} presets in closed form");
+    // The default scene with a thin disk (the thin-disk benchmark) is followed in closed
+    // form; with its volume disk it is integrated.
+    let text = scene::presets::find("interstellar").unwrap();
+    let thin = ["disk.model=thin".to_string()];
+    let renderer = Renderer::new(&Scene::from_toml_with_overrides(text, "t", &thin).unwrap());
+    let renderer = renderer.unwrap();
+    assert!(renderer.method().uses_closed_form(&renderer.spacetime));
 }
