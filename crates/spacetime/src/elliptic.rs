@@ -247,18 +247,14 @@ fn jacobi_reduced(u: f64, p: &Parameter) -> (f64, f64, f64) {
         n += 1;
     }
     let mut phi = (1u64 << n) as f64 * a[n] * u;
-    let mut prev = phi;
     for j in (1..=n).rev() {
-        prev = phi;
         phi = 0.5 * (phi + (c[j] / a[j] * phi.sin()).clamp(-1.0, 1.0).asin());
     }
     let (s, cphi) = phi.sin_cos();
-    // dn = cos φ₀ / cos(φ₁ − φ₀) (A&S 16.4.3), or √(1 − m sn²) without the levels.
-    let dn = if n > 0 {
-        cphi / (prev - phi).cos()
-    } else {
-        (1.0 - p.m * s * s).sqrt()
-    };
+    // dn = √(1 − m sn²) = √(m_c + m cn²): both terms ≥ 0, so no cancellation where dn is
+    // small (m → 1 near u = K, which the imaginary-modulus map of m ≪ 0 reaches; there
+    // A&S 16.4.3's cos φ₀/cos(φ₁ − φ₀) lost 10⁻¹² relative, and sn = √(1 − μ) sd with it).
+    let dn = (p.mc + p.m * cphi * cphi).sqrt();
     (s, cphi, dn)
 }
 
@@ -437,6 +433,41 @@ mod tests {
         }
     }
 
+    /// Across the quarter period of a strongly negative parameter, where the
+    /// imaginary-modulus map's dn(v|μ) is small (rays with η ≪ a² have m_θ ≪ 0): against
+    /// mpmath's `ellipfun` at 40 digits.
+    #[test]
+    fn jacobi_at_a_strongly_negative_parameter_matches_mpmath() {
+        let p = Parameter::new(-300.0);
+        let k = p.k();
+        for (u, want) in [
+            (
+                0.735,
+                [
+                    -0.999_708_752_168_359_1,
+                    0.024_133_189_552_614_74,
+                    17.344_315_401_554_63,
+                ],
+            ),
+            (
+                0.73,
+                [
+                    -0.998_043_251_033_426,
+                    -0.062_527_346_550_368_27,
+                    17.315_516_142_466_3,
+                ],
+            ),
+        ] {
+            let j = jacobi(u, &p, k);
+            for (got, w) in [j.sn, j.cn, j.dn].iter().zip(want) {
+                assert!(
+                    (got - w).abs() < 1e-14 * w.abs().max(1.0),
+                    "u {u}: {got} vs {w}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn series_and_addition_agree_with_the_agm() {
         let mut worst: f64 = 0.0;
@@ -464,17 +495,14 @@ mod tests {
                 }
             }
             // The reference is the AGM at arguments up to 3.2 K + 4 reach, itself good to
-            // about 10⁻¹³ there after the argument reduction and the imaginary-modulus map
-            // (at m = −300 it strays to 8 × 10⁻¹¹ near u = 0.73, where mpmath at 40 digits
-            // puts the addition theorem's result within 3 × 10⁻¹⁴: that m is checked from
-            // u = 0 only, below, where the series with up to three doublings, each of which
-            // at most doubles an error, is within 10⁻¹³).
-            if m > -100.0 {
-                assert!(
-                    moved_worst < 3e-13,
-                    "m {m}: moved by the addition theorem {moved_worst:e}"
-                );
-            }
+            // a few units of 10⁻¹⁵ there (for m = −300, across the quarter period where
+            // the imaginary-modulus map's dn is small, within 2.8 × 10⁻¹⁵ of mpmath at 40
+            // digits); from u = 0, below, the series with up to three doublings, each of
+            // which at most doubles an error.
+            assert!(
+                moved_worst < 1e-13,
+                "m {m}: moved by the addition theorem {moved_worst:e}"
+            );
             for i in 0..=80 {
                 let h = i as f64 / 10.0 * series.reach;
                 let moved = series.step([0.0, 1.0, 1.0], h).unwrap();
