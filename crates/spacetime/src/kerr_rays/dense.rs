@@ -27,7 +27,7 @@
 //!   emitters' samples), and an exact point, which has none of its own then, takes the
 //!   last one's plus one Hermite step. Measured over 800 chains sampled like a volume
 //!   (affine steps of 0.05 to 2 M, at most r/20): r within 1.4 × 10⁻¹² relative and cos θ
-//!   within 3.7 × 10⁻¹¹ of the exact points, φ̃ within 10⁻⁹ rad (1.3 × 10⁻⁸ on a chain
+//!   within 3.9 × 10⁻¹⁵ of the exact points, φ̃ within 10⁻⁹ rad (1.3 × 10⁻⁸ on a chain
 //!   that ends near the horizon, at r = 1.9 M), t̄ within 1.9 × 10⁻¹², the affine
 //!   parameter 6 × 10⁻¹⁰ relative.
 //!
@@ -562,9 +562,9 @@ mod tests {
             }
         }
         eprintln!("chained {chained}, exact {exact}; worst r {:e}, cos θ {:e}, φ̃ {:e}, t̄ {:e}, affine {:e}", worst[0], worst[1], worst[2], worst[3], worst[4]);
-        // Measured: r 1.4 × 10⁻¹², cos θ 3.7 × 10⁻¹¹, φ̃ 1.3 × 10⁻⁸ (a chain ending near the
+        // Measured: r 1.4 × 10⁻¹², cos θ 3.9 × 10⁻¹⁵, φ̃ 1.3 × 10⁻⁸ (a chain ending near the
         // horizon, r = 1.9 M; 10⁻⁹ elsewhere), t̄ 1.9 × 10⁻¹², the affine parameter 6 × 10⁻¹⁰.
-        assert!(worst[0] < 1e-11 && worst[1] < 1e-10, "r, cos θ: {worst:?}");
+        assert!(worst[0] < 1e-11 && worst[1] < 1e-13, "r, cos θ: {worst:?}");
         assert!(
             worst[2] < 3e-8 && worst[3] < 1e-11 && worst[4] < 3e-9,
             "φ̃, t̄, affine: {worst:?}"
