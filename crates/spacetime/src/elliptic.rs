@@ -364,10 +364,6 @@ impl JacobiSeries {
         }
     }
 
-    pub fn m(&self) -> f64 {
-        self.m
-    }
-
     /// [sn, cn, dn](u|m) for |u| ≤ [`Self::reach`].
     pub fn eval(&self, u: f64) -> [f64; 3] {
         let u2 = u * u;

@@ -63,7 +63,7 @@ pub struct Dense {
     series: Option<(JacobiSeries, JacobiSeries)>,
     with_time: bool,
     last: Option<Link>,
-    /// Points from the chain and exact points, for the benchmarks.
+    /// Points from the chain and exact points (counted for the tests).
     pub chained: u64,
     pub exact: u64,
 }
@@ -72,43 +72,31 @@ pub struct Dense {
 #[derive(Clone, Copy, Debug)]
 struct Link {
     s: f64,
-    radial: [f64; 3],
-    polar: [f64; 3],
+    knot: Knot,
     point: Point,
-    /// The rates and their first and second derivatives in s.
-    rate: Rates,
     since_exact: u32,
 }
 
-/// [φ̃, t̄, affine] rates f and f′, f″ (the last two entries 0 without time).
+/// [φ̃, t̄, affine] rates f and f′, f″ (the t̄ entries 0 without time).
 type Rates = [[f64; 3]; 3];
 
-/// A point of a chained step: its phases, r, θ and rates.
+/// What a step of the chain needs at each of its ends: [sn, cn, dn] of the radial and
+/// the polar phase, and the rates there.
 #[derive(Clone, Copy, Debug)]
 struct Knot {
     radial: [f64; 3],
     polar: [f64; 3],
+    rate: Rates,
+}
+
+/// r, dr/ds and θ (cos, sin, dθ/ds) at a chained point.
+#[derive(Clone, Copy, Debug)]
+struct Geometry {
     r: f64,
     dr: f64,
     cos_theta: f64,
     sin_theta: f64,
     dtheta: f64,
-    rate: Rates,
-}
-
-impl Knot {
-    fn of(radial: [f64; 3], polar: [f64; 3], p: &Point, rate: Rates) -> Knot {
-        Knot {
-            radial,
-            polar,
-            r: p.r,
-            dr: p.dr,
-            cos_theta: p.cos_theta,
-            sin_theta: p.sin_theta,
-            dtheta: p.dtheta,
-            rate,
-        }
-    }
 }
 
 impl KerrRay {
@@ -160,47 +148,35 @@ impl KerrRay {
         if !dense.with_time {
             // A positional point has no affine parameter of its own: it is the last one's
             // plus the Hermite rule's step (affine′ = Σ/E is smooth; the emitters weigh
-            // their samples by it).
-            let end = Knot::of(radial, polar, &point, rate);
-            let (from, affine0, s0) = match &dense.last {
-                Some(last) => (
-                    Knot::of(last.radial, last.polar, &last.point, last.rate),
-                    last.point.affine,
-                    last.s,
-                ),
-                None => (self.launch_knot(), 0.0, 0.0),
+            // their samples by it). In one step: an exact point follows a long jump
+            // between events, the first point of a ray, or a step the chain could not
+            // take; the first two are where the observer found nothing to sample, the
+            // last are short.
+            let (affine0, rate0, s0) = match &dense.last {
+                Some(last) => (last.point.affine, last.knot.rate[2], last.s),
+                None => (0.0, self.launch_rates()[2], 0.0),
             };
-            // In one step: an exact point follows a long jump between events, the first
-            // point of a ray, or a step the chain could not take; the first two are where
-            // the observer found nothing to sample, the last are short.
-            point.affine = affine0 + hermite5(from.rate[2], end.rate[2], s - s0).0;
+            point.affine = affine0 + hermite5(rate0, rate[2], s - s0).0;
         }
         dense.last = Some(Link {
             s,
-            radial,
-            polar,
+            knot: Knot {
+                radial,
+                polar,
+                rate,
+            },
             point,
-            rate,
             since_exact: 0,
         });
         point
     }
 
-    /// The launch (s = 0) as a knot without time: two Jacobi evaluations, no elliptic
+    /// The rates at the launch (s = 0) without time: two Jacobi evaluations, no elliptic
     /// integral.
-    fn launch_knot(&self) -> Knot {
-        let (r, dr, polar, cos_theta, sin_theta, radial) = self.radius_and_polar(0.0);
-        let (_, _, dc, dtheta) = self.polar_from([polar.sn, polar.cn, polar.dn]);
-        Knot {
-            radial: [radial.sn, radial.cn, radial.dn],
-            polar: [polar.sn, polar.cn, polar.dn],
-            r,
-            dr,
-            cos_theta,
-            sin_theta,
-            dtheta,
-            rate: self.rates_at(r, dr, cos_theta, dc, false),
-        }
+    fn launch_rates(&self) -> Rates {
+        let (r, dr, polar, cos_theta, _, _) = self.radius_and_polar(0.0);
+        let (_, _, dc, _) = self.polar_from([polar.sn, polar.cn, polar.dn]);
+        self.rates_at(r, dr, cos_theta, dc, false)
     }
 
     /// The Maclaurin series of the radial and the polar phase.
@@ -219,9 +195,15 @@ impl KerrRay {
         }
         let h = s - last.s;
         let series = dense.series.as_ref()?;
-        let end = self.knot(series, last.radial, last.polar, h, dense.with_time)?;
+        let (end, geometry) = self.knot(series, &last.knot, h, dense.with_time)?;
+        let Geometry {
+            r,
+            dr,
+            cos_theta,
+            sin_theta: st,
+            dtheta,
+        } = geometry;
         let p0 = &last.point;
-        let (r, st) = (end.r, end.sin_theta);
         // Neither near the horizon (the rates go as 1/Δ) nor near the axis (1/sin²θ) may
         // a step cover much of the distance to them.
         let near = (r.min(p0.r) - self.r_plus).max(0.0);
@@ -233,87 +215,84 @@ impl KerrRay {
         if !(d_r <= 0.5 * near && d_sin2 <= 0.5 * sin2) {
             return None;
         }
-        let start = Knot::of(last.radial, last.polar, p0, last.rate);
-        // Without time the affine parameter rides along, checked only through φ̃'s
-        // halvings: it weighs the emitters' samples and needs no more (checking its own
-        // difference at 10⁻⁸ per unit would halve half the steps again).
-        let used: &[usize] = if dense.with_time { &[0, 1, 2] } else { &[0] };
-        let step = self.hermite(series, &start, &end, h, (dense.with_time, used), 0)?;
+        let step = self.hermite(series, &last.knot, &end, h, dense.with_time, 0)?;
         let point = Point {
             r,
-            theta: end.cos_theta.clamp(-1.0, 1.0).acos(),
+            theta: cos_theta.clamp(-1.0, 1.0).acos(),
             phi: p0.phi + step[0],
-            t: if dense.with_time {
-                p0.t + step[1]
-            } else {
-                p0.t
-            },
+            t: p0.t + step[1],
             affine: p0.affine + step[2],
-            dr: end.dr,
-            dtheta: end.dtheta,
-            cos_theta: end.cos_theta,
+            dr,
+            dtheta,
+            cos_theta,
             sin_theta: st,
         };
         Some(Link {
             s,
-            radial: end.radial,
-            polar: end.polar,
+            knot: end,
             point,
-            rate: end.rate,
             since_exact: last.since_exact + 1,
         })
     }
 
-    /// The point h (in s) after one with phases `radial`, `polar`: its phases by the
-    /// addition theorem, its r, θ and rates; `None` beyond the series' reach.
+    /// The point h (in s) after the knot `from`: its phases by the addition theorem, its
+    /// rates, and r, θ there; `None` beyond the series' reach.
     fn knot(
         &self,
         series: &(JacobiSeries, JacobiSeries),
-        radial: [f64; 3],
-        polar: [f64; 3],
+        from: &Knot,
         h: f64,
         with_time: bool,
-    ) -> Option<Knot> {
-        let radial = series.0.step(radial, self.c * h)?;
-        let polar = series.1.step(polar, self.omega * h)?;
+    ) -> Option<(Knot, Geometry)> {
+        let radial = series.0.step(from.radial, self.c * h)?;
+        let polar = series.1.step(from.polar, self.omega * h)?;
         let (r, dr) = self.radius_from(radial);
         let (cos_theta, sin_theta, dc, dtheta) = self.polar_from(polar);
-        Some(Knot {
-            radial,
-            polar,
+        let rate = self.rates_at(r, dr, cos_theta, dc, with_time);
+        let geometry = Geometry {
             r,
             dr,
             cos_theta,
             sin_theta,
             dtheta,
-            rate: self.rates_at(r, dr, cos_theta, dc, with_time),
-        })
+        };
+        Some((
+            Knot {
+                radial,
+                polar,
+                rate,
+            },
+            geometry,
+        ))
     }
 
-    /// The increments of [φ̃, t̄, affine] (those in `used` checked, the affine parameter's
-    /// always computed; the knots' rates `with_time` or not) from `a` to `b`, h apart, by
-    /// the degree-5 Hermite
-    /// rule where its difference from the degree-3 rule is within [`DIFFERENCE_LIMIT`];
-    /// else the two halves, each so (a point in the middle costs one more [`Self::knot`]),
-    /// down to [`MAX_HALVINGS`] levels.
+    /// The increments of [φ̃, t̄, affine] from `a` to `b`, h apart, by the degree-5 Hermite
+    /// rule where its difference from the degree-3 rule is within [`DIFFERENCE_LIMIT`]
+    /// (for φ̃, and for t̄ and the affine parameter `with_time`; without time the affine
+    /// parameter rides along on φ̃'s halvings: it weighs the emitters' samples and needs
+    /// no more, and checking its own difference at 10⁻⁸ per unit would halve half the
+    /// steps again); else the two halves, each so (a point in the middle costs one more
+    /// [`Self::knot`]), down to [`MAX_HALVINGS`] levels.
     fn hermite(
         &self,
         series: &(JacobiSeries, JacobiSeries),
         a: &Knot,
         b: &Knot,
         h: f64,
-        (with_time, used): (bool, &[usize]),
+        with_time: bool,
         depth: u32,
     ) -> Option<[f64; 3]> {
+        let checked = if with_time { 3 } else { 1 };
         let mut step = [0.0; 3];
         let mut fine = true;
-        step[2] = hermite5(a.rate[2], b.rate[2], h).0;
-        for &i in used {
+        for (i, step) in step.iter_mut().enumerate() {
             let (increment, difference) = hermite5(a.rate[i], b.rate[i], h);
             // Absolute for φ̃ (whose steps are below a radian), relative beyond a unit
             // step (t̄ and the affine parameter grow by up to r² per unit of s).
-            fine &= difference.abs() <= DIFFERENCE_LIMIT * increment.abs().max(1.0);
-            step[i] = increment;
+            if i < checked {
+                fine &= difference.abs() <= DIFFERENCE_LIMIT * increment.abs().max(1.0);
+            }
+            *step = increment;
         }
         if fine {
             return Some(step);
@@ -321,9 +300,9 @@ impl KerrRay {
         if depth >= MAX_HALVINGS {
             return None;
         }
-        let mid = self.knot(series, a.radial, a.polar, 0.5 * h, with_time)?;
-        let first = self.hermite(series, a, &mid, 0.5 * h, (with_time, used), depth + 1)?;
-        let second = self.hermite(series, &mid, b, 0.5 * h, (with_time, used), depth + 1)?;
+        let (mid, _) = self.knot(series, a, 0.5 * h, with_time)?;
+        let first = self.hermite(series, a, &mid, 0.5 * h, with_time, depth + 1)?;
+        let second = self.hermite(series, &mid, b, 0.5 * h, with_time, depth + 1)?;
         Some(std::array::from_fn(|i| first[i] + second[i]))
     }
 

@@ -426,21 +426,12 @@ impl KerrRay {
     /// The point at Mino time s without t and the affine parameter (left at the launch's
     /// t and 0): position and momentum only, at a third of the cost (no E, D or Π(n)).
     pub fn point_positional(&self, s: f64) -> Point {
-        self.point_positional_from(s, None).0
+        self.point_positional_with_phases(s, None).0
     }
 
     /// [`Self::point_positional`] reusing the radial quadrature of cases 3, 4 from an
-    /// earlier point (see [`Self::point_from`]).
-    pub fn point_positional_from(
-        &self,
-        s: f64,
-        base: Option<RadialBase>,
-    ) -> (Point, Option<RadialBase>) {
-        let (p, b, _, _) = self.point_positional_with_phases(s, base);
-        (p, b)
-    }
-
-    /// [`Self::point_positional_from`] with [sn, cn, dn] of the radial and the polar phase.
+    /// earlier point (see [`Self::point_from`]), with [sn, cn, dn] of the radial and the
+    /// polar phase at s.
     pub(super) fn point_positional_with_phases(
         &self,
         s: f64,
