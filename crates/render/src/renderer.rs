@@ -261,18 +261,16 @@ impl Renderer {
         let sky_effects = [fx.color_shift, fx.beaming, fx.gravitational_redshift];
         let strata = crate::adaptive::strata_of(scene.image.spp);
         let refinement = Refinement::of(scene);
-        // `auto` follows Kerr rays in closed form where that is the faster way: when only
-        // a ray's crossings of the plane and its end matter (a thin disk, the sky: 5× the
-        // integrator's speed). Gas sampled along the ray (the volume disk, `[formula]`,
-        // orbitals) needs a dense state every sampling step; chained from the one before
-        // (`kerr_rays::dense`) those cost what integrator steps do, and the volume
-        // presets render at 0.93–1.05× the integrator's speed in closed form
-        // (docs/BENCHMARKS.md, 2026-12-23) — not faster, so there `auto` integrates.
+        // `auto` follows Kerr rays in closed form: where only a ray's crossings of the
+        // plane and its end matter (a thin disk, the sky) at 5× the integrator's speed,
+        // and through the volume disk at 1.1–1.6× (docs/BENCHMARKS.md, 2026-12-23: the
+        // ray jumps to the gas's band about the plane and within it takes chords as long
+        // as their straightness allows, `StepObserver::closed_form_band`). The `[formula]`
+        // plasma samples on the integrator's steps, and an orbital (flat space in every
+        // preset) asks for states everywhere: there `auto` integrates.
         // `integrator.method = "analytic"` asks for the closed form anyway.
         let mut method = scene.integrator.method.method();
-        let sampled =
-            emitters.volume.is_some() || emitters.formula.is_some() || emitters.orbital.is_some();
-        if method == Method::Auto && sampled {
+        if method == Method::Auto && (emitters.formula.is_some() || emitters.orbital.is_some()) {
             method = Method::Numerical;
         }
         if method == Method::Analytic && emitters.formula.is_some() {

@@ -242,6 +242,10 @@ impl StepObserver for Recorder<'_> {
         self.inner.closed_form()
     }
 
+    fn closed_form_band(&self) -> Option<f64> {
+        self.inner.closed_form_band()
+    }
+
     fn accept(&mut self, from: &RayState, to: &RayState, dlambda: f64) -> bool {
         let Some(disk) = &self.inner.emitters.volume else {
             return true;

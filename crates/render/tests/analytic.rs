@@ -91,36 +91,39 @@ fn analytic_is_refused_with_the_formula_plasma_and_auto_integrates_it() {
     );
 }
 
-/// `auto` follows a Kerr preset in closed form exactly where only the plane's crossings
-/// and the ray's end matter (a thin disk, the sky); with gas sampled along the ray (the
-/// volume disk, `[formula]`, orbitals), where the closed form is not faster, and outside
-/// Kerr it integrates.
+/// `auto` follows every Kerr preset in closed form — the thin disk, the sky and the
+/// volume disk —; with gas sampled on the integrator's steps (`[formula]`) or everywhere
+/// (orbitals), and outside Kerr, it integrates.
 #[test]
 fn auto_takes_the_closed_form_where_it_is_faster() {
     use spacetime::kerr_rays::Method;
-    let mut analytic = 0;
+    let (mut analytic, mut volume) = (0, 0);
     for &(name, text) in scene::presets::PRESETS {
         let scene = Scene::from_toml_with_overrides(text, name, &[]).unwrap();
         let renderer = Renderer::new(&scene).unwrap();
         let kerr = spacetime::kerr_rays::applies(&renderer.spacetime);
         let e = &renderer.emitters;
-        let sampled = e.volume.is_some() || e.formula.is_some() || e.orbital.is_some();
-        let want = if sampled {
+        let integrated = e.formula.is_some() || e.orbital.is_some();
+        let want = if integrated {
             Method::Numerical
         } else {
             Method::Auto
         };
         assert_eq!(renderer.method(), want, "{name}");
         let closed = renderer.method().uses_closed_form(&renderer.spacetime);
-        assert_eq!(closed, kerr && !sampled, "{name}");
+        assert_eq!(closed, kerr && !integrated, "{name}");
         analytic += closed as usize;
+        volume += (closed && e.volume.is_some()) as usize;
     }
-    assert!(analytic >= 1, "{analytic} presets in closed form");
-    // The default scene with a thin disk (the thin-disk benchmark) is followed in closed
-    // form; with its volume disk it is integrated.
+    assert!(
+        analytic >= 10 && volume >= 8,
+        "{analytic} presets in closed form, {volume} with a volume"
+    );
+    // The default scene, volume or thin, is followed in closed form.
     let text = scene::presets::find("interstellar").unwrap();
-    let thin = ["disk.model=thin".to_string()];
-    let renderer = Renderer::new(&Scene::from_toml_with_overrides(text, "t", &thin).unwrap());
-    let renderer = renderer.unwrap();
-    assert!(renderer.method().uses_closed_form(&renderer.spacetime));
+    for o in [vec![], vec!["disk.model=thin".to_string()]] {
+        let renderer = Renderer::new(&Scene::from_toml_with_overrides(text, "t", &o).unwrap());
+        let renderer = renderer.unwrap();
+        assert!(renderer.method().uses_closed_form(&renderer.spacetime));
+    }
 }

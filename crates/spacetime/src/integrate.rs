@@ -225,6 +225,17 @@ pub trait StepObserver {
     fn closed_form(&mut self) -> f64 {
         f64::INFINITY
     }
+    /// For a closed-form driver: `Some(c)` when, within the radius of
+    /// [`StepObserver::closed_form`], everything the observer samples lies in the polar
+    /// band |cos θ| ≤ c (Boyer–Lindquist θ): a chord whose ends and the ray between them
+    /// lie outside the band adds nothing in [`StepObserver::accept`], and the caps of
+    /// `max_step` there only bring the ray to the band. The driver then takes the ray
+    /// from its first state outside the band straight to its next entry (or the next
+    /// event: the radius, the end), exactly, with no `accept` for that stretch. The
+    /// default, `None`, asks for states everywhere within the radius.
+    fn closed_form_band(&self) -> Option<f64> {
+        None
+    }
     /// Whether the observer reads the states' coordinate time t (light-travel time).
     /// Without it a closed-form ray leaves t at the launch's, and its exact points (where
     /// the dense states cannot be chained) cost half as much; `dlambda` is the Hermite

@@ -59,6 +59,10 @@ impl GasShift {
     }
 }
 
+/// The largest distance, as a fraction of the scale height H, of a closed-form ray from
+/// the chords its volume samples lie on (see `PixelObserver::max_step`).
+const CHORD_SAG: f64 = 0.01;
+
 /// Follows one backward ray: accumulates emission, limits steps inside emitters.
 pub struct PixelObserver<'a> {
     pub emitters: &'a Emitters,
@@ -74,7 +78,8 @@ pub struct PixelObserver<'a> {
     /// The `[formula]` plasma's last sampled step end (its Hermite interpolant's data).
     pub formula_end: Option<crate::formula::StepEnd>,
     /// The ray is followed in closed form (`StepObserver::closed_form`): the thin disk's
-    /// crossing needs no short steps near the plane.
+    /// crossing needs no short steps near the plane, and the volume's chords need only be
+    /// straight (`max_step`).
     pub closed_form: bool,
 }
 
@@ -148,7 +153,7 @@ impl<'a> PixelObserver<'a> {
         }
         let z = pos[3];
         let (smooth, profile) = disk.smooth_density(r, z);
-        if smooth * disk.max_turbulence() < 1e-7 {
+        if smooth * disk.max_turbulence() < super::volume::GAS_CUT {
             return None;
         }
         let omega = self.emitters.motion.omega(self.spacetime, r);
@@ -287,7 +292,20 @@ impl StepObserver for PixelObserver<'_> {
                 // over it (8H thick); inside, steps of 2H are sampled along the chord every
                 // H/4 in `accept`, which resolves the vertical profile and the noise.
                 let c = self.emitters.coarseness;
-                let step = if dz <= 0.0 {
+                let step = if self.closed_form {
+                    // Exact states, and none outside the band the gas fills (the driver
+                    // jumps there, `closed_form_band`): the chords need only be straight
+                    // enough. A chord of length L on a path of curvature κ strays from it
+                    // by at most L²κ/8, and for light κ ≤ 3M/r² (the orbit equation
+                    // u″ + u = 3Mu², u = 1/r: κ = 3Mu⁵/(u² + u′²)^{3/2}). L² = 8 ε H r²/3M
+                    // keeps that within ε H, the integrator's own at the inner edge with
+                    // its 2H steps, and longer chords farther out (4H at r = 10 M for H/r = 0.015).
+                    let m = self.spacetime.scale();
+                    (8.0 * CHORD_SAG * h * rr * rr / (3.0 * m))
+                        .sqrt()
+                        .max(2.0 * h)
+                        * c
+                } else if dz <= 0.0 {
                     2.0 * h * c
                 } else if c > 1.0 {
                     // Preview: the same 2H of entry, but measured vertically along the
@@ -331,16 +349,29 @@ impl StepObserver for PixelObserver<'_> {
 
     fn closed_form(&mut self) -> f64 {
         self.closed_form = true;
-        // The volume's caps apply within |x| < 1.2 r_max + 1 (|x| ≥ r, the BL radius);
-        // the orbital's are finite everywhere; the thin disk needs its crossings only.
+        // The volume's gas lies within the Boyer–Lindquist r_max (`sample_volume`), which
+        // the closed form knows exactly (its caps in `max_step`, on |x| ≥ r, reach on to
+        // 1.2 r_max + 1 for the integrator); 1 % beyond it the ray's state at that radius
+        // sees none. The orbital's caps are finite everywhere; the thin disk needs its
+        // crossings only.
         let mut sampled: f64 = 0.0;
         if let Some(disk) = &self.emitters.volume {
-            sampled = sampled.max(1.2 * disk.r_max() + 1.0);
+            sampled = sampled.max(1.01 * disk.r_max());
         }
         if self.emitters.orbital.is_some() {
             sampled = f64::INFINITY;
         }
         sampled
+    }
+
+    fn closed_form_band(&self) -> Option<f64> {
+        // The volume's gas lies within |z| ≤ c r (`VolumeDisk::polar_band`); a thin disk,
+        // the plasma or an orbital beside it would need states elsewhere.
+        let e = self.emitters;
+        if e.thin.is_some() || e.formula.is_some() || e.orbital.is_some() {
+            return None;
+        }
+        e.volume.as_ref().map(|v| v.polar_band())
     }
 
     fn crossings_only(&self) -> Option<std::ops::RangeInclusive<f64>> {
@@ -458,5 +489,131 @@ mod tests {
             let g = gas_redshift(&st, &motion, &[0.0, r, 0.0, 0.0], &k, 1.0, r, 1.0).unwrap();
             assert!((g - expected).abs() < 1e-6, "λ = {lambda}: {g}");
         }
+    }
+
+    /// Records the chords a closed-form ray hands its pixel observer.
+    struct Chords<'a> {
+        inner: PixelObserver<'a>,
+        chords: Vec<(RayState, RayState, f64)>,
+    }
+
+    impl StepObserver for Chords<'_> {
+        fn max_step(&mut self, state: &RayState, velocity: &Vec4) -> f64 {
+            self.inner.max_step(state, velocity)
+        }
+        fn closed_form(&mut self) -> f64 {
+            self.inner.closed_form()
+        }
+        fn closed_form_band(&self) -> Option<f64> {
+            self.inner.closed_form_band()
+        }
+        fn needs_time(&self) -> bool {
+            self.inner.needs_time()
+        }
+        fn accept(&mut self, from: &RayState, to: &RayState, dlambda: f64) -> bool {
+            self.chords.push((*from, *to, dlambda));
+            self.inner.accept(from, to, dlambda)
+        }
+    }
+
+    /// The ray's own path from a state, every `step` of affine parameter up to `length`.
+    struct Path {
+        step: f64,
+        length: f64,
+        travelled: f64,
+        points: Vec<Vec4>,
+    }
+
+    impl StepObserver for Path {
+        fn max_step(&mut self, _: &RayState, _: &Vec4) -> f64 {
+            self.step
+        }
+        fn accept(&mut self, _: &RayState, to: &RayState, dlambda: f64) -> bool {
+            self.travelled += dlambda;
+            if self.travelled <= self.length * (1.0 + 1e-9) {
+                self.points.push(to.pos);
+            }
+            self.travelled < self.length
+        }
+    }
+
+    /// In closed form the volume's chords between states are not the integrator's 2H but
+    /// as long as keeps the straight chord within 1 % of H of the curved ray (κ ≤ 3M/r²,
+    /// `PixelObserver::max_step`). Checked on the default scene's rays: every chord with
+    /// both ends in the gas (r_in ≤ r ≤ r_max, |z| ≤ 6H) against the ray integrated from
+    /// its start at tolerance 10⁻¹² — the largest distance of the path from the chord's
+    /// line is at most 1.2 % of H at the chord's middle, and chords reach beyond 3H.
+    #[test]
+    fn closed_form_chords_stay_within_a_hundredth_of_the_scale_height() {
+        use crate::Renderer;
+        use spacetime::kerr_rays::{trace_with, Method};
+        let text = scene::presets::find("interstellar").unwrap();
+        let o = ["image.width=64".to_string(), "image.height=36".to_string()];
+        let scene = scene::Scene::from_toml_with_overrides(text, "t", &o).unwrap();
+        let renderer = Renderer::new(&scene).unwrap();
+        let disk = renderer.emitters.volume.as_ref().unwrap();
+        let tight = spacetime::TraceOptions {
+            tolerance: 1e-12,
+            ..Default::default()
+        };
+        let (mut checked, mut worst, mut longest) = (0, 0.0f64, 0.0f64);
+        let mut stats = crate::Stats::default();
+        for y in (0..36).step_by(3) {
+            let launch = renderer.launch_row(y, 1, &mut stats);
+            for start in launch.starts.iter().step_by(2) {
+                let mut obs = Chords {
+                    inner: renderer.pixel_observer(start),
+                    chords: Vec::new(),
+                };
+                let (_, closed) = trace_with(
+                    Method::Analytic,
+                    &renderer.spacetime,
+                    *start,
+                    renderer.options(),
+                    &mut obs,
+                );
+                assert!(closed);
+                for (from, to, dl) in obs.chords {
+                    let r = |x: &RayState| renderer.spacetime.radius(&x.pos, 1.0);
+                    let (ra, rb) = (r(&from), r(&to));
+                    let in_gas = |x: &RayState, r: f64| {
+                        r >= disk.r_in
+                            && r <= disk.r_max()
+                            && x.pos[3].abs() <= 6.0 * disk.height(r)
+                    };
+                    if !(in_gas(&from, ra) && in_gas(&to, rb)) {
+                        continue;
+                    }
+                    let mut path = Path {
+                        step: dl / 24.0,
+                        length: dl,
+                        travelled: 0.0,
+                        points: Vec::new(),
+                    };
+                    spacetime::trace(&renderer.spacetime, from, &tight, &mut path);
+                    let a = [from.pos[1], from.pos[2], from.pos[3]];
+                    let d = [to.pos[1] - a[0], to.pos[2] - a[1], to.pos[3] - a[2]];
+                    let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                    let u = d.map(|c| c / len);
+                    let mut far: f64 = 0.0;
+                    for q in &path.points {
+                        let v = [q[1] - a[0], q[2] - a[1], q[3] - a[2]];
+                        let along = v[0] * u[0] + v[1] * u[1] + v[2] * u[2];
+                        let off = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] - along * along)
+                            .max(0.0)
+                            .sqrt();
+                        far = far.max(off);
+                    }
+                    let h = disk.height(0.5 * (ra + rb));
+                    worst = worst.max(far / h);
+                    longest = longest.max(len / h);
+                    checked += 1;
+                }
+            }
+        }
+        println!("{checked} chords, farthest {worst:.4} H from the path, longest {longest:.2} H");
+        assert!(checked > 500, "{checked} chords in the gas");
+        assert!(worst <= 0.012, "a chord strays {worst} H from the ray");
+        assert!(longest > 3.0, "chords no longer than {longest} H");
     }
 }

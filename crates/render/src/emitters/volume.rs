@@ -37,7 +37,12 @@ pub struct VolumeDisk {
     pub light_travel_time: bool,
     /// `radial_exact` on RADIAL_CELLS + 1 radii.
     pub(super) table: Vec<[f64; 2]>,
+    /// The largest |z|/r at which a sample holds any gas ([`VolumeDisk::polar_band`]).
+    band: f64,
 }
+
+/// Smooth density × largest turbulence factor below which a sample holds no gas.
+pub(super) const GAS_CUT: f64 = 1e-7;
 
 /// Cells of the radial lookup table.
 const RADIAL_CELLS: usize = 4096;
@@ -200,8 +205,10 @@ impl VolumeDisk {
             rotate: d.rotate,
             light_travel_time: scene.effects.light_travel_time,
             table: Vec::new(),
+            band: 1.0,
         };
         disk.build_table();
+        disk.band = disk.gas_band();
         (disk, note)
     }
 
@@ -212,6 +219,32 @@ impl VolumeDisk {
         } else {
             self.thickness * r * (r / self.r_in).powf(self.flare)
         }
+    }
+
+    /// |cos θ| beyond which no sample holds gas: `sample_volume` drops a sample whose
+    /// smooth density times the largest turbulence factor is below [`GAS_CUT`], and at
+    /// radius r that is |z| > H(r) √(2 ln(ρ_r(r) T_max / GAS_CUT)) for the radial factor
+    /// ρ_r of the tabulated radii (z = r cos θ in Kerr–Schild coordinates). A closed-form
+    /// ray moves through the rest of the sphere it samples without states
+    /// (`StepObserver::closed_form_band`). Plus 2 % for the table's linear interpolation
+    /// between its radii.
+    pub(crate) fn polar_band(&self) -> f64 {
+        self.band
+    }
+
+    fn gas_band(&self) -> f64 {
+        let cells = self.table.len().max(2) - 1;
+        let turbulence = self.max_turbulence();
+        let mut band: f64 = 0.0;
+        for (i, [radial, _]) in self.table.iter().enumerate() {
+            let r = self.r_in + (self.r_max() - self.r_in) * i as f64 / cells as f64;
+            let peak = radial * turbulence / GAS_CUT;
+            if peak > 1.0 {
+                let z = self.height(r) * (2.0 * peak.ln()).sqrt();
+                band = band.max(z / r);
+            }
+        }
+        (1.02 * band).min(1.0)
     }
 
     /// Radial extent including the soft outer edge.
@@ -445,5 +478,46 @@ mod tests {
         let (flat, note) = VolumeDisk::new(&scene, &st);
         assert!(note.unwrap().contains("Shakura–Sunyaev"));
         assert!((flat.radial_exact(12.0)[1] - at_two).abs() < 1e-14);
+    }
+
+    /// The polar band holds every sample with gas: over the radii (the interpolated
+    /// radial factor, as samples see it) no point with |z| > c r has smooth density ×
+    /// largest turbulence at or above the cut, while within 0.9 c r some point does (the
+    /// band is not loose) — for the flaring test disk and for the default scene's
+    /// (c = 0.0932: H/r = 0.015 times 6.09 scale heights, where the density peaks, plus
+    /// 2 %).
+    #[test]
+    fn polar_band_holds_every_sample_with_gas() {
+        let text = scene::presets::find("interstellar").unwrap();
+        let default = Scene::from_toml_with_overrides(text, "t", &[]).unwrap();
+        let st = default.build_spacetime().unwrap();
+        for (name, d) in [
+            ("test disk", disk(TemperatureProfile::Uniform).0),
+            ("default", VolumeDisk::new(&default, &st).0),
+        ] {
+            let c = d.polar_band();
+            let t = d.max_turbulence();
+            let mut inside = false;
+            for i in 0..=2000 {
+                let r = d.r_in + (d.r_max() - d.r_in) * i as f64 / 2000.0;
+                for k in 0..=200 {
+                    let ct = k as f64 / 200.0;
+                    let z = r * ct;
+                    let gas = d.smooth_density(r, z).0 * t >= GAS_CUT;
+                    if ct > c {
+                        assert!(
+                            !gas,
+                            "{name}: gas at r = {r}, cos θ = {ct} beyond the band {c}"
+                        );
+                    } else if ct > 0.9 * c && gas {
+                        inside = true;
+                    }
+                }
+            }
+            assert!(inside, "{name}: no gas within 10 % of the band {c}");
+            if name == "default" {
+                assert!((c - 0.0932).abs() < 5e-4, "default band {c}");
+            }
+        }
     }
 }

@@ -36,6 +36,57 @@ pub fn applies(spacetime: &crate::Spacetime) -> bool {
 /// inside the radius it samples (see [`trace_closed_form`]).
 const CHORD_FRACTION: f64 = 0.05;
 
+/// Where a closed-form ray is within the polar band |cos θ| ≤ c of an observer
+/// (`StepObserver::closed_form_band`). With cos θ = √u₊ sn(X_θ|m_θ), X_θ = x₀ + ω s
+/// (GL20 eq. 38), |sn| has period 2K and rises from 0 at X_θ = 2jK (a crossing of the
+/// plane) to 1 at (2j + 1)K, so the band is the union of the phase intervals
+/// |X_θ − 2jK| ≤ X_c with X_c = F(arcsin(c/√u₊)|m_θ), each centred on a crossing.
+struct PolarBand {
+    x0: f64,
+    omega: f64,
+    /// 2K(m_θ): the period of |sn|.
+    period: f64,
+    x_c: f64,
+}
+
+impl PolarBand {
+    /// `None` where the ray never leaves the band (√u₊ ≤ c) or its polar motion is
+    /// degenerate.
+    fn new(ray: &KerrRay, c: f64) -> Option<PolarBand> {
+        let su = ray.u_plus.sqrt();
+        let period = 2.0 * ray.ak;
+        if !(c < su) || !(ray.omega > 0.0) || !period.is_finite() {
+            return None;
+        }
+        let v = c / su;
+        let x_c = elliptic::f(
+            &elliptic::Amplitude::from_sin_cos(v, (1.0 - v * v).sqrt()),
+            &ray.apar,
+        );
+        (x_c.is_finite() && x_c >= 0.0).then_some(PolarBand {
+            x0: ray.x0,
+            omega: ray.omega,
+            period,
+            x_c,
+        })
+    }
+
+    /// Whether Mino time s is in the band (to rounding of the phase: a state placed at
+    /// an entry is inside).
+    fn contains(&self, s: f64) -> bool {
+        let x = self.x0 + self.omega * s;
+        let from_crossing = x - self.period * (x / self.period).round();
+        from_crossing.abs() <= self.x_c + 1e-12 * (x.abs() + self.period)
+    }
+
+    /// The Mino time of the next entry into the band after s, for s outside it.
+    fn next_entry(&self, s: f64) -> f64 {
+        let x = self.x0 + self.omega * s;
+        let entry = self.period * ((x + self.x_c) / self.period).floor() + self.period - self.x_c;
+        (entry - self.x0) / self.omega
+    }
+}
+
 /// Follows `start` along its closed form, feeding `observer` the states a numerical
 /// integration would: the observer's `max_step` caps every step (converted from affine
 /// parameter to Mino time at the step's start) wherever it is finite. Where it is
@@ -46,7 +97,9 @@ const CHORD_FRACTION: f64 = 0.05;
 /// that the step into it straddles the plane and the one out of it does not (between
 /// two crossings with nothing else a midpoint is added) —, the crossings of that radius,
 /// and the end: the escape radius on the way out, or on the final plunge the larger of
-/// `capture_inside` and the horizon's margin (the integrator's rules). The states are
+/// `capture_inside` and the horizon's margin (the integrator's rules). Within the radius
+/// and outside the observer's polar band (`StepObserver::closed_form_band`), the ray
+/// goes from its first state there to its next entry with no chord. The states are
 /// exact points of the ray (position, covariant momentum, t̄); `dlambda` is the exact
 /// affine distance between them.
 pub fn trace_closed_form<O: crate::StepObserver>(
@@ -114,6 +167,9 @@ pub fn trace_closed_form<O: crate::StepObserver>(
         }
         events.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
+    let band = observer
+        .closed_form_band()
+        .and_then(|c| PolarBand::new(&ray, c));
     let mut result = RayResult::at_start(start, ray.r0, 0.0);
     let mut state = start;
     let mut s = 0.0;
@@ -130,6 +186,38 @@ pub fn trace_closed_form<O: crate::StepObserver>(
         x.pos[3].abs() <= 1e-9 * (x.pos[1].abs() + x.pos[2].abs() + x.pos[3].abs())
     };
     while s < s_stop {
+        while next_event < events.len() && events[next_event].0 <= s {
+            next_event += 1;
+        }
+        let (event, is_crossing) = events.get(next_event).copied().unwrap_or((s_stop, false));
+        // Outside the band within the sampled radius: nothing to see until the band's
+        // next entry, or the next event if that comes first (a crossing lies in the band).
+        let jump = match &band {
+            Some(b) if r <= sampled && !b.contains(s) => Some(b.next_entry(s)),
+            _ => None,
+        };
+        if let Some(entry) = jump {
+            let s_next = entry.min(event);
+            if s_next > s {
+                let p = ray.dense_point(&mut dense, s_next, &mut base);
+                let mut next = ray.state(kn, &p);
+                if is_crossing && event <= entry {
+                    let side = if p.dtheta < 0.0 { 1.0 } else { -1.0 };
+                    next.pos[3] = side * f64::MIN_POSITIVE;
+                    at_crossing = true;
+                } else {
+                    at_crossing = false;
+                }
+                result.steps += 1;
+                result.min_radius = result.min_radius.min(p.r);
+                state = next;
+                s = s_next;
+                r = p.r;
+                affine = p.affine;
+                sigma = p.r * p.r + ray.spin * ray.spin * p.cos_theta * p.cos_theta;
+                continue;
+            }
+        }
         let vel = kn.velocity(&state.pos, &state.p, 1.0);
         let mut cap = observer.max_step(&state, &vel);
         if r <= sampled {
@@ -148,10 +236,6 @@ pub fn trace_closed_form<O: crate::StepObserver>(
             };
             cap = cap.min(fraction * r / v.max(1e-300));
         }
-        while next_event < events.len() && events[next_event].0 <= s {
-            next_event += 1;
-        }
-        let (event, is_crossing) = events.get(next_event).copied().unwrap_or((s_stop, false));
         if next_event >= events.len() && !(cap < f64::INFINITY) && r > sampled {
             // Nothing left to see: the ray ends here, its fate known (the integrator's
             // end state would be at the escape radius or the capture radius).
@@ -334,4 +418,78 @@ pub fn trace_with<O: crate::StepObserver>(
         }
     }
     (crate::trace(spacetime, start, options, observer), false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::launch::{bardeen_ray, CameraPlacement};
+    use crate::Spacetime;
+
+    /// The band's intervals are where |cos θ| ≤ c along the ray (checked against exact
+    /// points at 400 Mino times per ray), and each next entry is a point with
+    /// |cos θ| = c on its way in.
+    #[test]
+    fn polar_band_holds_exactly_the_points_near_the_plane() {
+        let mut checked = 0;
+        let mut entries = 0;
+        for (i, spin) in [0.0, 0.5, 0.9, 0.998].into_iter().enumerate() {
+            let kn = KerrNewman {
+                mass: 1.0,
+                spin,
+                charge: 0.0,
+            };
+            let st = Spacetime::KerrNewman(kn);
+            for (j, inclination) in [0.2, 0.9, 1.3, 1.47, 1.55].into_iter().enumerate() {
+                let cam = CameraPlacement {
+                    distance: 40.0 + 10.0 * i as f64,
+                    inclination,
+                    azimuth: 0.3,
+                };
+                for k in 0..12 {
+                    let (al, be) = (-9.0 + 1.7 * k as f64, 6.0 - 1.1 * (k + j) as f64);
+                    let Ok(start) = bardeen_ray(&st, &cam, al, be) else {
+                        continue;
+                    };
+                    let Ok(ray) = KerrRay::new(&kn, &start) else {
+                        continue;
+                    };
+                    let c = 0.05 + 0.02 * k as f64;
+                    let Some(band) = PolarBand::new(&ray, c) else {
+                        // Never leaves the band: its largest |cos θ| is √u₊ ≤ c.
+                        assert!(ray.u_plus.sqrt() <= c, "spin {spin}, α {al}, β {be}");
+                        continue;
+                    };
+                    let s_end = ray.mino_end.min(40.0 / ray.omega);
+                    for n in 0..400 {
+                        let s = s_end * (n as f64 + 0.5) / 400.0;
+                        let ct = ray.point_positional(s).cos_theta;
+                        // Away from the band's edge (rounding of the phase) the two agree.
+                        if (ct.abs() - c).abs() > 1e-9 {
+                            assert_eq!(band.contains(s), ct.abs() <= c, "s {s}, cos θ {ct}, c {c}");
+                            checked += 1;
+                        }
+                        if !band.contains(s) {
+                            let e = band.next_entry(s);
+                            assert!(e > s, "entry {e} after {s}");
+                            let p = ray.point_positional(e);
+                            assert!(
+                                (p.cos_theta.abs() - c).abs() < 1e-10,
+                                "|cos θ| {} at entry, c {c}",
+                                p.cos_theta
+                            );
+                            assert!(band.contains(e), "the entry is in the band");
+                            let q = ray.point_positional(0.5 * (s + e));
+                            assert!(q.cos_theta.abs() > c - 1e-10, "no entry before the next");
+                            entries += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            checked > 50_000 && entries > 5_000,
+            "{checked} points, {entries} entries"
+        );
+    }
 }
