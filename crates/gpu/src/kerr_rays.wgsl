@@ -650,7 +650,9 @@ fn cf_escape_direction(ray: CfRay) -> vec3<f32> {
     var radial = 0.0;
     if (a != 0.0) {
         if (ray.turning) {
-            radial = cf_phi_piece(ray, ray.r4, ray.r0, true) + cf_phi_piece(ray, ray.r4, BIG, true);
+            // From the launch's signed piece P(Y₀) (cf_turning_piece) to P(∞) = ∫ from
+            // the turning point out: a launch already past it (Y₀ > 0) never goes down.
+            radial = cf_phi_piece(ray, ray.r4, BIG, true) - cf_turning_piece(ray);
         } else {
             radial = cf_phi_piece(ray, ray.r0, BIG, false);
         }
@@ -659,6 +661,230 @@ fn cf_escape_direction(ray: CfRay) -> vec3<f32> {
     let a_offset0 = a / d * log((ray.r0 - P.horizon) / (ray.r0 - P.inner_horizon));
     let phi = ray.phi0 - a_offset0 - radial + dphi_theta;
     return vec3<f32>(st * cos(phi), st * sin(phi), ct);
+}
+
+// ---------------------------------------------------------------------------------------
+// The volume disk in closed form (spacetime::kerr_rays::trace_closed_form with the pixel
+// observer's closed-form rules): exact states of the ray at Mino times s, each computed
+// from the launch (no chain: f32 errors do not pile up along a ray), handed to `accept`
+// as the integrator's steps are. Within the gas's radius the ray goes from band entry to
+// band exit of |cos θ| ≤ P.vol_band (the gas's polar band, VolumeDisk::polar_band) in
+// chords of L = max(2H, √(8 ε H r²/3M)), ε = 0.01 (the chord strays ≤ ε H from the
+// ray, κ ≤ 3M/r²); outside the band it jumps to the next entry. Light-travel time (t
+// along the ray) is not followed here: those scenes are integrated.
+
+// More states than any ray through the gas takes (the CPU's average is ~10): a ray that
+// needs them is handed to the integrator.
+const CF_MAX_STATES: u32 = 256u;
+
+struct CfState {
+    ok: bool,
+    x: vec3<f32>,
+    p: vec3<f32>,
+    r: f32,
+    // dr/ds, cos θ, d cos θ/ds.
+    dr: f32,
+    ct: f32,
+    dct: f32,
+}
+
+// For a ray with a turning point, the signed piece P(Y₀) = sign(Y₀) ∫ a(2Mr − aλ)/Δ ds
+// from the turning point to the launch (once per ray): the radial azimuth integral from
+// the launch to phase Y is P(Y) − P(Y₀), P(Y) = sign(Y) ∫ from r₄ to r(Y), which covers
+// a launch on the way in (Y₀ < 0) and one already on the way out (Y₀ > 0).
+fn cf_turning_piece(ray: CfRay) -> f32 {
+    if (P.spin != 0.0 && ray.turning) {
+        return sign(ray.y0) * cf_phi_piece(ray, ray.r4, ray.r0, true);
+    }
+    return 0.0;
+}
+
+// The ray's point at Mino time s: Kerr–Schild Cartesian position and covariant momentum
+// (`whole`: cf_turning_piece).
+// φ̃(s) = φ̃₀ − A(r₀) + A(r) − ∫a(2Mr − aλ)/Δ ds + Δφ_θ(s), A(r) = ∫a/Δ dr (as
+// cf_escape_direction at the end); the momentum k_BL = E(1, r′/Δ, θ′, −λ), its
+// spheroidal Kerr–Schild k_r = k_r,BL − (2MrE + a k_φ)/Δ, then Cartesian: with (u, v)
+// the (x, y) components turned by −φ̃, k_r = sin θ u + cos θ k_z,
+// k_θ = cos θ (r u + a v) − r sin θ k_z, k_φ = sin θ (r v − a u), solved in closed form
+// (the 2 × 2 determinant is −Σ/r).
+fn cf_state(ray: CfRay, s: f32, whole: f32) -> CfState {
+    var st: CfState;
+    st.ok = false;
+    let a = P.spin;
+    let mass = P.mass;
+    let rd = cf_radius(ray, s);
+    let r = rd.x;
+    let j = cf_jacobi(ray.x0 + ray.omega * s, ray.m_t, ray.mc_t, ray.k_t);
+    let su = sqrt(ray.u_plus);
+    let ct = su * j.sn;
+    let sin_t = sqrt(max(ray.one_minus_u + ray.u_plus * j.cn * j.cn, 0.0));
+    let dct = su * ray.omega * j.cn * j.dn;
+    if (!finite(r) || !(r > P.horizon) || !(sin_t > 1e-3)) {
+        return st;
+    }
+    var dphi_theta = 0.0;
+    if (ray.lambda != 0.0) {
+        let pi_s = cf_pi(ray.u_plus, j.am_sin, j.am_cos, ray.m_t, ray.mc_t)
+            + 2.0 * j.turns * ray.pi_c;
+        dphi_theta = -ray.lambda * (pi_s - ray.pi0) / ray.omega;
+    }
+    var radial = 0.0;
+    var offset = 0.0;
+    if (a != 0.0) {
+        if (ray.turning) {
+            let here = sign(ray.y0 + ray.c * s) * cf_phi_piece(ray, ray.r4, r, true);
+            radial = here - whole;
+        } else {
+            radial = cf_phi_piece(ray, min(r, ray.r0), max(r, ray.r0), false);
+        }
+        let d = P.horizon - P.inner_horizon;
+        offset = a / d * (log((r - P.horizon) / (r - P.inner_horizon))
+            - log((ray.r0 - P.horizon) / (ray.r0 - P.inner_horizon)));
+    }
+    let phi = ray.phi0 + offset - radial + dphi_theta;
+    let cp = cos(phi);
+    let sp = sin(phi);
+    st.x = vec3<f32>((r * cp - a * sp) * sin_t, (r * sp + a * cp) * sin_t, r * ct);
+    let e = ray.energy;
+    let delta = r * r - 2.0 * mass * r + a * a;
+    let k_phi = -e * ray.lambda;
+    let k_r = e * rd.y / delta - (2.0 * mass * r * e + a * k_phi) / delta;
+    let k_th = -e * dct / sin_t;
+    let sigma = r * r + a * a * ct * ct;
+    let q = k_th - a * ct * k_phi / (r * sin_t);
+    let u = r * (r * sin_t * k_r + ct * q) / sigma;
+    let kz = (ct * (r * r + a * a) * k_r - r * sin_t * q) / sigma;
+    let v = (k_phi / sin_t + a * u) / r;
+    st.p = vec3<f32>(cp * u - sp * v, sp * u + cp * v, kz);
+    st.r = r;
+    st.dr = rd.y;
+    st.ct = ct;
+    st.dct = dct;
+    st.ok = finite3(st.x) && finite3(st.p);
+    return st;
+}
+
+// The Mino time where the ray enters r ≤ r_in from outside, or −1 if it never does
+// (the phase at that radius on either branch, checked by the radius it gives).
+fn cf_entry_at_radius(ray: CfRay, r_in: f32) -> f32 {
+    var phases = vec2<f32>(BIG, BIG);
+    if (ray.form == CF_CASE_REAL) {
+        if (ray.turning && ray.r4 > r_in) {
+            return -1.0;
+        }
+        let f = cf_real_phase(ray, r_in);
+        phases = vec2<f32>(-f, f);
+    } else {
+        phases.x = cf_phase_at(ray, r_in);
+    }
+    var best = BIG;
+    for (var i = 0; i < 2; i = i + 1) {
+        let y = phases[i];
+        if (y >= BIG) {
+            continue;
+        }
+        let s = (y - ray.y0) / ray.c;
+        // (f32 gives r to ~10⁻³ of itself out here: the check only rejects a branch
+        // the ray is not on.)
+        if (s > 0.0 && s < ray.s_end && abs(cf_radius(ray, s).x - r_in) < 0.05 * r_in) {
+            best = min(best, s);
+        }
+    }
+    if (best >= BIG) {
+        return -1.0;
+    }
+    return best;
+}
+
+// Runs the volume along the closed-form ray: 1 done (the ray left the gas or fell in), 0
+// absorbed, −1 where f32 cannot follow it (the caller integrates from scratch).
+fn cf_volume(ray: CfRay, acc: ptr<function, Acc>, steps: ptr<function, u32>) -> i32 {
+    // Root cases 3 and 4 (the rays that fall in without a turning point): f32 gives
+    // their r(s) to ~10⁻³ of r only (measured against the CPU, gpu/tests/closed_form.rs),
+    // coarser than the finest turbulence cells; the integrator follows those.
+    if (ray.form != CF_CASE_REAL) {
+        return -1;
+    }
+    let a = P.spin;
+    let e = ray.energy;
+    let r_gas = 1.01 * P.vol_r_max;
+    var s = 0.0;
+    if (ray.r0 > r_gas) {
+        s = cf_entry_at_radius(ray, r_gas);
+        if (s < 0.0) {
+            return 1;
+        }
+    }
+    // The band |cos θ| ≤ c: |X_θ − 2jK| ≤ X_c (none to leave where √u₊ ≤ c).
+    let su = sqrt(ray.u_plus);
+    let period = 2.0 * ray.k_t;
+    var x_c = BIG;
+    if (P.vol_band < su) {
+        let v = P.vol_band / su;
+        x_c = cf_f(v, sqrt(max(1.0 - v * v, 0.0)), ray.m_t, ray.mc_t);
+    }
+    let r_stop = max(P.capture_inside, P.capture_radius);
+    let whole = cf_turning_piece(ray);
+    var st = cf_state(ray, s, whole);
+    if (!st.ok) {
+        return -1;
+    }
+    var entered = true;
+    for (var i = 0u; i < min(P.max_steps, CF_MAX_STATES); i = i + 1u) {
+        // Out of the gas: beyond its radius on the way out, or inside the emitters' inner
+        // edge on the final plunge.
+        if ((st.r > r_gas && st.dr > 0.0) || (!ray.escapes && st.r <= r_stop)) {
+            return 1;
+        }
+        let xt = ray.x0 + ray.omega * s;
+        let from_crossing = xt - period * round(xt / period);
+        if (!entered && x_c < BIG && abs(from_crossing) > x_c + 1e-5 * (abs(xt) + period)) {
+            let entry = period * floor((xt + x_c) / period) + period - x_c;
+            let s_entry = (entry - ray.x0) / ray.omega;
+            if (!(s_entry > s) || s_entry >= ray.s_end) {
+                return 1;
+            }
+            s = s_entry;
+            st = cf_state(ray, s, whole);
+            if (!st.ok) {
+                return -1;
+            }
+            *steps = *steps + 1u;
+            entered = true;
+            continue;
+        }
+        entered = false;
+        // The chord: L of the gas's scale height (PixelObserver::max_step in closed form),
+        // as an affine step over the speed min(|k|, 2|dx/dλ|), then Mino time ds = E dλ/Σ.
+        let rc = clamp(length(st.x), P.vol_r_in, P.vol_r_max);
+        let h = disk_height(rc);
+        let len = max(2.0 * h, sqrt(8.0 * 0.01 * h * rc * rc / (3.0 * P.mass)));
+        let v = hamilton(st.x, st.p, e, 1.0).dx;
+        let speed = max(min(length(st.p), 2.0 * length(v)), 1e-12);
+        let len_fraction = min(len, P.max_step_fraction * st.r);
+        let sigma0 = st.r * st.r + a * a * st.ct * st.ct;
+        var s_next = s + len_fraction / speed * e / sigma0;
+        if (!ray.escapes) {
+            s_next = min(s_next, 0.5 * (s + ray.s_end));
+        }
+        let nx = cf_state(ray, s_next, whole);
+        if (!nx.ok) {
+            return -1;
+        }
+        // The affine length of the chord: the Hermite rule on λ′ = Σ/E.
+        let hs = s_next - s;
+        let sigma1 = nx.r * nx.r + a * a * nx.ct * nx.ct;
+        let d0 = 2.0 * (st.r * st.dr + a * a * st.ct * st.dct);
+        let d1 = 2.0 * (nx.r * nx.dr + a * a * nx.ct * nx.dct);
+        let dl = (0.5 * hs * (sigma0 + sigma1) + hs * hs / 12.0 * (d0 - d1)) / e;
+        *steps = *steps + 1u;
+        if (!accept(acc, st.x, st.p, 1.0, nx.x, nx.p, 1.0, e, dl, 0.0, 0.0)) {
+            return 0;
+        }
+        st = nx;
+        s = s_next;
+    }
+    return -1;
 }
 
 // Follows the ray in closed form, handing the thin disk each crossing (see the top);
@@ -683,6 +909,26 @@ fn trace_closed_form(x: vec3<f32>, p: vec3<f32>, pt: f32, acc: ptr<function, Acc
     let a = P.spin;
     let mass = P.mass;
     var s = 0.0;
+    if (has(FLAG_VOLUME)) {
+        var steps = 0u;
+        let done = cf_volume(ray, acc, &steps);
+        res.out.steps = steps;
+        if (done < 0) {
+            // Not in f32: the caller integrates the ray, from an untouched accumulator.
+            (*acc).rgb = vec3<f32>(0.0);
+            (*acc).transmittance = 1.0;
+            (*acc).bolometric = 0.0;
+            (*acc).g_sum = 0.0;
+            (*acc).r_sum = 0.0;
+            (*acc).weight = 0.0;
+            res.ok = false;
+            return res;
+        }
+        if (done == 0) {
+            res.out.fate = FATE_ABSORBED;
+            return res;
+        }
+    }
     if (has(FLAG_THIN)) {
         for (var i = 0u; i < P.max_steps; i = i + 1u) {
             s = cf_crossing(ray, i);

@@ -215,7 +215,10 @@ shared_struct! {
         vol_cells, thin_cells, thin_offset: u32,
         /// Turbulence (`disk.noise`): octaves and cells around φ, then the scales and
         /// ratios below.
-        noise_octaves, noise_cells_phi, _pad0: u32,
+        noise_octaves, noise_cells_phi: u32,
+        /// The volume's polar band |cos θ| ≤ vol_band, beyond which no sample holds gas
+        /// (`VolumeDisk::polar_band`; the closed form jumps over the rest).
+        vol_band: f32,
         /// The volume disk (`render::emitters::volume`): radii, shape, opacity,
         /// brightness, temperature and the largest noise factor exp(1.2 c W).
         vol_r_in, vol_r_max, vol_thickness, vol_flare: f32,

@@ -169,6 +169,75 @@ pub fn closed_form_rays(
         .collect())
 }
 
+const STATE_PROBE: &str = r#"
+@group(1) @binding(0) var<storage, read> st_in: array<vec4<f32>>;
+@group(1) @binding(1) var<storage, read_write> st_out: array<vec4<f32>>;
+
+@compute @workgroup_size(64, 1, 1)
+fn state_probe(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= arrayLength(&st_in) / 2u) {
+        return;
+    }
+    let a = st_in[2u * i];
+    let b = st_in[2u * i + 1u];
+    let ray = closed_form_ray(a.xyz, b.xyz, a.w);
+    var head = vec4<f32>(0.0);
+    var tail = vec4<f32>(0.0);
+    if (ray.ok) {
+        let st = cf_state(ray, b.w, cf_turning_piece(ray));
+        if (st.ok) {
+            head = vec4<f32>(st.x, 1.0);
+            tail = vec4<f32>(st.p, st.r);
+        }
+    }
+    st_out[2u * i] = head;
+    st_out[2u * i + 1u] = tail;
+}
+"#;
+
+/// The shader's closed-form state (`kerr_rays.wgsl`, `cf_state`) of each backward ray
+/// (Kerr–Schild Cartesian position, covariant spatial momentum, k_t) at Mino time `s`
+/// (unit energy, as `spacetime::kerr_rays`): Some((position, momentum)), or `None` where
+/// the shader has no closed form for it.
+#[allow(clippy::type_complexity)]
+pub fn closed_form_states(
+    gpu: &Gpu,
+    renderer: &render::Renderer,
+    rays: &[([f32; 3], [f32; 3], f32, f32)],
+) -> Result<Vec<Option<([f32; 3], [f32; 3])>>, GpuError> {
+    let data = crate::scene_data::build(renderer, None)?;
+    let input: Vec<[f32; 4]> = rays
+        .iter()
+        .flat_map(|(x, p, pt, s)| [[x[0], x[1], x[2], *pt], [p[0], p[1], p[2], *s]])
+        .collect();
+    let source = format!("{}\n{}", crate::shaders::trace_source(), STATE_PROBE);
+    let words = run(
+        gpu,
+        &source,
+        "state_probe",
+        &[
+            (
+                (0, 0),
+                bytemuck::bytes_of(&data.params),
+                wgpu::BufferUsages::UNIFORM,
+            ),
+            (
+                (1, 0),
+                bytemuck::cast_slice(&input),
+                wgpu::BufferUsages::STORAGE,
+            ),
+        ],
+        (1, 1),
+        rays.len() * 8,
+        rays.len(),
+    )?;
+    Ok(words
+        .chunks_exact(8)
+        .map(|w| (w[3] == 1.0).then(|| ([w[0], w[1], w[2]], [w[4], w[5], w[6]])))
+        .collect())
+}
+
 /// Compiles `source` and runs `entry` once per item (64 to a workgroup), with each input
 /// buffer bound at its (group, binding) and the output (`out_words` f32) at `out`; returns
 /// the output.
@@ -283,6 +352,11 @@ mod tests {
             "{}\n{}",
             crate::shaders::trace_source(),
             super::CLOSED_FORM_PROBE
+        ));
+        crate::shaders::validated(&format!(
+            "{}\n{}",
+            crate::shaders::trace_source(),
+            super::STATE_PROBE
         ));
     }
 }

@@ -117,16 +117,32 @@ pub fn unsupported(renderer: &Renderer) -> Option<String> {
 }
 
 /// Whether the shader follows this picture's rays in closed form (`kerr_rays.wgsl`): as
-/// the CPU's `integrator.method` decides (`auto`: Kerr with only a thin disk and the sky),
-/// for a camera on the home sheet; gas sampled along the ray (the volume disk, orbitals)
-/// is integrated on the GPU whatever the method, as the shader's closed form feeds only
-/// the disk's crossings (the CPU's dense states are not ported to WGSL).
+/// the CPU's `integrator.method` decides (`auto`: Kerr with a thin disk, the sky or the
+/// volume disk), for a camera on the home sheet. The shader's volume in closed form
+/// (`cf_volume`) computes each state from the launch, without t: with light-travel time
+/// the volume is integrated, as are orbitals.
 pub fn closed_form(renderer: &Renderer) -> bool {
     let em = &renderer.emitters;
     renderer.method().uses_closed_form(&renderer.spacetime)
-        && em.volume.is_none()
+        && !em.volume.as_ref().is_some_and(|v| v.light_travel_time)
         && em.orbital.is_none()
         && renderer.camera.sheet > 0.0
+}
+
+/// Whether the volume in closed form fits a software rasteriser's loop budget: llvmpipe
+/// ends an invocation's loops after a fixed count of iterations (see
+/// [`LLVMPIPE_ITERATIONS`]), and counts every one — the closed form's elliptic integrals
+/// and Jacobi functions, about a hundred per state, as much as the integrator's steps.
+/// Measured on `kerr-noise-fine` at 16 samples per pixel: 152 of 82 944 rays ended in
+/// error in closed form (682 with root cases 3 and 4 handed to the integrator after
+/// it, as `cf_volume` does), 88 integrated. With at most 4 samples per pixel (both passes) nothing was
+/// lost; beyond that a software rasteriser integrates the volume. Hardware GPUs have no
+/// such guard.
+fn volume_fits(renderer: &Renderer, iteration_budget: Option<usize>) -> bool {
+    let samples = renderer
+        .refinement()
+        .map_or(renderer.spp(), |r| renderer.spp().max(r.strata * r.strata));
+    iteration_budget.is_none() || samples <= 4
 }
 
 /// Builds the upload for a renderer; `Unsupported` for what [`unsupported`] names. With
@@ -250,7 +266,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
     if em.effects.shift_law == scene::ShiftLaw::Spectral {
         flags |= FLAG_SPECTRAL;
     }
-    if closed_form(renderer) {
+    if closed_form(renderer) && (em.volume.is_none() || volume_fits(renderer, iteration_budget)) {
         flags |= FLAG_CLOSED_FORM;
     }
     let grey = table.lookup(render::sky::GREY_SKY_KELVIN);
@@ -281,6 +297,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
         p.vol_brightness = d.brightness as f32;
         p.vol_temperature = d.temperature as f32;
         p.vol_max_turbulence = d.max_turbulence as f32;
+        p.vol_band = d.band as f32;
         // The two cross-faded copies of the pattern: (weight, rotation time).
         p.copy1_weight = d.copies[0].0 as f32;
         p.copy1_time = d.copies[0].1 as f32;

@@ -186,6 +186,133 @@ fn shader_closed_form_rays_match_the_cpu() {
     );
 }
 
+/// The shader's closed-form states (`cf_state`, what its volume disk samples between) at
+/// Mino times along rays through the default scene's gas, against the CPU's exact points
+/// (f64): over spins and three cameras, a 24 × 24 grid of pixels, six times per ray within
+/// r ≤ 40 M. In root cases 1 and 2 (every ray with a turning point, and those that fall
+/// in past a real root pair) the position is within 3 × 10⁻⁵ of r and the momentum of
+/// |k| (99th percentiles; at most 3 × 10⁻³); in cases 3 and 4 the radius is worse by
+/// far, which is why `cf_volume` hands those rays to the integrator. The accuracy reached
+/// is printed and recorded in docs/physics.md.
+#[test]
+fn shader_closed_form_states_match_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    let text = scene::presets::find("interstellar").expect("preset");
+    let (mut pos_err, mut mom_err, mut plunging) = (Vec::new(), Vec::new(), Vec::new());
+    let mut missing = 0usize;
+    for spin in [0.0, 0.5, 0.9, 0.998] {
+        for (inclination, distance, fov) in
+            [(84.0, 70.0, 30.0), (60.0, 25.0, 70.0), (60.0, 160.0, 13.0)]
+        {
+            let o = [
+                format!("spacetime.spin={spin}"),
+                format!("camera.inclination={inclination}"),
+                format!("camera.distance={distance}"),
+                format!("camera.fov={fov}"),
+                "image.width=24".into(),
+                "image.height=24".into(),
+            ];
+            let scene = Scene::from_toml_with_overrides(text, "preset", &o).expect("scene");
+            let cpu = Renderer::new(&scene).expect("renderer");
+            let kn = match &cpu.spacetime {
+                spacetime::Spacetime::KerrNewman(kn) => *kn,
+                _ => unreachable!("Kerr"),
+            };
+            let mut probes = Vec::new();
+            let mut want = Vec::new();
+            let mut cases = Vec::new();
+            for py in 0..24 {
+                for px in 0..24 {
+                    let Some(st) = cpu
+                        .camera
+                        .ray(&cpu.spacetime, px as f64 + 0.5, py as f64 + 0.5)
+                    else {
+                        continue;
+                    };
+                    let Ok(ray) = KerrRay::new(&kn, &st) else {
+                        continue;
+                    };
+                    let f = |v: f64| v as f32;
+                    for n in 0..6 {
+                        let s = ray.mino_end * (n as f64 + 0.5) / 6.0;
+                        let p = ray.point_positional(s);
+                        if !(p.r < 40.0 && p.r > ray.r_plus + 0.5 && p.sin_theta > 0.01) {
+                            continue;
+                        }
+                        let exact = ray.state(&kn, &p);
+                        probes.push((
+                            [f(st.pos[1]), f(st.pos[2]), f(st.pos[3])],
+                            [f(st.p[1]), f(st.p[2]), f(st.p[3])],
+                            f(st.p[0]),
+                            f(s),
+                        ));
+                        want.push(exact);
+                        cases.push(ray.case.number());
+                    }
+                }
+            }
+            let got = gpu::probe::closed_form_states(&gpu, &cpu, &probes).expect("probe");
+            for ((g, c), case) in got.iter().zip(&want).zip(&cases) {
+                let Some((x, k)) = g else {
+                    missing += 1;
+                    continue;
+                };
+                let d = |a: &[f32; 3], b: &[f64]| {
+                    (0..3)
+                        .map(|i| (a[i] as f64 - b[i]).powi(2))
+                        .sum::<f64>()
+                        .sqrt()
+                };
+                let r = (c.pos[1].powi(2) + c.pos[2].powi(2) + c.pos[3].powi(2)).sqrt();
+                let kn_ = (c.p[1].powi(2) + c.p[2].powi(2) + c.p[3].powi(2)).sqrt();
+                if *case >= 3 {
+                    plunging.push(d(x, &c.pos[1..4]) / r);
+                    continue;
+                }
+                pos_err.push(d(x, &c.pos[1..4]) / r);
+                mom_err.push(d(k, &c.p[1..4]) / kn_);
+            }
+        }
+    }
+    let n = pos_err.len();
+    let (p50, p99, pmax) = (
+        percentile(&mut pos_err, 0.5),
+        percentile(&mut pos_err, 0.99),
+        percentile(&mut pos_err, 1.0),
+    );
+    let (k50, k99, kmax) = (
+        percentile(&mut mom_err, 0.5),
+        percentile(&mut mom_err, 0.99),
+        percentile(&mut mom_err, 1.0),
+    );
+    let n3 = plunging.len();
+    let (q50, q99) = (
+        percentile(&mut plunging, 0.5),
+        percentile(&mut plunging, 0.99),
+    );
+    eprintln!(
+        "root cases 1, 2: {n} states ({missing} without a closed form in f32): position/r median {p50:.1e} p99 {p99:.1e} max {pmax:.1e}; momentum median {k50:.1e} p99 {k99:.1e} max {kmax:.1e}; cases 3, 4 (integrated by cf_volume): {n3} states, position/r median {q50:.1e} p99 {q99:.1e}"
+    );
+    assert!(n > 2000, "{n} states compared");
+    assert!(
+        missing * 20 < n,
+        "{missing} of {n} states not in closed form"
+    );
+    assert!(
+        p99 < 3e-5 && k99 < 3e-5,
+        "position p99 {p99}, momentum p99 {k99}"
+    );
+    assert!(
+        pmax < 3e-3 && kmax < 3e-3,
+        "position max {pmax}, momentum max {kmax}"
+    );
+    // Why cf_volume integrates root cases 3 and 4: their radius in f32 strays by 10⁻³.
+    assert!(
+        n3 > 100 && q99 > 10.0 * p99,
+        "cases 3, 4: {n3} states, p99 {q99}"
+    );
+}
+
 fn render(gpu: &Gpu, cpu: &Renderer) -> render::renderer::Frame {
     let r = GpuRenderer::new(gpu, cpu).expect("GPU renderer");
     match r.render(&AtomicBool::new(false), &|_| {}).expect("render") {
@@ -257,6 +384,83 @@ fn closed_form_pictures_match_the_cpu() {
         assert!(
             steps < 5.0 && steps_numerical > 10.0,
             "steps {steps} vs {steps_numerical}"
+        );
+    }
+}
+
+/// The volume-disk presets in closed form on the GPU (`cf_volume`, what `auto` picks
+/// without light-travel time) against the CPU's closed form, within the preset
+/// cross-check's tolerances (mean |Δ| < 1 %, 99th percentile < 5 % of the mean
+/// brightness); the GPU's own integrator is measured beside it, and the closed form is
+/// seen to run (fewer states per ray than the integrator's steps).
+#[test]
+fn volume_pictures_in_closed_form_match_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    for name in [
+        "interstellar",
+        "kerr-6000k",
+        "kerr-noise-fine",
+        "kerr-orbiting-ship",
+        "kerr-dive",
+    ] {
+        let text = scene::presets::find(name).expect("preset");
+        // 4 samples per pixel: beyond that a software rasteriser integrates the volume
+        // (`scene_data::volume_fits`).
+        let spp = 4;
+        // A uniform sky: point stars move by the f32 error of escape directions (see
+        // `moving_cameras_in_closed_form_match_the_cpu`); the gas is what is compared.
+        let base: Vec<String> = vec![
+            "image.width=96".into(),
+            "image.height=54".into(),
+            format!("image.spp={spp}"),
+            "image.adaptive=false".into(),
+            "sky.kind=uniform".into(),
+            "sky.brightness=0.05".into(),
+        ];
+        let scene = Scene::from_toml_with_overrides(text, name, &base).expect("scene");
+        let cpu = Renderer::new(&scene).expect("renderer");
+        assert!(
+            gpu::scene_data::closed_form(&cpu),
+            "{name}: auto follows the volume in closed form"
+        );
+        let cpu_frame = cpu.render(&|_| {});
+        let gpu_frame = render(&gpu, &cpu);
+        let mut numerical = base.clone();
+        numerical.push("integrator.method=numerical".into());
+        let scene_n = Scene::from_toml_with_overrides(text, name, &numerical).expect("scene");
+        let cpu_n = Renderer::new(&scene_n).unwrap();
+        let gpu_numerical = render(&gpu, &cpu_n);
+        // The CPU's own spread: its closed form against its integrator.
+        let spread = compare(&cpu_n.render(&|_| {}).rgb, &cpu_frame.rgb);
+        let rays = (96 * 54 * spp) as f64;
+        let steps = gpu_frame.stats.steps as f64 / rays;
+        let steps_numerical = gpu_numerical.stats.steps as f64 / rays;
+        let c = compare(&cpu_frame.rgb, &gpu_frame.rgb);
+        let n = compare(&gpu_numerical.rgb, &gpu_frame.rgb);
+        save(name, &[&cpu_frame, &gpu_frame, &gpu_numerical]);
+        eprintln!(
+            "{name:20} GPU closed form vs CPU closed form: mean {:.3} %, p99 {:.3} %; vs GPU integrator: mean {:.3} %, p99 {:.3} %; CPU closed form vs CPU integrator: mean {:.3} %, p99 {:.3} %; {steps:.1} states per ray against {steps_numerical:.1} steps",
+            100.0 * c.mean_rel,
+            100.0 * c.p99_rel,
+            100.0 * n.mean_rel,
+            100.0 * n.p99_rel,
+            100.0 * spread.mean_rel,
+            100.0 * spread.p99_rel
+        );
+        assert_eq!(gpu_frame.stats.nan_pixels, 0, "{name}: NaN pixels");
+        // Within the cross-check's tolerances, or (the fine noise, whose per-pixel
+        // differences are where along the ray its eight octaves are sampled) within the
+        // CPU's own spread between its two ways of following the ray.
+        let (mean_limit, p99_limit) = (0.01f64.max(spread.mean_rel), 0.05f64.max(spread.p99_rel));
+        assert!(
+            c.mean_rel < mean_limit && c.p99_rel < p99_limit,
+            "{name} against the CPU: mean {}, p99 {} (limits {mean_limit}, {p99_limit})",
+            c.mean_rel,
+            c.p99_rel
+        );
+        assert!(
+            steps < steps_numerical,
+            "{name}: {steps} states vs {steps_numerical} steps"
         );
     }
 }

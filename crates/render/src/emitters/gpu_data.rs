@@ -19,6 +19,8 @@ pub struct VolumeDiskData {
     /// exp(1.2 contrast W), W the cross-fade's largest weight sum (√2 equal-power, 1
     /// linear): the largest noise factor (1 without noise).
     pub max_turbulence: f64,
+    /// |cos θ| beyond which no sample holds gas ([`VolumeDisk::polar_band`]).
+    pub band: f64,
     /// [radial density factor, temperature profile] on `table.len()` radii evenly from
     /// r_in to r_max (the CPU's own interpolation table).
     pub table: Vec<[f64; 2]>,
@@ -90,6 +92,7 @@ impl VolumeDisk {
             brightness: self.brightness,
             temperature: self.temperature,
             max_turbulence: self.max_turbulence(),
+            band: self.polar_band(),
             table: self.table.clone(),
             noise: self.noise.as_ref().map(|n| n.data()),
             copies: self.crossfade.copies,
