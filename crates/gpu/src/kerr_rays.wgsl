@@ -593,6 +593,12 @@ fn cf_crossing(ray: CfRay, j: u32) -> f32 {
 // starts at the turning point (the 1/√(r − r₄) of ds = dr/√R becomes regular), else
 // r₊; the map also takes r → ∞ to x → 1, where the integrand vanishes like (1 − x)³.
 fn cf_phi_piece(ray: CfRay, r_a: f32, r_b: f32, at_turn: bool) -> f32 {
+    return cf_radial_piece(ray, r_a, r_b, at_turn, false);
+}
+
+// The same over [r_a, r_b] of a(2Mr − aλ)/Δ (`time` false) or of
+// (r² + a²)(r² + a² − aλ)/Δ (`time` true: t̄'s radial part).
+fn cf_radial_piece(ray: CfRay, r_a: f32, r_b: f32, at_turn: bool, time: bool) -> f32 {
     let a = P.spin;
     let mass = P.mass;
     var base = P.horizon;
@@ -618,7 +624,11 @@ fn cf_phi_piece(ray: CfRay, r_a: f32, r_b: f32, at_turn: bool) -> f32 {
         let t = xi / (1.0 - xi);
         let r = base + t * t;
         let delta = r * r - 2.0 * mass * r + a * a;
-        let f = a * (2.0 * mass * r - a * ray.lambda) / delta;
+        var f = a * (2.0 * mass * r - a * ray.lambda) / delta;
+        if (time) {
+            let ra = r * r + a * a;
+            f = ra * (ra - a * ray.lambda) / delta;
+        }
         // dr/dx = 2t/(1 − x)²; ds = dr/√R.
         var inv_sqrt_r_dr: f32;
         if (at_turn) {
@@ -670,12 +680,15 @@ fn cf_escape_direction(ray: CfRay) -> vec3<f32> {
 // as the integrator's steps are. Within the gas's radius the ray goes from band entry to
 // band exit of |cos θ| ≤ P.vol_band (the gas's polar band, VolumeDisk::polar_band) in
 // chords of L = max(2H, √(8 ε H r²/3M)), ε = 0.01 (the chord strays ≤ ε H from the
-// ray, κ ≤ 3M/r²); outside the band it jumps to the next entry. Light-travel time (t
-// along the ray) is not followed here: those scenes are integrated.
+// ray, κ ≤ 3M/r²); outside the band it jumps to the next entry. With light-travel time
+// each state's Kerr–Schild t̄ is in closed form too (cf_time).
 
 // More states than any ray through the gas takes (the CPU's average is ~10): a ray that
 // needs them is handed to the integrator.
 const CF_MAX_STATES: u32 = 256u;
+
+// The lowest turning point, in units of r₊, at which cf_time is trusted (see cf_volume).
+const CF_TIME_MIN_TURN: f32 = 1.5;
 
 struct CfState {
     ok: bool,
@@ -686,6 +699,10 @@ struct CfState {
     dr: f32,
     ct: f32,
     dct: f32,
+    // The polar phase's amplitude (cf_jacobi's turns, sin and cos of the reduced one).
+    am_turns: f32,
+    am_sin: f32,
+    am_cos: f32,
 }
 
 // For a ray with a turning point, the signed piece P(Y₀) = sign(Y₀) ∫ a(2Mr − aλ)/Δ ds
@@ -760,8 +777,73 @@ fn cf_state(ray: CfRay, s: f32, whole: f32) -> CfState {
     st.dr = rd.y;
     st.ct = ct;
     st.dct = dct;
+    st.am_turns = j.turns;
+    st.am_sin = j.am_sin;
+    st.am_cos = j.am_cos;
     st.ok = finite3(st.x) && finite3(st.p);
     return st;
+}
+
+// Light-travel time in closed form: t̄′ = [2Mr r′ − P(r)]/Δ + a² − aλ − a² cos²θ
+// (kerr_rays::dense, P = (r² + a²)(r² + a² − aλ)) integrates to
+// t̄(s) − t̄₀ = T(r) − T(r₀) − ∫P/Δ ds + (a² − aλ) s − a²∫cos²θ ds, with
+// T(r) = ∫2Mr/Δ dr = 2M (r₊ ln(r − r₊) − r₋ ln(r − r₋))/(r₊ − r₋), the radial integral
+// over monotone pieces as the azimuth's (cf_radial_piece, the turning point's piece
+// signed), and with cos θ = √u₊ sn X, ∫sn² dX = (X − E(am X|m))/m and m = −a²u₊/w:
+// a²∫cos²θ ds = −ω [(X − E(am X)) − (X₀ − E(am X₀))].
+struct CfTime {
+    whole: f32,
+    e_c: f32,
+    x0_term: f32,
+    t_r0: f32,
+}
+
+fn cf_ks_time(r: f32) -> f32 {
+    let rp = P.horizon;
+    let rm = P.inner_horizon;
+    var lm = 0.0;
+    if (rm > 0.0) {
+        lm = rm * log(r - rm);
+    }
+    return 2.0 * P.mass / (rp - rm) * (rp * log(r - rp) - lm);
+}
+
+// E(φ|m) of the amplitude φ = turns π + φ_r (sin, cos of φ_r) with the complete E(m):
+// sin φ_r R_F(c², Δ², 1) − (m/3) sin³φ_r R_D(c², Δ², 1) + 2 turns E(m), R_D = R_J(·, z, z).
+fn cf_e(turns: f32, s: f32, c: f32, m: f32, mc: f32, e_c: f32) -> f32 {
+    let d2 = cf_delta2(s, c, m, mc);
+    let cc = c * c;
+    return s * cf_rf(cc, d2, 1.0) - m / 3.0 * s * s * s * cf_rj(cc, d2, 1.0, 1.0)
+        + 2.0 * turns * e_c;
+}
+
+fn cf_time_setup(ray: CfRay) -> CfTime {
+    var tm: CfTime;
+    tm.whole = 0.0;
+    if (ray.turning) {
+        tm.whole = sign(ray.y0) * cf_radial_piece(ray, ray.r4, ray.r0, true, true);
+    }
+    tm.e_c = cf_rf(0.0, ray.mc_t, 1.0) - ray.m_t / 3.0 * cf_rj(0.0, ray.mc_t, 1.0, 1.0);
+    let j = cf_jacobi(ray.x0, ray.m_t, ray.mc_t, ray.k_t);
+    tm.x0_term = ray.x0 - cf_e(j.turns, j.am_sin, j.am_cos, ray.m_t, ray.mc_t, tm.e_c);
+    tm.t_r0 = cf_ks_time(ray.r0);
+    return tm;
+}
+
+// t̄(s) − t̄₀ at the state `st` of Mino time s.
+fn cf_time(ray: CfRay, st: CfState, s: f32, tm: CfTime) -> f32 {
+    let a = P.spin;
+    var radial: f32;
+    if (ray.turning) {
+        radial = sign(ray.y0 + ray.c * s) * cf_radial_piece(ray, ray.r4, st.r, true, true)
+            - tm.whole;
+    } else {
+        radial = cf_radial_piece(ray, min(st.r, ray.r0), max(st.r, ray.r0), false, true);
+    }
+    let x = ray.x0 + ray.omega * s;
+    let e_x = cf_e(st.am_turns, st.am_sin, st.am_cos, ray.m_t, ray.mc_t, tm.e_c);
+    let cos_part = -ray.omega * ((x - e_x) - tm.x0_term);
+    return cf_ks_time(st.r) - tm.t_r0 - radial + (a * a - a * ray.lambda) * s - cos_part;
 }
 
 // The Mino time where the ray enters r ≤ r_in from outside, or −1 if it never does
@@ -815,6 +897,22 @@ fn cf_volume(ray: CfRay, acc: ptr<function, Acc>, steps: ptr<function, u32>) -> 
             return 1;
         }
     }
+    // Light-travel time: t̄ − t̄₀ at each state in closed form (cf_time).
+    let timed = has(FLAG_LIGHT_TRAVEL);
+    var tm: CfTime;
+    if (timed) {
+        // A turning point near the horizon (prograde rays about the photon ring: at
+        // a = 0.9 the shell reaches down to 1.56 M, r₊ = 1.44 M) brings the pole of
+        // t̄'s radial part, (r² + a²)²/Δ at r₊, close to the 16-point sum's interval,
+        // which then loses its accuracy (a dark streak at the shadow's prograde edge on
+        // lavapipe): those rays are integrated.
+        if (ray.turning && ray.r4 < CF_TIME_MIN_TURN * P.horizon) {
+            return -1;
+        }
+        tm = cf_time_setup(ray);
+    }
+    var t0 = 0.0;
+    var t_known = false;
     // The band |cos θ| ≤ c: |X_θ − 2jK| ≤ X_c (none to leave where √u₊ ≤ c).
     let su = sqrt(ray.u_plus);
     let period = 2.0 * ray.k_t;
@@ -845,6 +943,7 @@ fn cf_volume(ray: CfRay, acc: ptr<function, Acc>, steps: ptr<function, u32>) -> 
                 return 1;
             }
             s = s_entry;
+            t_known = false;
             st = cf_state(ray, s, whole);
             if (!st.ok) {
                 return -1;
@@ -878,11 +977,21 @@ fn cf_volume(ray: CfRay, acc: ptr<function, Acc>, steps: ptr<function, u32>) -> 
         let d1 = 2.0 * (nx.r * nx.dr + a * a * nx.ct * nx.dct);
         let dl = (0.5 * hs * (sigma0 + sigma1) + hs * hs / 12.0 * (d0 - d1)) / e;
         *steps = *steps + 1u;
-        if (!accept(acc, st.x, st.p, 1.0, nx.x, nx.p, 1.0, e, dl, 0.0, 0.0)) {
+        var t1 = 0.0;
+        if (timed) {
+            if (!t_known) {
+                t0 = cf_time(ray, st, s, tm);
+            }
+            t1 = cf_time(ray, nx, s_next, tm);
+        }
+        if (!accept(acc, st.x, st.p, 1.0, nx.x, nx.p, 1.0, e, dl, t0, t1)) {
             return 0;
         }
         st = nx;
         s = s_next;
+        // The chord's end is the next one's start.
+        t0 = t1;
+        t_known = true;
     }
     return -1;
 }

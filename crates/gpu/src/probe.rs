@@ -188,7 +188,7 @@ fn state_probe(@builtin(global_invocation_id) gid: vec3<u32>) {
         let st = cf_state(ray, b.w, cf_turning_piece(ray));
         if (st.ok) {
             head = vec4<f32>(st.x, 1.0);
-            tail = vec4<f32>(st.p, st.r);
+            tail = vec4<f32>(st.p, cf_time(ray, st, b.w, cf_time_setup(ray)));
         }
     }
     st_out[2u * i] = head;
@@ -198,14 +198,14 @@ fn state_probe(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 /// The shader's closed-form state (`kerr_rays.wgsl`, `cf_state`) of each backward ray
 /// (Kerr–Schild Cartesian position, covariant spatial momentum, k_t) at Mino time `s`
-/// (unit energy, as `spacetime::kerr_rays`): Some((position, momentum)), or `None` where
-/// the shader has no closed form for it.
+/// (unit energy, as `spacetime::kerr_rays`): Some((position, momentum, t̄ − t̄₀ by
+/// `cf_time`)), or `None` where the shader has no closed form for it.
 #[allow(clippy::type_complexity)]
 pub fn closed_form_states(
     gpu: &Gpu,
     renderer: &render::Renderer,
     rays: &[([f32; 3], [f32; 3], f32, f32)],
-) -> Result<Vec<Option<([f32; 3], [f32; 3])>>, GpuError> {
+) -> Result<Vec<Option<([f32; 3], [f32; 3], f32)>>, GpuError> {
     let data = crate::scene_data::build(renderer, None)?;
     let input: Vec<[f32; 4]> = rays
         .iter()
@@ -234,7 +234,7 @@ pub fn closed_form_states(
     )?;
     Ok(words
         .chunks_exact(8)
-        .map(|w| (w[3] == 1.0).then(|| ([w[0], w[1], w[2]], [w[4], w[5], w[6]])))
+        .map(|w| (w[3] == 1.0).then(|| ([w[0], w[1], w[2]], [w[4], w[5], w[6]], w[7])))
         .collect())
 }
 

@@ -118,13 +118,10 @@ pub fn unsupported(renderer: &Renderer) -> Option<String> {
 
 /// Whether the shader follows this picture's rays in closed form (`kerr_rays.wgsl`): as
 /// the CPU's `integrator.method` decides (`auto`: Kerr with a thin disk, the sky or the
-/// volume disk), for a camera on the home sheet. The shader's volume in closed form
-/// (`cf_volume`) computes each state from the launch, without t: with light-travel time
-/// the volume is integrated, as are orbitals.
+/// volume disk), for a camera on the home sheet; orbitals are integrated.
 pub fn closed_form(renderer: &Renderer) -> bool {
     let em = &renderer.emitters;
     renderer.method().uses_closed_form(&renderer.spacetime)
-        && !em.volume.as_ref().is_some_and(|v| v.light_travel_time)
         && em.orbital.is_none()
         && renderer.camera.sheet > 0.0
 }
@@ -136,13 +133,23 @@ pub fn closed_form(renderer: &Renderer) -> bool {
 /// Measured on `kerr-noise-fine` at 16 samples per pixel: 152 of 82 944 rays ended in
 /// error in closed form (682 with root cases 3 and 4 handed to the integrator after
 /// it, as `cf_volume` does), 88 integrated. With at most 4 samples per pixel (both passes) nothing was
-/// lost; beyond that a software rasteriser integrates the volume. Hardware GPUs have no
-/// such guard.
+/// lost (with light-travel time: 1 sample); beyond that a software rasteriser integrates
+/// the volume. Hardware GPUs have no such guard.
 fn volume_fits(renderer: &Renderer, iteration_budget: Option<usize>) -> bool {
     let samples = renderer
         .refinement()
         .map_or(renderer.spp(), |r| renderer.spp().max(r.strata * r.strata));
-    iteration_budget.is_none() || samples <= 4
+    // Light-travel time adds t̄ in closed form at every state (`cf_time`: a 16-point
+    // sum and two Carlson integrals): at 4 samples per pixel rays integrated beside such
+    // rays in one workgroup were cut short (a streak of 24 pixels at the shadow's edge in
+    // the default scene at 192 × 108), at 1 none.
+    let timed = renderer
+        .emitters
+        .volume
+        .as_ref()
+        .is_some_and(|v| v.light_travel_time);
+    let limit = if timed { 1 } else { 4 };
+    iteration_budget.is_none() || samples <= limit
 }
 
 /// Builds the upload for a renderer; `Unsupported` for what [`unsupported`] names. With

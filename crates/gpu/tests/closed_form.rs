@@ -190,8 +190,9 @@ fn shader_closed_form_rays_match_the_cpu() {
 /// Mino times along rays through the default scene's gas, against the CPU's exact points
 /// (f64): over spins and three cameras, a 24 × 24 grid of pixels, six times per ray within
 /// r ≤ 40 M. In root cases 1 and 2 (every ray with a turning point, and those that fall
-/// in past a real root pair) the position is within 3 × 10⁻⁵ of r and the momentum of
-/// |k| (99th percentiles; at most 3 × 10⁻³); in cases 3 and 4 the radius is worse by
+/// in past a real root pair) the position is within 3 × 10⁻⁵ of r, the momentum of |k|
+/// and t̄ − t̄₀ (`cf_time`) of max(1 M, |t̄ − t̄₀|) (99th percentiles; position and
+/// momentum at most 3 × 10⁻³); in cases 3 and 4 the radius is worse by
 /// far, which is why `cf_volume` hands those rays to the integrator. The accuracy reached
 /// is printed and recorded in docs/physics.md.
 #[test]
@@ -199,6 +200,7 @@ fn shader_closed_form_states_match_the_cpu() {
     let Some(gpu) = gpu() else { return };
     let text = scene::presets::find("interstellar").expect("preset");
     let (mut pos_err, mut mom_err, mut plunging) = (Vec::new(), Vec::new(), Vec::new());
+    let mut time_err = Vec::new();
     let mut missing = 0usize;
     for spin in [0.0, 0.5, 0.9, 0.998] {
         for (inclination, distance, fov) in
@@ -240,20 +242,21 @@ fn shader_closed_form_states_match_the_cpu() {
                             continue;
                         }
                         let exact = ray.state(&kn, &p);
+                        let t_exact = ray.point(s).t - st.pos[0];
                         probes.push((
                             [f(st.pos[1]), f(st.pos[2]), f(st.pos[3])],
                             [f(st.p[1]), f(st.p[2]), f(st.p[3])],
                             f(st.p[0]),
                             f(s),
                         ));
-                        want.push(exact);
+                        want.push((exact, t_exact));
                         cases.push(ray.case.number());
                     }
                 }
             }
             let got = gpu::probe::closed_form_states(&gpu, &cpu, &probes).expect("probe");
-            for ((g, c), case) in got.iter().zip(&want).zip(&cases) {
-                let Some((x, k)) = g else {
+            for ((g, (c, t_exact)), case) in got.iter().zip(&want).zip(&cases) {
+                let Some((x, k, t)) = g else {
                     missing += 1;
                     continue;
                 };
@@ -270,6 +273,7 @@ fn shader_closed_form_states_match_the_cpu() {
                     continue;
                 }
                 pos_err.push(d(x, &c.pos[1..4]) / r);
+                time_err.push((*t as f64 - t_exact).abs() / t_exact.abs().max(1.0));
                 mom_err.push(d(k, &c.p[1..4]) / kn_);
             }
         }
@@ -284,6 +288,13 @@ fn shader_closed_form_states_match_the_cpu() {
         percentile(&mut mom_err, 0.5),
         percentile(&mut mom_err, 0.99),
         percentile(&mut mom_err, 1.0),
+    );
+    let (t50, t99) = (
+        percentile(&mut time_err, 0.5),
+        percentile(&mut time_err, 0.99),
+    );
+    eprintln!(
+        "t̄ − t̄₀ (light-travel time): error over max(1, |t̄ − t̄₀|) median {t50:.1e}, p99 {t99:.1e}"
     );
     let n3 = plunging.len();
     let (q50, q99) = (
@@ -306,6 +317,7 @@ fn shader_closed_form_states_match_the_cpu() {
         pmax < 3e-3 && kmax < 3e-3,
         "position max {pmax}, momentum max {kmax}"
     );
+    assert!(t99 < 3e-5, "t̄ p99 {t99}");
     // Why cf_volume integrates root cases 3 and 4: their radius in f32 strays by 10⁻³.
     assert!(
         n3 > 100 && q99 > 10.0 * p99,
@@ -388,25 +400,28 @@ fn closed_form_pictures_match_the_cpu() {
     }
 }
 
-/// The volume-disk presets in closed form on the GPU (`cf_volume`, what `auto` picks
-/// without light-travel time) against the CPU's closed form, within the preset
+/// The volume-disk presets in closed form on the GPU (`cf_volume`, what `auto` picks),
+/// two of them with light-travel time, against the CPU's closed form, within the preset
 /// cross-check's tolerances (mean |Δ| < 1 %, 99th percentile < 5 % of the mean
 /// brightness); the GPU's own integrator is measured beside it, and the closed form is
 /// seen to run (fewer states per ray than the integrator's steps).
 #[test]
 fn volume_pictures_in_closed_form_match_the_cpu() {
     let Some(gpu) = gpu() else { return };
-    for name in [
-        "interstellar",
-        "kerr-6000k",
-        "kerr-noise-fine",
-        "kerr-orbiting-ship",
-        "kerr-dive",
+    for (name, light_travel) in [
+        ("interstellar", false),
+        ("kerr-6000k", false),
+        ("kerr-noise-fine", false),
+        ("kerr-orbiting-ship", false),
+        ("kerr-dive", false),
+        // Light-travel time: t̄ integrated along the closed-form ray (cf_t_integral).
+        ("interstellar", true),
+        ("kerr-orbiting-ship", true),
     ] {
         let text = scene::presets::find(name).expect("preset");
-        // 4 samples per pixel: beyond that a software rasteriser integrates the volume
-        // (`scene_data::volume_fits`).
-        let spp = 4;
+        // 4 samples per pixel (1 with light-travel time): beyond that a software
+        // rasteriser integrates the volume (`scene_data::volume_fits`).
+        let spp = if light_travel { 1 } else { 4 };
         // A uniform sky: point stars move by the f32 error of escape directions (see
         // `moving_cameras_in_closed_form_match_the_cpu`); the gas is what is compared.
         let base: Vec<String> = vec![
@@ -416,12 +431,18 @@ fn volume_pictures_in_closed_form_match_the_cpu() {
             "image.adaptive=false".into(),
             "sky.kind=uniform".into(),
             "sky.brightness=0.05".into(),
+            format!("effects.light_travel_time={light_travel}"),
         ];
+        let label = if light_travel {
+            format!("{name}, light-travel time")
+        } else {
+            name.to_string()
+        };
         let scene = Scene::from_toml_with_overrides(text, name, &base).expect("scene");
         let cpu = Renderer::new(&scene).expect("renderer");
         assert!(
             gpu::scene_data::closed_form(&cpu),
-            "{name}: auto follows the volume in closed form"
+            "{label}: auto follows the volume in closed form"
         );
         let cpu_frame = cpu.render(&|_| {});
         let gpu_frame = render(&gpu, &cpu);
@@ -437,9 +458,12 @@ fn volume_pictures_in_closed_form_match_the_cpu() {
         let steps_numerical = gpu_numerical.stats.steps as f64 / rays;
         let c = compare(&cpu_frame.rgb, &gpu_frame.rgb);
         let n = compare(&gpu_numerical.rgb, &gpu_frame.rgb);
-        save(name, &[&cpu_frame, &gpu_frame, &gpu_numerical]);
+        save(
+            &label.replace(", ", "-").replace(' ', "-"),
+            &[&cpu_frame, &gpu_frame, &gpu_numerical],
+        );
         eprintln!(
-            "{name:20} GPU closed form vs CPU closed form: mean {:.3} %, p99 {:.3} %; vs GPU integrator: mean {:.3} %, p99 {:.3} %; CPU closed form vs CPU integrator: mean {:.3} %, p99 {:.3} %; {steps:.1} states per ray against {steps_numerical:.1} steps",
+            "{label:36} GPU closed form vs CPU closed form: mean {:.3} %, p99 {:.3} %; vs GPU integrator: mean {:.3} %, p99 {:.3} %; CPU closed form vs CPU integrator: mean {:.3} %, p99 {:.3} %; {steps:.1} states per ray against {steps_numerical:.1} steps",
             100.0 * c.mean_rel,
             100.0 * c.p99_rel,
             100.0 * n.mean_rel,
@@ -447,20 +471,20 @@ fn volume_pictures_in_closed_form_match_the_cpu() {
             100.0 * spread.mean_rel,
             100.0 * spread.p99_rel
         );
-        assert_eq!(gpu_frame.stats.nan_pixels, 0, "{name}: NaN pixels");
+        assert_eq!(gpu_frame.stats.nan_pixels, 0, "{label}: NaN pixels");
         // Within the cross-check's tolerances, or (the fine noise, whose per-pixel
         // differences are where along the ray its eight octaves are sampled) within the
         // CPU's own spread between its two ways of following the ray.
         let (mean_limit, p99_limit) = (0.01f64.max(spread.mean_rel), 0.05f64.max(spread.p99_rel));
         assert!(
             c.mean_rel < mean_limit && c.p99_rel < p99_limit,
-            "{name} against the CPU: mean {}, p99 {} (limits {mean_limit}, {p99_limit})",
+            "{label} against the CPU: mean {}, p99 {} (limits {mean_limit}, {p99_limit})",
             c.mean_rel,
             c.p99_rel
         );
         assert!(
             steps < steps_numerical,
-            "{name}: {steps} states vs {steps_numerical} steps"
+            "{label}: {steps} states vs {steps_numerical} steps"
         );
     }
 }
