@@ -266,7 +266,12 @@ pub fn trace_closed_form<O: crate::StepObserver>(
         let dl = p.affine - affine;
         result.steps += 1;
         result.min_radius = result.min_radius.min(p.r);
-        let go_on = observer.accept(&state, &next, dl);
+        // From a state beyond the sampled radius the ray goes straight to the next event
+        // (the radius, a crossing, the end), all of it beyond the radius but for the last
+        // 10⁻³ of it: the observer needs nothing there (`StepObserver::closed_form`),
+        // and its chord — long, its affine length only the Hermite rule's over the whole
+        // stretch — is not handed over.
+        let go_on = r > sampled || observer.accept(&state, &next, dl);
         state = next;
         s = s_next;
         r = p.r;
