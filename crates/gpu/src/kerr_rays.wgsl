@@ -644,6 +644,16 @@ fn cf_radial_piece(ray: CfRay, r_a: f32, r_b: f32, at_turn: bool, time: bool) ->
     return half * sum;
 }
 
+// The polar part of the azimuth from the launch to the polar phase whose Jacobi functions
+// are `j`: Δφ_θ = −λ (Π(u₊; am X|m_θ) − Π(u₊; am X₀|m_θ))/ω.
+fn cf_dphi_theta(ray: CfRay, j: CfJacobi) -> f32 {
+    if (ray.lambda == 0.0) {
+        return 0.0;
+    }
+    let pi_x = cf_pi(ray.u_plus, j.am_sin, j.am_cos, ray.m_t, ray.mc_t) + 2.0 * j.turns * ray.pi_c;
+    return -ray.lambda * (pi_x - ray.pi0) / ray.omega;
+}
+
 // The direction the ray escapes in, as sky_direction's (KerrRay::new's φ̃∞ =
 // φ̃₀ − A(r₀) + Δφ_r + Δφ_θ, A = ∫a/Δ dr).
 fn cf_escape_direction(ray: CfRay) -> vec3<f32> {
@@ -651,12 +661,7 @@ fn cf_escape_direction(ray: CfRay) -> vec3<f32> {
     let j = cf_jacobi(ray.x0 + ray.omega * ray.s_end, ray.m_t, ray.mc_t, ray.k_t);
     let ct = sqrt(ray.u_plus) * j.sn;
     let st = sqrt(max(ray.one_minus_u + ray.u_plus * j.cn * j.cn, 0.0));
-    var dphi_theta = 0.0;
-    if (ray.lambda != 0.0) {
-        let pi_end = cf_pi(ray.u_plus, j.am_sin, j.am_cos, ray.m_t, ray.mc_t)
-            + 2.0 * j.turns * ray.pi_c;
-        dphi_theta = -ray.lambda * (pi_end - ray.pi0) / ray.omega;
-    }
+    let dphi_theta = cf_dphi_theta(ray, j);
     var radial = 0.0;
     if (a != 0.0) {
         if (ray.turning) {
@@ -739,12 +744,7 @@ fn cf_state(ray: CfRay, s: f32, whole: f32) -> CfState {
     if (!finite(r) || !(r > P.horizon) || !(sin_t > 1e-3)) {
         return st;
     }
-    var dphi_theta = 0.0;
-    if (ray.lambda != 0.0) {
-        let pi_s = cf_pi(ray.u_plus, j.am_sin, j.am_cos, ray.m_t, ray.mc_t)
-            + 2.0 * j.turns * ray.pi_c;
-        dphi_theta = -ray.lambda * (pi_s - ray.pi0) / ray.omega;
-    }
+    let dphi_theta = cf_dphi_theta(ray, j);
     var radial = 0.0;
     var offset = 0.0;
     if (a != 0.0) {

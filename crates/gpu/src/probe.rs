@@ -130,32 +130,11 @@ pub fn closed_form_rays(
     renderer: &render::Renderer,
     rays: &[([f32; 3], [f32; 3], f32)],
 ) -> Result<Vec<ClosedFormRay>, GpuError> {
-    let data = crate::scene_data::build(renderer, None)?;
     let input: Vec<[f32; 4]> = rays
         .iter()
         .flat_map(|(x, p, pt)| [[x[0], x[1], x[2], *pt], [p[0], p[1], p[2], 0.0]])
         .collect();
-    let source = format!("{}\n{}", crate::shaders::trace_source(), CLOSED_FORM_PROBE);
-    let words = run(
-        gpu,
-        &source,
-        "cf_probe",
-        &[
-            (
-                (0, 0),
-                bytemuck::bytes_of(&data.params),
-                wgpu::BufferUsages::UNIFORM,
-            ),
-            (
-                (1, 0),
-                bytemuck::cast_slice(&input),
-                wgpu::BufferUsages::STORAGE,
-            ),
-        ],
-        (1, 1),
-        rays.len() * 8,
-        rays.len(),
-    )?;
+    let words = run_ray_probe(gpu, renderer, CLOSED_FORM_PROBE, "cf_probe", &input)?;
     Ok(words
         .chunks_exact(8)
         .map(|w| ClosedFormRay {
@@ -206,16 +185,33 @@ pub fn closed_form_states(
     renderer: &render::Renderer,
     rays: &[([f32; 3], [f32; 3], f32, f32)],
 ) -> Result<Vec<Option<([f32; 3], [f32; 3], f32)>>, GpuError> {
-    let data = crate::scene_data::build(renderer, None)?;
     let input: Vec<[f32; 4]> = rays
         .iter()
         .flat_map(|(x, p, pt, s)| [[x[0], x[1], x[2], *pt], [p[0], p[1], p[2], *s]])
         .collect();
-    let source = format!("{}\n{}", crate::shaders::trace_source(), STATE_PROBE);
-    let words = run(
+    let words = run_ray_probe(gpu, renderer, STATE_PROBE, "state_probe", &input)?;
+    Ok(words
+        .chunks_exact(8)
+        .map(|w| (w[3] == 1.0).then(|| ([w[0], w[1], w[2]], [w[4], w[5], w[6]], w[7])))
+        .collect())
+}
+
+/// Runs a closed-form probe (`probe`, entry `entry`, appended to the trace shader) with
+/// the renderer's parameters, two input and two output vec4 per ray.
+fn run_ray_probe(
+    gpu: &Gpu,
+    renderer: &render::Renderer,
+    probe: &str,
+    entry: &str,
+    input: &[[f32; 4]],
+) -> Result<Vec<f32>, GpuError> {
+    let data = crate::scene_data::build(renderer, None)?;
+    let source = format!("{}\n{}", crate::shaders::trace_source(), probe);
+    let rays = input.len() / 2;
+    run(
         gpu,
         &source,
-        "state_probe",
+        entry,
         &[
             (
                 (0, 0),
@@ -224,18 +220,14 @@ pub fn closed_form_states(
             ),
             (
                 (1, 0),
-                bytemuck::cast_slice(&input),
+                bytemuck::cast_slice(input),
                 wgpu::BufferUsages::STORAGE,
             ),
         ],
         (1, 1),
-        rays.len() * 8,
-        rays.len(),
-    )?;
-    Ok(words
-        .chunks_exact(8)
-        .map(|w| (w[3] == 1.0).then(|| ([w[0], w[1], w[2]], [w[4], w[5], w[6]], w[7])))
-        .collect())
+        rays * 8,
+        rays,
+    )
 }
 
 /// Compiles `source` and runs `entry` once per item (64 to a workgroup), with each input
