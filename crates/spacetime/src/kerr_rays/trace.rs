@@ -193,69 +193,59 @@ pub fn trace_closed_form<O: crate::StepObserver>(
         // Outside the band within the sampled radius: nothing to see until the band's
         // next entry, or the next event if that comes first (a crossing lies in the band).
         let jump = match &band {
-            Some(b) if r <= sampled && !b.contains(s) => Some(b.next_entry(s)),
+            Some(b) if r <= sampled && !b.contains(s) => {
+                let entry = b.next_entry(s);
+                Some((entry.min(event), is_crossing && event <= entry)).filter(|j| j.0 > s)
+            }
             _ => None,
         };
-        if let Some(entry) = jump {
-            let s_next = entry.min(event);
-            if s_next > s {
-                let p = ray.dense_point(&mut dense, s_next, &mut base);
-                let mut next = ray.state(kn, &p);
-                if is_crossing && event <= entry {
-                    let side = if p.dtheta < 0.0 { 1.0 } else { -1.0 };
-                    next.pos[3] = side * f64::MIN_POSITIVE;
-                    at_crossing = true;
-                } else {
-                    at_crossing = false;
+        let (s_next, crossing) = match jump {
+            Some(next) => next,
+            None => {
+                let vel = kn.velocity(&state.pos, &state.p, 1.0);
+                let mut cap = observer.max_step(&state, &vel);
+                if r <= sampled {
+                    // Within the sampled radius: where the observer sets no cap (the hole
+                    // inside a volume, or an observer that gives no radius), short chords
+                    // as the integrator's error control makes them — a twentieth of the
+                    // radius (or its own cap, if smaller) —, and where it does, chords
+                    // within the integrator's own cap on every step, `max_step_fraction`
+                    // of the radius (a coarse preview's steps are long), so that no
+                    // straight chord between two states cuts across what the curved ray
+                    // passes.
+                    let v = (vel[1] * vel[1] + vel[2] * vel[2] + vel[3] * vel[3]).sqrt();
+                    let fraction = if cap < f64::INFINITY {
+                        options.max_step_fraction
+                    } else {
+                        options.max_step_fraction.min(CHORD_FRACTION)
+                    };
+                    cap = cap.min(fraction * r / v.max(1e-300));
                 }
-                result.steps += 1;
-                result.min_radius = result.min_radius.min(p.r);
-                state = next;
-                s = s_next;
-                r = p.r;
-                affine = p.affine;
-                sigma = p.r * p.r + ray.spin * ray.spin * p.cos_theta * p.cos_theta;
-                continue;
+                if next_event >= events.len() && !(cap < f64::INFINITY) && r > sampled {
+                    // Nothing left to see: the ray ends here, its fate known (the
+                    // integrator's end state would be at the escape radius or the capture
+                    // radius).
+                    break;
+                }
+                let mut s_next = event;
+                let mut crossing = is_crossing;
+                if cap.is_finite() && cap > 0.0 && s + cap * ray.energy / sigma < s_next {
+                    s_next = s + cap * ray.energy / sigma;
+                    crossing = false;
+                } else if is_crossing && (at_crossing || near_plane(&state)) {
+                    // Two crossings in a row, or a launch within rounding of the plane
+                    // (which the crossing test cannot tell from the plane): a state
+                    // between them.
+                    s_next = 0.5 * (s + event);
+                    crossing = false;
+                }
+                if !(s_next > s) {
+                    s_next = s_stop.min(s + 1e-12 * s_stop.max(1.0));
+                    crossing = false;
+                }
+                (s_next, crossing)
             }
-        }
-        let vel = kn.velocity(&state.pos, &state.p, 1.0);
-        let mut cap = observer.max_step(&state, &vel);
-        if r <= sampled {
-            // Within the sampled radius: where the observer sets no cap (the hole inside
-            // a volume, or an observer that gives no radius), short chords as the
-            // integrator's error control makes them — a twentieth of the radius (or its
-            // own cap, if smaller) —, and where it does, chords within the integrator's
-            // own cap on every step, `max_step_fraction` of the radius (a coarse
-            // preview's steps are long), so that no straight chord between two states
-            // cuts across what the curved ray passes.
-            let v = (vel[1] * vel[1] + vel[2] * vel[2] + vel[3] * vel[3]).sqrt();
-            let fraction = if cap < f64::INFINITY {
-                options.max_step_fraction
-            } else {
-                options.max_step_fraction.min(CHORD_FRACTION)
-            };
-            cap = cap.min(fraction * r / v.max(1e-300));
-        }
-        if next_event >= events.len() && !(cap < f64::INFINITY) && r > sampled {
-            // Nothing left to see: the ray ends here, its fate known (the integrator's
-            // end state would be at the escape radius or the capture radius).
-            break;
-        }
-        let mut s_next = event;
-        let mut crossing = is_crossing;
-        if cap.is_finite() && cap > 0.0 && s + cap * ray.energy / sigma < s_next {
-            s_next = s + cap * ray.energy / sigma;
-            crossing = false;
-        } else if is_crossing && (at_crossing || near_plane(&state)) {
-            // Two crossings in a row, or a launch within rounding of the plane (which the
-            // crossing test cannot tell from the plane): a state between them.
-            s_next = 0.5 * (s + event);
-            crossing = false;
-        }
-        if !(s_next > s) {
-            s_next = s_stop.min(s + 1e-12 * s_stop.max(1.0));
-            crossing = false;
-        }
+        };
         let p = ray.dense_point(&mut dense, s_next, &mut base);
         let mut next = ray.state(kn, &p);
         if crossing {
@@ -266,12 +256,12 @@ pub fn trace_closed_form<O: crate::StepObserver>(
         let dl = p.affine - affine;
         result.steps += 1;
         result.min_radius = result.min_radius.min(p.r);
-        // From a state beyond the sampled radius the ray goes straight to the next event
-        // (the radius, a crossing, the end), all of it beyond the radius but for the last
-        // 10⁻³ of it: the observer needs nothing there (`StepObserver::closed_form`),
-        // and its chord — long, its affine length only the Hermite rule's over the whole
-        // stretch — is not handed over.
-        let go_on = r > sampled || observer.accept(&state, &next, dl);
+        // No chord is handed over for a jump across the band's outside, nor from a state
+        // beyond the sampled radius: the ray goes straight to the next event (the radius,
+        // a crossing, the end), all of it beyond the radius but for the last 10⁻³ of it,
+        // where the observer needs nothing (`StepObserver::closed_form`), and that
+        // chord's affine length is only the Hermite rule's over the whole stretch.
+        let go_on = jump.is_some() || r > sampled || observer.accept(&state, &next, dl);
         state = next;
         s = s_next;
         r = p.r;
