@@ -101,7 +101,8 @@ shared_constants! {
     FLAG_NOISE: u32 = 1 << 6;
     FLAG_LIGHT_TRAVEL: u32 = 1 << 7;
     FLAG_SPECTRAL: u32 = 1 << 8;
-    /// Kerr rays in closed form (`kerr_rays.wgsl`) for a thin disk and the sky.
+    /// Kerr rays in closed form (`kerr_rays.wgsl`) for a thin disk, the sky and the
+    /// volume disk.
     FLAG_CLOSED_FORM: u32 = 1 << 9;
 
     /// `Params::sky_kind`: `render::sky::SkyData`'s variants.
@@ -142,6 +143,11 @@ shared_constants! {
     /// Transmittance below which a ray stops gathering emission (the emitters' rule).
     MIN_TRANSMITTANCE: f32 = render::emitters::MIN_TRANSMITTANCE as f32;
 
+    /// The closed-form volume's chord straightness (a fraction of H) and the radius it
+    /// samples within, over r_max (`kerr_rays.wgsl`, `cf_volume`).
+    CHORD_SAG: f32 = render::emitters::CHORD_SAG as f32;
+    CLOSED_FORM_GAS_MARGIN: f32 = render::emitters::CLOSED_FORM_GAS_MARGIN as f32;
+
     /// Temperature (K) of the grey body the image and uniform skies shift like.
     GREY_SKY_KELVIN: f32 = render::sky::GREY_SKY_KELVIN as f32;
 
@@ -169,7 +175,7 @@ pub fn shared() -> Vec<(String, Value)> {
 }
 
 /// Points of the Gauss–Legendre rule of the closed form's radial azimuth integral
-/// (`kerr_rays.wgsl`, `cf_phi_piece`).
+/// (`kerr_rays.wgsl`, `cf_radial_piece`: the azimuth's and t̄'s).
 pub const CLOSED_FORM_GL_ORDER: usize = 16;
 
 /// The Gauss–Legendre rule of the closed form (`render::quadrature`, rounded to f32) as

@@ -14,6 +14,18 @@ struct Acc {
     weight: f32,
 }
 
+// An accumulator before any emission: nothing gathered, everything transmitted.
+fn acc_empty() -> Acc {
+    var acc: Acc;
+    acc.rgb = vec3<f32>(0.0);
+    acc.transmittance = 1.0;
+    acc.bolometric = 0.0;
+    acc.g_sum = 0.0;
+    acc.r_sum = 0.0;
+    acc.weight = 0.0;
+    return acc;
+}
+
 // Per-ray constants: k·u of the camera observer (the photon's energy at the camera), and
 // the camera's Doppler factor against its reference observer, k·u / k·u_ref.
 var<private> camera_energy: f32;

@@ -588,16 +588,12 @@ fn cf_crossing(ray: CfRay, j: u32) -> f32 {
     return BIG;
 }
 
-// ∫ a(2Mr − aλ)/Δ ds over the monotone radial piece [r_a, r_b] (r_b may be BIG), by
-// Gauss–Legendre in x = w/(1 + w), w = √(r − r_base): r_base = r₄ for a piece that
-// starts at the turning point (the 1/√(r − r₄) of ds = dr/√R becomes regular), else
-// r₊; the map also takes r → ∞ to x → 1, where the integrand vanishes like (1 − x)³.
-fn cf_phi_piece(ray: CfRay, r_a: f32, r_b: f32, at_turn: bool) -> f32 {
-    return cf_radial_piece(ray, r_a, r_b, at_turn, false);
-}
-
-// The same over [r_a, r_b] of a(2Mr − aλ)/Δ (`time` false) or of
-// (r² + a²)(r² + a² − aλ)/Δ (`time` true: t̄'s radial part).
+// ∫ f ds over the monotone radial piece [r_a, r_b] (r_b may be BIG), f = a(2Mr − aλ)/Δ
+// (`time` false: the azimuth's radial part) or (r² + a²)(r² + a² − aλ)/Δ (`time` true:
+// t̄'s), by Gauss–Legendre in x = w/(1 + w), w = √(r − r_base): r_base = r₄ for a piece
+// that starts at the turning point (the 1/√(r − r₄) of ds = dr/√R becomes regular),
+// else r₊; the map also takes r → ∞ to x → 1, where the azimuth's integrand vanishes
+// like (1 − x)³ (t̄'s grows there: it is only taken over finite pieces).
 fn cf_radial_piece(ray: CfRay, r_a: f32, r_b: f32, at_turn: bool, time: bool) -> f32 {
     let a = P.spin;
     let mass = P.mass;
@@ -654,6 +650,24 @@ fn cf_dphi_theta(ray: CfRay, j: CfJacobi) -> f32 {
     return -ray.lambda * (pi_x - ray.pi0) / ray.omega;
 }
 
+// A(r) = ∫a/Δ dr = a ln((r − r₊)/(r − r₋))/(r₊ − r₋), 0 at infinity: the Kerr–Schild
+// azimuth φ̃ less the Boyer–Lindquist φ.
+fn cf_a_offset(r: f32) -> f32 {
+    return P.spin / (P.horizon - P.inner_horizon)
+        * log((r - P.horizon) / (r - P.inner_horizon));
+}
+
+// The radial integral of the azimuth (time false: a(2Mr − aλ)/Δ) or of t̄ (time true:
+// (r² + a²)(r² + a² − aλ)/Δ) over ds from the launch to radius r at radial phase y (r
+// BIG: infinity): P(y) − P(Y₀) with P(y) = sign(y) ∫ from the turning point to r for a
+// ray that has one (`whole` = P(Y₀), cf_turning_piece), else the monotone piece.
+fn cf_radial_from_launch(ray: CfRay, y: f32, r: f32, whole: f32, time: bool) -> f32 {
+    if (ray.turning) {
+        return sign(y) * cf_radial_piece(ray, ray.r4, r, true, time) - whole;
+    }
+    return cf_radial_piece(ray, min(r, ray.r0), max(r, ray.r0), false, time);
+}
+
 // The direction the ray escapes in, as sky_direction's (KerrRay::new's φ̃∞ =
 // φ̃₀ − A(r₀) + Δφ_r + Δφ_θ, A = ∫a/Δ dr).
 fn cf_escape_direction(ray: CfRay) -> vec3<f32> {
@@ -664,17 +678,10 @@ fn cf_escape_direction(ray: CfRay) -> vec3<f32> {
     let dphi_theta = cf_dphi_theta(ray, j);
     var radial = 0.0;
     if (a != 0.0) {
-        if (ray.turning) {
-            // From the launch's signed piece P(Y₀) (cf_turning_piece) to P(∞) = ∫ from
-            // the turning point out: a launch already past it (Y₀ > 0) never goes down.
-            radial = cf_phi_piece(ray, ray.r4, BIG, true) - cf_turning_piece(ray);
-        } else {
-            radial = cf_phi_piece(ray, ray.r0, BIG, false);
-        }
+        // To infinity, on the way out (phase Y > 0).
+        radial = cf_radial_from_launch(ray, 1.0, BIG, cf_turning_piece(ray, false), false);
     }
-    let d = P.horizon - P.inner_horizon;
-    let a_offset0 = a / d * log((ray.r0 - P.horizon) / (ray.r0 - P.inner_horizon));
-    let phi = ray.phi0 - a_offset0 - radial + dphi_theta;
+    let phi = ray.phi0 - cf_a_offset(ray.r0) - radial + dphi_theta;
     return vec3<f32>(st * cos(phi), st * sin(phi), ct);
 }
 
@@ -684,7 +691,7 @@ fn cf_escape_direction(ray: CfRay) -> vec3<f32> {
 // from the launch (no chain: f32 errors do not pile up along a ray), handed to `accept`
 // as the integrator's steps are. Within the gas's radius the ray goes from band entry to
 // band exit of |cos θ| ≤ P.vol_band (the gas's polar band, VolumeDisk::polar_band) in
-// chords of L = max(2H, √(8 ε H r²/3M)), ε = 0.01 (the chord strays ≤ ε H from the
+// chords of L = max(2H, √(8 ε H r²/3M)), ε = CHORD_SAG (the chord strays ≤ ε H from the
 // ray, κ ≤ 3M/r²); outside the band it jumps to the next entry. With light-travel time
 // each state's Kerr–Schild t̄ is in closed form too (cf_time).
 
@@ -710,19 +717,20 @@ struct CfState {
     am_cos: f32,
 }
 
-// For a ray with a turning point, the signed piece P(Y₀) = sign(Y₀) ∫ a(2Mr − aλ)/Δ ds
-// from the turning point to the launch (once per ray): the radial azimuth integral from
-// the launch to phase Y is P(Y) − P(Y₀), P(Y) = sign(Y) ∫ from r₄ to r(Y), which covers
-// a launch on the way in (Y₀ < 0) and one already on the way out (Y₀ > 0).
-fn cf_turning_piece(ray: CfRay) -> f32 {
-    if (P.spin != 0.0 && ray.turning) {
-        return sign(ray.y0) * cf_phi_piece(ray, ray.r4, ray.r0, true);
+// For a ray with a turning point, the signed piece P(Y₀) = sign(Y₀) ∫ f ds from the
+// turning point to the launch (once per ray; f as in cf_radial_from_launch, the azimuth's
+// vanishing without spin): the radial integral from the launch to phase Y is
+// P(Y) − P(Y₀), P(Y) = sign(Y) ∫ from r₄ to r(Y), which covers a launch on the way in
+// (Y₀ < 0) and one already on the way out (Y₀ > 0).
+fn cf_turning_piece(ray: CfRay, time: bool) -> f32 {
+    if (ray.turning && (time || P.spin != 0.0)) {
+        return sign(ray.y0) * cf_radial_piece(ray, ray.r4, ray.r0, true, time);
     }
     return 0.0;
 }
 
 // The ray's point at Mino time s: Kerr–Schild Cartesian position and covariant momentum
-// (`whole`: cf_turning_piece).
+// (`whole`: cf_turning_piece(ray, false)).
 // φ̃(s) = φ̃₀ − A(r₀) + A(r) − ∫a(2Mr − aλ)/Δ ds + Δφ_θ(s), A(r) = ∫a/Δ dr (as
 // cf_escape_direction at the end); the momentum k_BL = E(1, r′/Δ, θ′, −λ), its
 // spheroidal Kerr–Schild k_r = k_r,BL − (2MrE + a k_φ)/Δ, then Cartesian: with (u, v)
@@ -748,15 +756,8 @@ fn cf_state(ray: CfRay, s: f32, whole: f32) -> CfState {
     var radial = 0.0;
     var offset = 0.0;
     if (a != 0.0) {
-        if (ray.turning) {
-            let here = sign(ray.y0 + ray.c * s) * cf_phi_piece(ray, ray.r4, r, true);
-            radial = here - whole;
-        } else {
-            radial = cf_phi_piece(ray, min(r, ray.r0), max(r, ray.r0), false);
-        }
-        let d = P.horizon - P.inner_horizon;
-        offset = a / d * (log((r - P.horizon) / (r - P.inner_horizon))
-            - log((ray.r0 - P.horizon) / (ray.r0 - P.inner_horizon)));
+        radial = cf_radial_from_launch(ray, ray.y0 + ray.c * s, r, whole, false);
+        offset = cf_a_offset(r) - cf_a_offset(ray.r0);
     }
     let phi = ray.phi0 + offset - radial + dphi_theta;
     let cp = cos(phi);
@@ -819,10 +820,7 @@ fn cf_e(turns: f32, s: f32, c: f32, m: f32, mc: f32, e_c: f32) -> f32 {
 
 fn cf_time_setup(ray: CfRay) -> CfTime {
     var tm: CfTime;
-    tm.whole = 0.0;
-    if (ray.turning) {
-        tm.whole = sign(ray.y0) * cf_radial_piece(ray, ray.r4, ray.r0, true, true);
-    }
+    tm.whole = cf_turning_piece(ray, true);
     tm.e_c = cf_rf(0.0, ray.mc_t, 1.0) - ray.m_t / 3.0 * cf_rj(0.0, ray.mc_t, 1.0, 1.0);
     let j = cf_jacobi(ray.x0, ray.m_t, ray.mc_t, ray.k_t);
     tm.x0_term = ray.x0 - cf_e(j.turns, j.am_sin, j.am_cos, ray.m_t, ray.mc_t, tm.e_c);
@@ -833,13 +831,7 @@ fn cf_time_setup(ray: CfRay) -> CfTime {
 // t̄(s) − t̄₀ at the state `st` of Mino time s.
 fn cf_time(ray: CfRay, st: CfState, s: f32, tm: CfTime) -> f32 {
     let a = P.spin;
-    var radial: f32;
-    if (ray.turning) {
-        radial = sign(ray.y0 + ray.c * s) * cf_radial_piece(ray, ray.r4, st.r, true, true)
-            - tm.whole;
-    } else {
-        radial = cf_radial_piece(ray, min(st.r, ray.r0), max(st.r, ray.r0), false, true);
-    }
+    let radial = cf_radial_from_launch(ray, ray.y0 + ray.c * s, st.r, tm.whole, true);
     let x = ray.x0 + ray.omega * s;
     let e_x = cf_e(st.am_turns, st.am_sin, st.am_cos, ray.m_t, ray.mc_t, tm.e_c);
     let cos_part = -ray.omega * ((x - e_x) - tm.x0_term);
@@ -889,7 +881,7 @@ fn cf_volume(ray: CfRay, acc: ptr<function, Acc>, steps: ptr<function, u32>) -> 
     }
     let a = P.spin;
     let e = ray.energy;
-    let r_gas = 1.01 * P.vol_r_max;
+    let r_gas = CLOSED_FORM_GAS_MARGIN * P.vol_r_max;
     var s = 0.0;
     if (ray.r0 > r_gas) {
         s = cf_entry_at_radius(ray, r_gas);
@@ -922,7 +914,7 @@ fn cf_volume(ray: CfRay, acc: ptr<function, Acc>, steps: ptr<function, u32>) -> 
         x_c = cf_f(v, sqrt(max(1.0 - v * v, 0.0)), ray.m_t, ray.mc_t);
     }
     let r_stop = max(P.capture_inside, P.capture_radius);
-    let whole = cf_turning_piece(ray);
+    let whole = cf_turning_piece(ray, false);
     var st = cf_state(ray, s, whole);
     if (!st.ok) {
         return -1;
@@ -957,7 +949,7 @@ fn cf_volume(ray: CfRay, acc: ptr<function, Acc>, steps: ptr<function, u32>) -> 
         // as an affine step over the speed min(|k|, 2|dx/dλ|), then Mino time ds = E dλ/Σ.
         let rc = clamp(length(st.x), P.vol_r_in, P.vol_r_max);
         let h = disk_height(rc);
-        let len = max(2.0 * h, sqrt(8.0 * 0.01 * h * rc * rc / (3.0 * P.mass)));
+        let len = max(2.0 * h, sqrt(8.0 * CHORD_SAG * h * rc * rc / (3.0 * P.mass)));
         let v = hamilton(st.x, st.p, e, 1.0).dx;
         let speed = max(min(length(st.p), 2.0 * length(v)), 1e-12);
         let len_fraction = min(len, P.max_step_fraction * st.r);
@@ -1024,12 +1016,7 @@ fn trace_closed_form(x: vec3<f32>, p: vec3<f32>, pt: f32, acc: ptr<function, Acc
         res.out.steps = steps;
         if (done < 0) {
             // Not in f32: the caller integrates the ray, from an untouched accumulator.
-            (*acc).rgb = vec3<f32>(0.0);
-            (*acc).transmittance = 1.0;
-            (*acc).bolometric = 0.0;
-            (*acc).g_sum = 0.0;
-            (*acc).r_sum = 0.0;
-            (*acc).weight = 0.0;
+            *acc = acc_empty();
             res.ok = false;
             return res;
         }

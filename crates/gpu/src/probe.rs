@@ -164,7 +164,7 @@ fn state_probe(@builtin(global_invocation_id) gid: vec3<u32>) {
     var head = vec4<f32>(0.0);
     var tail = vec4<f32>(0.0);
     if (ray.ok) {
-        let st = cf_state(ray, b.w, cf_turning_piece(ray));
+        let st = cf_state(ray, b.w, cf_turning_piece(ray, false));
         if (st.ok) {
             head = vec4<f32>(st.x, 1.0);
             tail = vec4<f32>(st.p, cf_time(ray, st, b.w, cf_time_setup(ray)));

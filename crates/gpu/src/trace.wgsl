@@ -738,13 +738,7 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         let k_ref = -P.ref_dot.x + dir.x * P.ref_dot.y + dir.y * P.ref_dot.z + dir.z * P.ref_dot.w;
         camera_doppler = 1.0 / k_ref;
-        var acc: Acc;
-        acc.rgb = vec3<f32>(0.0);
-        acc.transmittance = 1.0;
-        acc.bolometric = 0.0;
-        acc.g_sum = 0.0;
-        acc.r_sum = 0.0;
-        acc.weight = 0.0;
+        var acc = acc_empty();
         var res: RayOut;
         var closed = false;
         if (has(FLAG_CLOSED_FORM)) {

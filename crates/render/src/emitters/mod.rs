@@ -56,6 +56,13 @@ use spacetime::{Direction, Spacetime};
 pub const T_REF: f64 = 6500.0;
 /// Rays stop once this little light gets through.
 pub const MIN_TRANSMITTANCE: f64 = 1e-4;
+/// The largest distance, as a fraction of the scale height H, of a closed-form ray from
+/// the chords its volume samples lie on (`PixelObserver::max_step`; the shader's
+/// `cf_volume` too).
+pub const CHORD_SAG: f64 = 0.01;
+/// The radius a closed-form ray samples the volume within, over its gas's
+/// Boyer–Lindquist r_max (`PixelObserver::closed_form`; the shader's `cf_volume` too).
+pub const CLOSED_FORM_GAS_MARGIN: f64 = 1.01;
 
 /// Relativistic switches.
 #[derive(Clone, Copy, Debug)]

@@ -2,8 +2,8 @@
 //! ([`PixelObserver`]'s `max_step`), what each accepted step adds (`accept`), and the
 //! redshift factor g of the gas (Cunningham & Bardeen 1973; [`gas_redshift`]).
 
-use super::MIN_TRANSMITTANCE;
 use super::{lerp4, midplane_crossing, Accumulated, Emitters, VolumeDisk, VolumeSample};
+use super::{CHORD_SAG, CLOSED_FORM_GAS_MARGIN, MIN_TRANSMITTANCE};
 use crate::gas::GasMotion;
 use spacetime::linalg::Vec4;
 use spacetime::{RayState, Spacetime, StepObserver};
@@ -58,10 +58,6 @@ impl GasShift {
         g.is_finite().then_some(g)
     }
 }
-
-/// The largest distance, as a fraction of the scale height H, of a closed-form ray from
-/// the chords its volume samples lie on (see `PixelObserver::max_step`).
-const CHORD_SAG: f64 = 0.01;
 
 /// Follows one backward ray: accumulates emission, limits steps inside emitters.
 pub struct PixelObserver<'a> {
@@ -356,7 +352,7 @@ impl StepObserver for PixelObserver<'_> {
         // crossings only.
         let mut sampled: f64 = 0.0;
         if let Some(disk) = &self.emitters.volume {
-            sampled = sampled.max(1.01 * disk.r_max());
+            sampled = sampled.max(CLOSED_FORM_GAS_MARGIN * disk.r_max());
         }
         if self.emitters.orbital.is_some() {
             sampled = f64::INFINITY;
