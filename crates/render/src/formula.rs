@@ -27,12 +27,15 @@
 //! S = j/α through the transmittance in front, which is the same when j Δl = S Δτ),
 //! written with the emissivity so that gas that only emits (A = 0) adds its light.
 //!
-//! Sampling: the integrator's accepted steps inside the plasma's sphere are interpolated
-//! with the cubic Hermite polynomial of both ends' states and derivatives (as the thin
-//! disk's crossing, [`crate::emitters::midplane_crossing`]) and cut into sub-steps that
-//! resolve the density's radial and polar scales, the gas's motion (a fraction of r) and
-//! the redshift near the horizon (a fraction of r − r+). Samples where n/n₀ < 10⁻⁶, chords
-//! wholly outside that sphere or wholly inside the empty polar cones cost one test each.
+//! Sampling: along a ray the gas is a function of Boyer–Lindquist r and θ alone, for the
+//! ray's conserved k_t and k_φ (the photon's energy in the gas frame reads only those).
+//! Between the states of a step inside the plasma's sphere (the integrator's accepted
+//! steps, or a closed-form ray's exact states, at most r/4 apart) r and cos θ follow cubic
+//! Hermite polynomials in the affine parameter of both ends' values and rates, cut into
+//! sub-steps that resolve the density's radial and polar scales, a fraction of r and the
+//! redshift near the horizon (a fraction of r − r+) over the radii and polar angles the
+//! step spans. Samples where n/n₀ < 10⁻⁶, chords wholly outside that sphere or wholly
+//! inside the empty polar cones cost one test each.
 
 use crate::emitters::{Accumulated, MIN_TRANSMITTANCE};
 use scene::Scene;
@@ -60,8 +63,8 @@ pub struct Sampling {
 }
 
 impl Default for Sampling {
-    /// Converged to 0.02 % of every problem's flux (halving every length, with the
-    /// integrator's tolerance at 10⁻⁸, changes none by more than 0.014 %: `tests/gold.rs`).
+    /// Converged to 0.1 % of every problem's flux: halving every length (the closed
+    /// form's steps too) changes none by more than 0.063 % (`tests/gold.rs`).
     fn default() -> Self {
         Sampling {
             density: 0.5,
@@ -194,14 +197,80 @@ pub struct FormulaPlasma {
     scale: PhysicalScale,
 }
 
-/// A ray's state at the end of a sampled step with Hamilton's derivatives there
-/// (dx/dλ, dp/dλ), kept for the cubic Hermite interpolant of the next step.
+/// A ray's state at the end of a sampled step with its Boyer–Lindquist (r, dr/dλ,
+/// cos θ, d cos θ/dλ) there, kept for the Hermite interpolants of the next step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepEnd {
     pos: Vec4,
     p: Vec4,
-    dx: Vec4,
-    dp: Vec4,
+    polar: [f64; 4],
+}
+
+/// The cubic Hermite polynomial on s ∈ [0, 1] of a quantity with values y₀, y₁ and rates
+/// (per affine parameter) v₀, v₁ at the ends of a step of affine length h.
+#[derive(Clone, Copy, Debug)]
+struct Hermite {
+    c: [f64; 4],
+}
+
+impl Hermite {
+    fn new(y0: f64, v0: f64, y1: f64, v1: f64, h: f64) -> Hermite {
+        let (m0, m1) = (v0 * h, v1 * h);
+        // y(s) = c₀ + c₁ s + c₂ s² + c₃ s³.
+        Hermite {
+            c: [
+                y0,
+                m0,
+                3.0 * (y1 - y0) - 2.0 * m0 - m1,
+                2.0 * (y0 - y1) + m0 + m1,
+            ],
+        }
+    }
+
+    #[inline]
+    fn at(&self, s: f64) -> f64 {
+        let c = &self.c;
+        c[0] + s * (c[1] + s * (c[2] + s * c[3]))
+    }
+
+    /// (smallest, largest, total variation) of the polynomial on [0, 1]: its ends and the
+    /// extrema within, where y′ = c₁ + 2c₂ s + 3c₃ s² = 0.
+    fn range(&self) -> (f64, f64, f64) {
+        let c = &self.c;
+        let mut knots = [0.0, 1.0, 1.0, 1.0];
+        let (qa, qb, qc) = (3.0 * c[3], 2.0 * c[2], c[1]);
+        let mut found = 1;
+        if qa.abs() > 1e-300 {
+            let disc = qb * qb - 4.0 * qa * qc;
+            if disc > 0.0 {
+                let q = -0.5 * (qb + qb.signum() * disc.sqrt());
+                for root in [q / qa, if q != 0.0 { qc / q } else { f64::NAN }] {
+                    if root > 0.0 && root < 1.0 {
+                        knots[found] = root;
+                        found += 1;
+                    }
+                }
+            }
+        } else if qb.abs() > 1e-300 {
+            let root = -qc / qb;
+            if root > 0.0 && root < 1.0 {
+                knots[found] = root;
+                found += 1;
+            }
+        }
+        let inner = &mut knots[1..found];
+        inner.sort_by(f64::total_cmp);
+        let mut prev = self.at(0.0);
+        let (mut lo, mut hi, mut var) = (prev, prev, 0.0);
+        for &k in knots[1..found].iter().chain(std::iter::once(&1.0)) {
+            let y = self.at(k);
+            lo = lo.min(y);
+            hi = hi.max(y);
+            var += (y - prev).abs();
+            prev = y;
+        }
+        (lo, hi, var)
+    }
 }
 
 /// The gas at one point: n/n₀ and the photon's frequency ratio ν/ν_obs there.
@@ -332,22 +401,23 @@ impl FormulaPlasma {
         Some((ut, uphi))
     }
 
-    /// The gas at a point `pos` (Kerr–Schild Cartesian, Boyer–Lindquist radius r) for the
-    /// backward momentum k; `None` where there is (almost) none or no gas frame.
+    /// The gas at Boyer–Lindquist (r, cos θ) for a backward ray of conserved energy k_t
+    /// and angular momentum k_φ = x k_y − y k_x about the axis; `None` where there is
+    /// (almost) none or no gas frame. The gas frame's photon energy
+    /// k·u = k_t u^t + k_φ u^φ reads only the two constants of the motion (Killing vectors
+    /// ξ_t, ξ_φ): along a ray the gas is a function of r and θ alone.
     #[inline]
-    pub fn gas(&self, pos: &Vec4, k: &Vec4, r: f64) -> Option<GasPoint> {
+    pub fn gas(&self, r: f64, cos_theta: f64, k_t: f64, k_phi: f64) -> Option<GasPoint> {
         if !(r > self.horizon) {
             return None;
         }
-        let cos_theta = (pos[3] / r).clamp(-1.0, 1.0);
         let e = self.exponent(r, cos_theta);
         if e > EXPONENT_CUT {
             return None;
         }
         let (ut, uphi) = self.velocity(r, cos_theta)?;
-        let k_phi = pos[1] * k[2] - pos[2] * k[1];
-        let energy = k[0] * ut + k_phi * uphi;
-        let shift = energy / k[0];
+        let energy = k_t * ut + k_phi * uphi;
+        let shift = energy / k_t;
         (energy > 0.0 && shift.is_finite()).then(|| GasPoint {
             density: (-e).exp(),
             shift,
@@ -381,6 +451,23 @@ impl FormulaPlasma {
         self.sampling.step * r_euclid.max(self.horizon) / speed
     }
 
+    /// Largest step (affine) between two exact states of a closed-form ray at
+    /// Boyer–Lindquist radius r moving at coordinate speed `speed`: a quarter of r inside
+    /// the plasma's sphere, half the integrator's cap ([`Self::max_step`]), which its
+    /// error control shortens further where the ray bends. Between two states the
+    /// samples follow cubic Hermite polynomials of r and cos θ (`sample_step`); on the
+    /// five problems, pictures at 0.5, 0.35, 0.25 and 0.15 r are 2.0, 1.3, 0.85 and
+    /// 0.43 × 10⁻³ of the brightest pixel off the integrator's at tolerance 10⁻¹⁰ at
+    /// most (gold-1; the integrator at its default 10⁻⁶: 8 × 10⁻³), and 0.25 r costs
+    /// no more than the integrator (docs/BENCHMARKS.md).
+    #[inline]
+    pub fn closed_form_step(&self, r: f64, speed: f64) -> f64 {
+        if r > self.r_cut {
+            return f64::INFINITY;
+        }
+        0.5 * self.sampling.step * r / speed
+    }
+
     /// Whether the chord from `a` to `b` (spatial points) certainly misses the gas: it
     /// lies outside the sphere r > r_cut, or wholly inside one of the empty polar cones
     /// |cos θ| > cos_cut (convex, so a chord between two of their points stays in them;
@@ -412,32 +499,58 @@ impl FormulaPlasma {
         false
     }
 
-    /// Sub-step length (coordinate) along a chord of unit direction `t` whose radii lie in
-    /// [r_lo, r_hi]: the smallest of the density's scales (radial r₀ min(1, r₀/r_hi), polar
-    /// σ_z/|t_z| with σ_z = r_lo/h), a fraction of r_lo and of r_lo − r+.
+    /// Boyer–Lindquist (r, dr/dλ, cos θ, d cos θ/dλ) of a state: r from the Kerr–Schild
+    /// point (r⁴ − (ρ² − a²) r² − a² z² = 0, ρ = |x|), its rate from the velocity dx/dλ
+    /// (Hamilton's equations) by differentiating that:
+    /// ṙ = (r² x·ẋ + a² z ż)/(2r³ − (ρ² − a²) r), and cos θ = z/r.
+    fn polar(&self, spacetime: &Spacetime, state: &RayState) -> [f64; 4] {
+        let x = &state.pos;
+        let v = spacetime.hamilton(x, &state.p, state.sheet).0;
+        let a2 = self.spin * self.spin;
+        let r = self.radius(x[1], x[2], x[3]);
+        let rho2 = x[1] * x[1] + x[2] * x[2] + x[3] * x[3];
+        let xv = x[1] * v[1] + x[2] * v[2] + x[3] * v[3];
+        let dr = (r * r * xv + a2 * x[3] * v[3]) / (2.0 * r * r * r - (rho2 - a2) * r);
+        let cos = x[3] / r;
+        [r, dr, cos, v[3] / r - cos * dr / r]
+    }
+
+    /// The number of sub-steps of a step whose radii span [r_lo, r_hi] (a total variation
+    /// of `dr`) and whose cos θ varies by `dcos` in all: each resolves the density's
+    /// radial scale r₀ min(1, r₀/r_hi) and its polar one 1/h in cos θ (n/n₀ =
+    /// exp(−½ h² cos²θ)), a fraction of r_lo, and a fraction of r_lo − r+ (the redshift,
+    /// which goes to 0 at the horizon).
     ///
-    /// Where even the densest point of the chord is thin (n/n₀ = e^(−ε), ε = ½ (r_lo/r₀)²
+    /// Where even the densest point of the step is thin (n/n₀ = e^(−ε), ε = ½ (r_lo/r₀)²
     /// at the mid-plane), its light matters little and the sub-steps grow by
     /// 1 + ½ max(0, ε − 2): × 2.25 at r = 3 r₀, × 4 at 4 r₀ (n/n₀ = 3 × 10⁻⁴).
-    fn spacing(&self, t_z: f64, r_lo: f64, r_hi: f64) -> f64 {
+    fn sub_steps(&self, dr: f64, dcos: f64, r_lo: f64, r_hi: f64) -> usize {
         let s = &self.sampling;
-        let radial = self.r0 * (self.r0 / r_hi).min(1.0);
-        let mut len = (s.density * radial)
+        let radial = (s.density * self.r0 * (self.r0 / r_hi).min(1.0))
             .min(s.motion * r_lo)
             .min(s.horizon * (r_lo - self.horizon).max(1e-3));
+        let mut n = dr / radial;
         if self.h > 0.0 {
-            let sigma_z = r_lo / self.h;
-            len = len.min(s.density * sigma_z / t_z.abs().max(1e-3));
+            n = n.max(dcos * self.h / s.density);
         }
-        let thin = 0.5 * (r_lo / self.r0).powi(2);
-        len * (1.0 + 0.5 * (thin - 2.0).max(0.0))
+        let thin = 1.0 + 0.5 * (0.5 * (r_lo / self.r0).powi(2) - 2.0).max(0.0);
+        ((n / thin).ceil() as usize).clamp(1, 4096)
     }
 
     /// Samples the gas along the accepted step `from` → `to` (affine length `dlambda`)
     /// into `acc`, in order along the backward ray; false once the transmittance is below
     /// [`MIN_TRANSMITTANCE`] (the ray stops). `ends` carries the last sampled step's end
-    /// state and derivatives to the next step of the same ray, whose start it is (accepted
-    /// steps join end to start), so Hamilton's equations are evaluated once per step.
+    /// (r, cos θ and their rates) to the next step of the same ray, whose start it is
+    /// (accepted steps join end to start), so Hamilton's equations are evaluated once per
+    /// step.
+    ///
+    /// Along a ray the gas is a function of Boyer–Lindquist r and θ alone (for the ray's
+    /// conserved k_t and k_φ, [`FormulaPlasma::gas`]), so the samples between the two
+    /// states interpolate those: cubic Hermite polynomials in the affine parameter of
+    /// both ends' r, cos θ and their rates (to O(h⁴)). Both are smooth functions of λ
+    /// everywhere outside the horizon, also where a backward ray nears it and the
+    /// Kerr–Schild chart's x, y wind about the axis and the momentum's components grow
+    /// like 1/Δ, which no polynomial between two states follows.
     pub fn sample_step(
         &self,
         spacetime: &Spacetime,
@@ -449,63 +562,38 @@ impl FormulaPlasma {
     ) -> bool {
         let a = [from.pos[1], from.pos[2], from.pos[3]];
         let b = [to.pos[1], to.pos[2], to.pos[3]];
-        if self.misses(&a, &b) || from.sheet < 0.0 || to.sheet < 0.0 {
+        if self.misses(&a, &b) || from.sheet < 0.0 || to.sheet < 0.0 || !(dlambda > 0.0) {
             return true;
         }
-        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-        let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-        if !(len > 0.0) {
-            return true;
-        }
-        let r_a = spacetime.radius(&from.pos, 1.0);
-        let r_b = spacetime.radius(&to.pos, 1.0);
-        // The smallest radius on the step: at an end, or at the chord's point closest to
-        // the centre (steps are short enough that the path is within a few per cent of
-        // the chord).
-        let s = (-(a[0] * d[0] + a[1] * d[1] + a[2] * d[2]) / (len * len)).clamp(0.0, 1.0);
-        let c = [0.0, a[0] + s * d[0], a[1] + s * d[1], a[2] + s * d[2]];
-        let r_c = spacetime.radius(&c, 1.0);
-        let r_lo = r_c.min(r_a).min(r_b).max(self.horizon);
-        let r_hi = r_a.max(r_b);
-        let n = ((len / self.spacing(d[2] / len, r_lo, r_hi)).ceil() as usize).clamp(1, 4096);
-        // Cubic Hermite interpolant of the step: both ends' states and Hamilton's
-        // derivatives (positions and momenta to O(h⁴)).
-        let (dx0, dp0) = match ends {
-            Some(e) if e.pos == from.pos && e.p == from.p => (e.dx, e.dp),
-            _ => {
-                let (dx, dp, _) = spacetime.hamilton(&from.pos, &from.p, from.sheet);
-                (dx, dp)
-            }
+        let start = match ends {
+            Some(e) if e.pos == from.pos && e.p == from.p => e.polar,
+            _ => self.polar(spacetime, from),
         };
-        let (dx1, dp1, _) = spacetime.hamilton(&to.pos, &to.p, to.sheet);
+        let end = self.polar(spacetime, to);
         *ends = Some(StepEnd {
             pos: to.pos,
             p: to.p,
-            dx: dx1,
-            dp: dp1,
+            polar: end,
         });
-        let h = dlambda;
+        let r_curve = Hermite::new(start[0], start[1], end[0], end[1], dlambda);
+        let cos_curve = Hermite::new(start[2], start[3], end[2], end[3], dlambda);
+        let (r_lo, r_hi, dr) = r_curve.range();
+        let (_, _, dcos) = cos_curve.range();
+        if r_lo > self.r_cut {
+            return true;
+        }
+        let n = self.sub_steps(dr, dcos, r_lo.max(self.horizon), r_hi);
+        let k_t = from.p[0];
+        let k_phi = from.pos[1] * from.p[2] - from.pos[2] * from.p[1];
         let dl = dlambda / n as f64;
         for i in 0..n {
             let s = (i as f64 + 0.5) / n as f64;
-            let (s2, s3) = (s * s, s * s * s);
-            let w = [
-                2.0 * s3 - 3.0 * s2 + 1.0,
-                (s3 - 2.0 * s2 + s) * h,
-                -2.0 * s3 + 3.0 * s2,
-                (s3 - s2) * h,
-            ];
-            let pos: Vec4 = std::array::from_fn(|m| {
-                w[0] * from.pos[m] + w[1] * dx0[m] + w[2] * to.pos[m] + w[3] * dx1[m]
-            });
-            let r = self.radius(pos[1], pos[2], pos[3]);
+            let r = r_curve.at(s);
             if !(r > self.horizon) || r > self.r_cut {
                 continue;
             }
-            let k: Vec4 = std::array::from_fn(|m| {
-                w[0] * from.p[m] + w[1] * dp0[m] + w[2] * to.p[m] + w[3] * dp1[m]
-            });
-            let Some(gas) = self.gas(&pos, &k, r) else {
+            let cos_theta = cos_curve.at(s).clamp(-1.0, 1.0);
+            let Some(gas) = self.gas(r, cos_theta, k_t, k_phi) else {
                 continue;
             };
             let (emitted, dtau) = self.emission(&gas, dl);
@@ -537,6 +625,76 @@ mod tests {
             st,
             section,
         )
+    }
+
+    /// The Hermite polynomial takes its ends' values and rates, and its range and total
+    /// variation are those of a dense sampling of it (a turning point within the step
+    /// included).
+    #[test]
+    fn hermite_range_and_variation_match_dense_sampling() {
+        let cases = [
+            (3.0, -2.0, 2.0, 1.5, 0.7),
+            (5.0, 1.0, 6.0, 1.0, 1.0),
+            (0.2, -0.9, -0.1, 0.8, 0.5),
+            (1.0, 0.0, 1.0, 0.0, 2.0),
+            (1.0, 4.0, 0.0, 4.0, 1.0),
+        ];
+        for (y0, v0, y1, v1, h) in cases {
+            let c = Hermite::new(y0, v0, y1, v1, h);
+            assert!((c.at(0.0) - y0).abs() < 1e-15 && (c.at(1.0) - y1).abs() < 1e-14);
+            // y′(s)/h = (c₁ + 2c₂ s + 3c₃ s²)/h at the ends.
+            let k = &c.c;
+            assert!((k[1] / h - v0).abs() < 1e-14);
+            assert!(((k[1] + 2.0 * k[2] + 3.0 * k[3]) / h - v1).abs() < 1e-13);
+            let n = 100_000;
+            let ys: Vec<f64> = (0..=n).map(|i| c.at(i as f64 / n as f64)).collect();
+            let lo = ys.iter().cloned().fold(f64::INFINITY, f64::min);
+            let hi = ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            let var: f64 = ys.windows(2).map(|w| (w[1] - w[0]).abs()).sum();
+            let (rlo, rhi, rvar) = c.range();
+            assert!(
+                (rlo - lo).abs() < 1e-9 && (rhi - hi).abs() < 1e-9 && (rvar - var).abs() < 1e-8,
+                "{:?}: ({rlo}, {rhi}, {rvar}) against ({lo}, {hi}, {var})",
+                (y0, v0, y1, v1, h)
+            );
+        }
+    }
+
+    /// The Boyer–Lindquist rates of a state (`FormulaPlasma::polar`) are the derivatives
+    /// of r and cos θ along the state's own velocity dx/dλ (central differences of the
+    /// exact radius), near the horizon and off the plane included.
+    #[test]
+    fn the_polar_rates_are_the_derivatives_along_the_velocity() {
+        let (plasma, st) = plasma(4);
+        let a = plasma.spin;
+        for (r, theta, phi) in [(10.0, 1.2, 0.3), (2.0, 0.4, 2.0), (1.5, 2.5, -1.0), (30.0, 1.5707, 4.0)] {
+            let (s, c) = (f64::sin(theta), f64::cos(theta));
+            let pos = [
+                0.0,
+                (r * f64::cos(phi) - a * f64::sin(phi)) * s,
+                (r * f64::sin(phi) + a * f64::cos(phi)) * s,
+                r * c,
+            ];
+            for k in [[1.0, 0.3, -0.2, 0.5], [1.0, -0.6, 0.1, -0.4]] {
+                let state = RayState { pos, p: k, sheet: 1.0 };
+                let [r0, dr, c0, dc] = plasma.polar(&st, &state);
+                assert!((r0 - r).abs() < 1e-12 && (c0 - c).abs() < 1e-12);
+                let v = st.hamilton(&pos, &k, 1.0).0;
+                let e = 1e-6;
+                let moved = |sign: f64| -> [f64; 2] {
+                    let x: Vec4 = std::array::from_fn(|m| pos[m] + sign * e * v[m]);
+                    let rr = st.radius(&x, 1.0);
+                    [rr, x[3] / rr]
+                };
+                let (p, m) = (moved(1.0), moved(-1.0));
+                let fd = [(p[0] - m[0]) / (2.0 * e), (p[1] - m[1]) / (2.0 * e)];
+                assert!(
+                    (fd[0] - dr).abs() < 1e-6 * (1.0 + dr.abs())
+                        && (fd[1] - dc).abs() < 1e-6 * (1.0 + dc.abs()),
+                    "r {r}, θ {theta}: ({dr}, {dc}) against {fd:?}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -263,23 +263,12 @@ impl Renderer {
         let refinement = Refinement::of(scene);
         // `auto` follows Kerr rays in closed form: where only a ray's crossings of the
         // plane and its end matter (a thin disk, the sky) at 5× the integrator's speed,
-        // and through the volume disk at 1.1–1.6× (docs/BENCHMARKS.md, 2026-12-23: the
-        // ray jumps to the gas's band about the plane and within it takes chords as long
-        // as their straightness allows, `StepObserver::closed_form_band`). The `[formula]`
-        // plasma samples on the integrator's steps, and an orbital (flat space in every
-        // preset) asks for states everywhere: there `auto` integrates.
-        // `integrator.method = "analytic"` asks for the closed form anyway.
-        let mut method = scene.integrator.method.method();
-        if method == Method::Auto && (emitters.formula.is_some() || emitters.orbital.is_some()) {
-            method = Method::Numerical;
-        }
-        if method == Method::Analytic && emitters.formula.is_some() {
-            // The [formula] plasma interpolates its samples on the integrator's steps
-            // (their Hermite data); the closed-form driver does not feed it those.
-            return Err(
-                "integrator.method: \"analytic\" does not follow the [formula] plasma yet (it samples on the integrator's steps); use \"auto\" or \"numerical\"".into(),
-            );
-        }
+        // through the volume disk at 1.1–1.6× (docs/BENCHMARKS.md, 2026-12-23: the ray
+        // jumps to the gas's band about the plane and within it takes chords as long as
+        // their straightness allows, `StepObserver::closed_form_band`), and through the
+        // `[formula]` plasma and orbitals at about the integrator's cost with exact states
+        // (docs/BENCHMARKS.md, 2026-12-24).
+        let method = scene.integrator.method.method();
         Ok(Renderer {
             spacetime,
             camera,

@@ -24,7 +24,6 @@ fn image(text: &str, method: &str) -> Option<(Vec<u8>, render::Stats)> {
         "integrator.escape_radius=1e5".into(),
     ];
     let scene = Scene::from_toml_with_overrides(text, "preset", &o).ok()?;
-    // Refused too: `analytic` with the [formula] plasma (see Renderer::new).
     let r = Renderer::new(&scene).ok()?;
     let mut frame = r.render(&|_| {});
     let stats = frame.stats.clone();
@@ -73,51 +72,27 @@ fn analytic_is_refused_outside_kerr() {
     assert!(err.to_string().contains("integrator.method"), "{err}");
 }
 
+/// `auto` follows every Kerr preset in closed form — the thin disk, the sky, the volume
+/// disk and the `[formula]` plasma —; outside Kerr it integrates.
 #[test]
-fn analytic_is_refused_with_the_formula_plasma_and_auto_integrates_it() {
-    let text = scene::presets::find("gold-1").unwrap();
-    let with = |m: &str| {
-        let o = vec![format!("integrator.method={m}")];
-        Renderer::new(&Scene::from_toml_with_overrides(text, "gold-1", &o).unwrap())
-    };
-    let err = with("analytic").err().expect("refused");
-    assert!(
-        err.contains("integrator.method") && err.contains("[formula]"),
-        "{err}"
-    );
-    assert_eq!(
-        with("auto").unwrap().method(),
-        spacetime::kerr_rays::Method::Numerical
-    );
-}
-
-/// `auto` follows every Kerr preset in closed form — the thin disk, the sky and the
-/// volume disk —; with gas sampled on the integrator's steps (`[formula]`) or everywhere
-/// (orbitals), and outside Kerr, it integrates.
-#[test]
-fn auto_takes_the_closed_form_where_it_is_faster() {
+fn auto_takes_the_closed_form_for_every_kerr_preset() {
     use spacetime::kerr_rays::Method;
-    let (mut analytic, mut volume) = (0, 0);
+    let (mut analytic, mut volume, mut formula) = (0, 0, 0);
     for &(name, text) in scene::presets::PRESETS {
         let scene = Scene::from_toml_with_overrides(text, name, &[]).unwrap();
         let renderer = Renderer::new(&scene).unwrap();
         let kerr = spacetime::kerr_rays::applies(&renderer.spacetime);
         let e = &renderer.emitters;
-        let integrated = e.formula.is_some() || e.orbital.is_some();
-        let want = if integrated {
-            Method::Numerical
-        } else {
-            Method::Auto
-        };
-        assert_eq!(renderer.method(), want, "{name}");
+        assert_eq!(renderer.method(), Method::Auto, "{name}");
         let closed = renderer.method().uses_closed_form(&renderer.spacetime);
-        assert_eq!(closed, kerr && !integrated, "{name}");
+        assert_eq!(closed, kerr, "{name}");
         analytic += closed as usize;
         volume += (closed && e.volume.is_some()) as usize;
+        formula += (closed && e.formula.is_some()) as usize;
     }
     assert!(
-        analytic >= 10 && volume >= 8,
-        "{analytic} presets in closed form, {volume} with a volume"
+        analytic >= 15 && volume >= 8 && formula == 5,
+        "{analytic} presets in closed form, {volume} with a volume, {formula} with the plasma"
     );
     // The default scene, volume or thin, is followed in closed form.
     let text = scene::presets::find("interstellar").unwrap();

@@ -60,6 +60,54 @@ fn fluxes_are_converged_in_the_sampling() {
     }
 }
 
+/// The picture, I_ν per pixel, and its flux.
+fn picture(r: &Renderer) -> (Vec<f32>, f64) {
+    let frame = r.render(&|_| {});
+    assert_eq!(frame.stats.nan_pixels, 0);
+    let plane = frame.intensity.expect("an I_ν plane");
+    let flux = plane.flux_jy();
+    (plane.values, flux)
+}
+
+/// `auto` follows the plasma in closed form (exact states, samples between them on
+/// Hermite polynomials of r and cos θ) and gives each problem's picture as the
+/// integrator does at tolerance 10⁻¹⁰: every pixel within 3.5 × 10⁻³ of the brightest
+/// and the flux within 10⁻³ (measured: pixels 0.39–3.1 × 10⁻³, fluxes 1.3–6.3 × 10⁻⁴;
+/// the integrator at its default 10⁻⁶, 3.0–8.1 × 10⁻³ and 1.2–7.0 × 10⁻⁴, both mostly
+/// the samples' own placement).
+#[test]
+fn the_closed_form_gives_the_tightly_integrated_pictures() {
+    let mut report = Vec::new();
+    let mut failed = false;
+    for problem in 1..=5 {
+        let closed = renderer(problem, &[]);
+        assert!(closed.method().uses_closed_form(&closed.spacetime));
+        let reference = renderer(
+            problem,
+            &[
+                "integrator.method=numerical".into(),
+                "image.tolerance=1e-10".into(),
+            ],
+        );
+        let (a, flux_a) = picture(&closed);
+        let (b, flux_b) = picture(&reference);
+        let brightest = b.iter().fold(0.0f32, |m, v| m.max(*v)) as f64;
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (*x as f64 - *y as f64).abs())
+            .fold(0.0, f64::max)
+            / brightest;
+        let rel = flux_a / flux_b - 1.0;
+        report.push(format!(
+            "gold-{problem}: pixels within {worst:.2e} of the brightest, flux {rel:+.2e}"
+        ));
+        failed |= !(worst < 3.5e-3 && rel.abs() < 1e-3);
+    }
+    println!("{}", report.join("\n"));
+    assert!(!failed, "{}", report.join("\n"));
+}
+
 /// Optically thick (problem 5) and thin (problem 3) gas through the same integrator: with
 /// A = 0 the flux is the emission alone; absorbing gas (problems 4, 5) dims it.
 #[test]

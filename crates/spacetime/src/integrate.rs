@@ -236,6 +236,15 @@ pub trait StepObserver {
     fn closed_form_band(&self) -> Option<f64> {
         None
     }
+    /// Whether the observer's response to a chord is the same at every azimuth: it reads
+    /// only what a rotation about the spin axis leaves alone (r, θ, |x|, z, k_t, k_φ).
+    /// A closed-form ray then hands it its states turned about the axis to the launch's
+    /// φ̃ (and without t), which costs no elliptic integral for φ̃
+    /// (`KerrRay::dense_without_azimuth`). The default, `false`, asks for the states as
+    /// they are.
+    fn axisymmetric(&self) -> bool {
+        false
+    }
     /// Whether the observer reads the states' coordinate time t (light-travel time).
     /// Without it a closed-form ray leaves t at the launch's, and its exact points (where
     /// the dense states cannot be chained) cost half as much; `dlambda` is the Hermite

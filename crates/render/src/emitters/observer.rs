@@ -326,6 +326,10 @@ impl StepObserver for PixelObserver<'_> {
         }
         if let (Some(f), false) = (&self.emitters.formula, far_side) {
             cap = cap.min(f.max_step(r_euclid, speed));
+            if self.closed_form {
+                let r = self.spacetime.radius(&state.pos, 1.0);
+                cap = cap.min(f.closed_form_step(r, speed));
+            }
         }
         if let Some(orb) = &self.emitters.orbital {
             let x = &state.pos;
@@ -354,6 +358,9 @@ impl StepObserver for PixelObserver<'_> {
         if let Some(disk) = &self.emitters.volume {
             sampled = sampled.max(CLOSED_FORM_GAS_MARGIN * disk.r_max());
         }
+        if let Some(f) = &self.emitters.formula {
+            sampled = sampled.max(CLOSED_FORM_GAS_MARGIN * f.r_cut);
+        }
         if self.emitters.orbital.is_some() {
             sampled = f64::INFINITY;
         }
@@ -368,6 +375,14 @@ impl StepObserver for PixelObserver<'_> {
             return None;
         }
         e.volume.as_ref().map(|v| v.polar_band())
+    }
+
+    fn axisymmetric(&self) -> bool {
+        // The [formula] plasma reads r, θ, |x|, z and the ray's k_t, k_φ
+        // (`FormulaPlasma::sample_step`); the volume disk's turbulence, the thin disk's
+        // crossings (on their own path, `crossings_only`) and an orbital read more.
+        let e = self.emitters;
+        e.formula.is_some() && e.volume.is_none() && e.thin.is_none() && e.orbital.is_none()
     }
 
     fn crossings_only(&self) -> Option<std::ops::RangeInclusive<f64>> {
@@ -502,6 +517,9 @@ mod tests {
         }
         fn closed_form_band(&self) -> Option<f64> {
             self.inner.closed_form_band()
+        }
+        fn axisymmetric(&self) -> bool {
+            self.inner.axisymmetric()
         }
         fn needs_time(&self) -> bool {
             self.inner.needs_time()

@@ -55,6 +55,28 @@ pub const MAX_HALVINGS: u32 = 4;
 /// An exact point at least this often along a chain.
 pub const RESEED_EVERY: u32 = 32;
 
+/// The largest relative difference between the degree-5 and degree-3 Hermite rules on a
+/// chained step's affine increment where it is the only one checked (no φ̃, no t̄): the
+/// affine parameter weighs an emitter's samples, which needs it to far better than the
+/// 10⁻⁴ to which the samples themselves converge, not to 10⁻⁸.
+pub const AFFINE_LIMIT: f64 = 1e-5;
+
+/// What a chain follows besides r and θ.
+#[derive(Clone, Copy, Debug)]
+struct Follow {
+    time: bool,
+    azimuth: bool,
+}
+
+impl Follow {
+    fn of(dense: &Dense) -> Follow {
+        Follow {
+            time: dense.with_time,
+            azimuth: dense.azimuth,
+        }
+    }
+}
+
 /// A dense-state chain along one ray ([`KerrRay::dense`]).
 #[derive(Clone, Debug)]
 pub struct Dense {
@@ -62,6 +84,8 @@ pub struct Dense {
     /// rays of a picture never take one).
     series: Option<(JacobiSeries, JacobiSeries)>,
     with_time: bool,
+    /// Whether φ̃ is followed (`false`: [`KerrRay::dense_without_azimuth`]).
+    azimuth: bool,
     last: Option<Link>,
     /// Points from the chain and exact points (counted for the tests).
     pub chained: u64,
@@ -107,9 +131,22 @@ impl KerrRay {
         Dense {
             series: None,
             with_time,
+            azimuth: true,
             last: None,
             chained: 0,
             exact: 0,
+        }
+    }
+
+    /// A chain of dense states for an observer whose response is the same at every
+    /// azimuth (`StepObserver::axisymmetric`): r, θ and the affine parameter only, φ̃ and
+    /// t̄ left at the launch's, so that every state is the ray's own turned about the
+    /// axis. Its exact points take the two Jacobi functions and no elliptic integral, and
+    /// its steps may near the horizon (the affine rate Σ/E has no 1/Δ).
+    pub fn dense_without_azimuth(&self) -> Dense {
+        Dense {
+            azimuth: false,
+            ..self.dense(false)
         }
     }
 
@@ -126,7 +163,21 @@ impl KerrRay {
             return link.point;
         }
         dense.exact += 1;
-        let (point, radial, polar) = if dense.with_time {
+        let (point, radial, polar) = if !dense.azimuth {
+            let (r, dr, jf, ct, st, jr) = self.radius_and_polar(s);
+            let point = Point {
+                r,
+                theta: ct.clamp(-1.0, 1.0).acos(),
+                phi: self.phi0,
+                t: self.t0,
+                affine: 0.0,
+                dr,
+                dtheta: -self.u_plus.sqrt() * self.omega * jf.cn * jf.dn / st,
+                cos_theta: ct,
+                sin_theta: st,
+            };
+            (point, [jr.sn, jr.cn, jr.dn], [jf.sn, jf.cn, jf.dn])
+        } else if dense.with_time {
             let (p, b, radial, polar) = self.point_with_phases(s, *base);
             *base = Some(b);
             (p, radial, polar)
@@ -142,7 +193,7 @@ impl KerrRay {
             point.dr,
             point.cos_theta,
             -point.sin_theta * point.dtheta,
-            dense.with_time,
+            Follow::of(dense),
         );
         let mut point = point;
         if !dense.with_time {
@@ -154,7 +205,7 @@ impl KerrRay {
             // last are short.
             let (affine0, rate0, s0) = match &dense.last {
                 Some(last) => (last.point.affine, last.knot.rate[2], last.s),
-                None => (0.0, self.launch_rates()[2], 0.0),
+                None => (0.0, self.launch_rates(Follow::of(dense))[2], 0.0),
             };
             point.affine = affine0 + hermite5(rate0, rate[2], s - s0).0;
         }
@@ -173,10 +224,10 @@ impl KerrRay {
 
     /// The rates at the launch (s = 0) without time: two Jacobi evaluations, no elliptic
     /// integral.
-    fn launch_rates(&self) -> Rates {
+    fn launch_rates(&self, follow: Follow) -> Rates {
         let (r, dr, polar, cos_theta, _, _) = self.radius_and_polar(0.0);
         let (_, _, dc, _) = self.polar_from([polar.sn, polar.cn, polar.dn]);
-        self.rates_at(r, dr, cos_theta, dc, false)
+        self.rates_at(r, dr, cos_theta, dc, follow)
     }
 
     /// The Maclaurin series of the radial and the polar phase.
@@ -195,7 +246,8 @@ impl KerrRay {
         }
         let h = s - last.s;
         let series = dense.series.as_ref()?;
-        let (end, geometry) = self.knot(series, &last.knot, h, dense.with_time)?;
+        let follow = Follow::of(dense);
+        let (end, geometry) = self.knot(series, &last.knot, h, follow)?;
         let Geometry {
             r,
             dr,
@@ -212,10 +264,10 @@ impl KerrRay {
             (r - p0.r).abs(),
             (st * st - p0.sin_theta * p0.sin_theta).abs(),
         );
-        if !(d_r <= 0.5 * near && d_sin2 <= 0.5 * sin2) {
+        if dense.azimuth && !(d_r <= 0.5 * near && d_sin2 <= 0.5 * sin2) {
             return None;
         }
-        let step = self.hermite(series, &last.knot, &end, h, dense.with_time, 0)?;
+        let step = self.hermite(series, &last.knot, &end, h, follow, 0)?;
         let point = Point {
             r,
             theta: cos_theta.clamp(-1.0, 1.0).acos(),
@@ -242,13 +294,13 @@ impl KerrRay {
         series: &(JacobiSeries, JacobiSeries),
         from: &Knot,
         h: f64,
-        with_time: bool,
+        follow: Follow,
     ) -> Option<(Knot, Geometry)> {
         let radial = series.0.step(from.radial, self.c * h)?;
         let polar = series.1.step(from.polar, self.omega * h)?;
         let (r, dr) = self.radius_from(radial);
         let (cos_theta, sin_theta, dc, dtheta) = self.polar_from(polar);
-        let rate = self.rates_at(r, dr, cos_theta, dc, with_time);
+        let rate = self.rates_at(r, dr, cos_theta, dc, follow);
         let geometry = Geometry {
             r,
             dr,
@@ -279,18 +331,24 @@ impl KerrRay {
         a: &Knot,
         b: &Knot,
         h: f64,
-        with_time: bool,
+        follow: Follow,
         depth: u32,
     ) -> Option<[f64; 3]> {
-        let checked = if with_time { 3 } else { 1 };
+        // Which increments are checked: all with time, φ̃ without, the affine parameter
+        // without φ̃ (to [`AFFINE_LIMIT`]).
+        let checked: &[(usize, f64)] = match (follow.time, follow.azimuth) {
+            (true, _) => &[(0, DIFFERENCE_LIMIT), (1, DIFFERENCE_LIMIT), (2, DIFFERENCE_LIMIT)],
+            (false, true) => &[(0, DIFFERENCE_LIMIT)],
+            (false, false) => &[(2, AFFINE_LIMIT)],
+        };
         let mut step = [0.0; 3];
         let mut fine = true;
         for (i, step) in step.iter_mut().enumerate() {
             let (increment, difference) = hermite5(a.rate[i], b.rate[i], h);
             // Absolute for φ̃ (whose steps are below a radian), relative beyond a unit
             // step (t̄ and the affine parameter grow by up to r² per unit of s).
-            if i < checked {
-                fine &= difference.abs() <= DIFFERENCE_LIMIT * increment.abs().max(1.0);
+            if let Some((_, limit)) = checked.iter().find(|c| c.0 == i) {
+                fine &= difference.abs() <= limit * increment.abs().max(1.0);
             }
             *step = increment;
         }
@@ -300,15 +358,15 @@ impl KerrRay {
         if depth >= MAX_HALVINGS {
             return None;
         }
-        let (mid, _) = self.knot(series, a, 0.5 * h, with_time)?;
-        let first = self.hermite(series, a, &mid, 0.5 * h, with_time, depth + 1)?;
-        let second = self.hermite(series, &mid, b, 0.5 * h, with_time, depth + 1)?;
+        let (mid, _) = self.knot(series, a, 0.5 * h, follow)?;
+        let first = self.hermite(series, a, &mid, 0.5 * h, follow, depth + 1)?;
+        let second = self.hermite(series, &mid, b, 0.5 * h, follow, depth + 1)?;
         Some(std::array::from_fn(|i| first[i] + second[i]))
     }
 
     /// The rates at (r, r′, cos θ, (cos θ)′) with their first and second derivatives in
-    /// s (module docs); t̄ only `with_time` (0 otherwise).
-    fn rates_at(&self, r: f64, dr: f64, c: f64, dc: f64, with_time: bool) -> Rates {
+    /// s (module docs); φ̃ and t̄ only where followed (0 otherwise).
+    fn rates_at(&self, r: f64, dr: f64, c: f64, dc: f64, follow: Follow) -> Rates {
         let (a, m, l, eta) = (self.spin, self.mass, self.lambda, self.eta);
         // R = r⁴ + A r² + B r + C: r″ = R′/2, r‴ = R″ r′/2.
         let big_a = a * a - eta - l * l;
@@ -338,7 +396,11 @@ impl KerrRay {
             ],
             delta,
         );
-        let phi = std::array::from_fn(|k| phi_radial[k] + polar[k]);
+        let phi = if follow.azimuth {
+            std::array::from_fn(|k| phi_radial[k] + polar[k])
+        } else {
+            [0.0; 3]
+        };
         // a² cos²θ and its derivatives; the affine rate Σ/E.
         let cos2 = [
             a * a * c * c,
@@ -351,7 +413,7 @@ impl KerrRay {
             (2.0 * r * dr + cos2[1]) * inv_e,
             (2.0 * (dr * dr + r * ddr) + cos2[2]) * inv_e,
         ];
-        if !with_time {
+        if !follow.time {
             return [phi, [0.0; 3], affine];
         }
         // P = (r² + a²)(r² + a² − aλ) and its r-derivatives; Q = 2Mr r′.
@@ -449,7 +511,7 @@ mod tests {
                 let at = |s: f64| {
                     let p = ray.point(s);
                     let d = -p.sin_theta * p.dtheta;
-                    let f = ray.rates_at(p.r, p.dr, p.cos_theta, d, true);
+                    let f = ray.rates_at(p.r, p.dr, p.cos_theta, d, Follow { time: true, azimuth: true });
                     (p, f)
                 };
                 let (p, f) = at(s);
@@ -549,5 +611,65 @@ mod tests {
             "φ̃, t̄, affine: {worst:?}"
         );
         assert!(chained > 3 * exact, "chained {chained}, exact {exact}");
+    }
+
+    /// The chain without azimuth (`dense_without_azimuth`, for observers that read no φ̃)
+    /// against exact points along rays stepped as the `[formula]` plasma steps them in
+    /// closed form (affine steps of a quarter of r) and on down to 10⁻² M from the
+    /// horizon, where the chain with φ̃ restarts at every point: r and cos θ to rounding,
+    /// the affine parameter to what [`AFFINE_LIMIT`] allows; φ̃ and t̄ stay at the
+    /// launch's; and most points chained, near the horizon too.
+    #[test]
+    fn the_chain_without_azimuth_follows_r_theta_and_the_affine_parameter() {
+        let mut worst = [0.0f64; 4];
+        let (mut chained, mut exact, mut near) = (0, 0, 0);
+        for (_, ray) in rays(11, 300) {
+            let mut dense = ray.dense_without_azimuth();
+            let mut base = None;
+            let mut s = 0.0;
+            let mut r = ray.r0;
+            let mut last: Option<(f64, f64)> = None;
+            loop {
+                s += 0.25 * r / (r * r);
+                if s >= ray.mino_end.min(40.0) {
+                    break;
+                }
+                let before = (dense.chained, dense.exact);
+                let p = ray.dense_point(&mut dense, s, &mut base);
+                let want = ray.point(s);
+                r = p.r;
+                if want.r - ray.r_plus < 1e-2 || want.r > 2.0 * ray.r0 + 50.0 {
+                    break;
+                }
+                assert_eq!((p.phi, p.t), (ray.phi0, ray.t0));
+                // The affine increment between two states is what weighs a chord's samples.
+                let increment = last.map_or(0.0, |(got, exact)| {
+                    ((p.affine - got) - (want.affine - exact)).abs() / (want.affine - exact).abs()
+                });
+                last = Some((p.affine, want.affine));
+                let errors = [
+                    (p.r - want.r).abs() / want.r,
+                    (p.cos_theta - want.cos_theta).abs(),
+                    (p.affine - want.affine).abs() / (1.0 + want.affine.abs()),
+                    increment,
+                ];
+                for (w, e) in worst.iter_mut().zip(errors) {
+                    *w = w.max(e);
+                }
+                if want.r - ray.r_plus < 0.5 && dense.chained > before.0 {
+                    near += 1;
+                }
+            }
+            chained += dense.chained;
+            exact += dense.exact;
+        }
+        eprintln!("chained {chained}, exact {exact}, chained near the horizon {near}; worst r {:e}, cos θ {:e}, affine {:e}, its increments {:e}", worst[0], worst[1], worst[2], worst[3]);
+        // Measured: r 1.6 × 10⁻¹², cos θ 5 × 10⁻¹⁵, the affine parameter 6.0 × 10⁻⁶ (summed
+        // over a chain), its increments 2.9 × 10⁻⁵ at worst: far below the 2 × 10⁻⁴ to which the
+        // plasma's samples converge.
+        assert!(worst[0] < 1e-11 && worst[1] < 1e-13, "r, cos θ: {worst:?}");
+        assert!(worst[2] < 2e-5 && worst[3] < 5e-5, "affine: {worst:?}");
+        assert!(chained > 3 * exact, "chained {chained}, exact {exact}");
+        assert!(near > 100, "{near} points chained within 0.5 M of the horizon");
     }
 }

@@ -177,7 +177,11 @@ pub fn trace_closed_form<O: crate::StepObserver>(
     let mut affine = 0.0;
     let mut base: Option<RadialBase> = None;
     // Dense states, each from the one before where that is safe (`dense`).
-    let mut dense = ray.dense(!positional);
+    let mut dense = if positional && observer.axisymmetric() {
+        ray.dense_without_azimuth()
+    } else {
+        ray.dense(!positional)
+    };
     let mut sigma = ray.r0 * ray.r0 + ray.spin * ray.spin * (start.pos[3] / ray.r0).powi(2);
     let mut next_event = 0;
     let mut at_crossing = false;
