@@ -667,7 +667,12 @@ mod tests {
     fn the_polar_rates_are_the_derivatives_along_the_velocity() {
         let (plasma, st) = plasma(4);
         let a = plasma.spin;
-        for (r, theta, phi) in [(10.0, 1.2, 0.3), (2.0, 0.4, 2.0), (1.5, 2.5, -1.0), (30.0, 1.5707, 4.0)] {
+        for (r, theta, phi) in [
+            (10.0, 1.2, 0.3),
+            (2.0, 0.4, 2.0),
+            (1.5, 2.5, -1.0),
+            (30.0, 1.5707, 4.0),
+        ] {
             let (s, c) = (f64::sin(theta), f64::cos(theta));
             let pos = [
                 0.0,
@@ -676,7 +681,11 @@ mod tests {
                 r * c,
             ];
             for k in [[1.0, 0.3, -0.2, 0.5], [1.0, -0.6, 0.1, -0.4]] {
-                let state = RayState { pos, p: k, sheet: 1.0 };
+                let state = RayState {
+                    pos,
+                    p: k,
+                    sheet: 1.0,
+                };
                 let [r0, dr, c0, dc] = plasma.polar(&st, &state);
                 assert!((r0 - r).abs() < 1e-12 && (c0 - c).abs() < 1e-12);
                 let v = st.hamilton(&pos, &k, 1.0).0;

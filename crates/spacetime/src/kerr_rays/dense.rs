@@ -164,18 +164,7 @@ impl KerrRay {
         }
         dense.exact += 1;
         let (point, radial, polar) = if !dense.azimuth {
-            let (r, dr, jf, ct, st, jr) = self.radius_and_polar(s);
-            let point = Point {
-                r,
-                theta: ct.clamp(-1.0, 1.0).acos(),
-                phi: self.phi0,
-                t: self.t0,
-                affine: 0.0,
-                dr,
-                dtheta: -self.u_plus.sqrt() * self.omega * jf.cn * jf.dn / st,
-                cos_theta: ct,
-                sin_theta: st,
-            };
+            let (point, jf, jr) = self.point_at_launch_azimuth(s);
             (point, [jr.sn, jr.cn, jr.dn], [jf.sn, jf.cn, jf.dn])
         } else if dense.with_time {
             let (p, b, radial, polar) = self.point_with_phases(s, *base);
@@ -337,7 +326,11 @@ impl KerrRay {
         // Which increments are checked: all with time, φ̃ without, the affine parameter
         // without φ̃ (to [`AFFINE_LIMIT`]).
         let checked: &[(usize, f64)] = match (follow.time, follow.azimuth) {
-            (true, _) => &[(0, DIFFERENCE_LIMIT), (1, DIFFERENCE_LIMIT), (2, DIFFERENCE_LIMIT)],
+            (true, _) => &[
+                (0, DIFFERENCE_LIMIT),
+                (1, DIFFERENCE_LIMIT),
+                (2, DIFFERENCE_LIMIT),
+            ],
             (false, true) => &[(0, DIFFERENCE_LIMIT)],
             (false, false) => &[(2, AFFINE_LIMIT)],
         };
@@ -511,7 +504,16 @@ mod tests {
                 let at = |s: f64| {
                     let p = ray.point(s);
                     let d = -p.sin_theta * p.dtheta;
-                    let f = ray.rates_at(p.r, p.dr, p.cos_theta, d, Follow { time: true, azimuth: true });
+                    let f = ray.rates_at(
+                        p.r,
+                        p.dr,
+                        p.cos_theta,
+                        d,
+                        Follow {
+                            time: true,
+                            azimuth: true,
+                        },
+                    );
                     (p, f)
                 };
                 let (p, f) = at(s);
@@ -670,6 +672,9 @@ mod tests {
         assert!(worst[0] < 1e-11 && worst[1] < 1e-13, "r, cos θ: {worst:?}");
         assert!(worst[2] < 2e-5 && worst[3] < 5e-5, "affine: {worst:?}");
         assert!(chained > 3 * exact, "chained {chained}, exact {exact}");
-        assert!(near > 100, "{near} points chained within 0.5 M of the horizon");
+        assert!(
+            near > 100,
+            "{near} points chained within 0.5 M of the horizon"
+        );
     }
 }

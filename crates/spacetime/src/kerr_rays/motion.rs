@@ -437,42 +437,55 @@ impl KerrRay {
         s: f64,
         base: Option<RadialBase>,
     ) -> (Point, Option<RadialBase>, [f64; 3], [f64; 3]) {
-        let (r, dr, jf, ct, st, jf_radial) = self.radius_and_polar(s);
+        let (mut point, jf, jf_radial) = self.point_at_launch_azimuth(s);
         let dphi_theta = if self.lambda != 0.0 {
             -self.lambda * (self.angular_pi(&jf.am) - self.ang0_pi) / self.omega
         } else {
             0.0
         };
         let (phi_r, new_base) = match self.radial {
-            Radial::Real { .. } => (self.phi_radial_with(s, r, Some(&jf_radial)), None),
+            Radial::Real { .. } => (self.phi_radial_with(s, point.r, Some(&jf_radial)), None),
             _ => {
-                let parts = self.radial_parts(s, r, base);
+                let parts = self.radial_parts(s, point.r, base);
                 (
                     -parts.0,
                     Some(RadialBase {
-                        r,
+                        r: point.r,
                         parts: [parts.0, parts.1, parts.2],
                     }),
                 )
             }
         };
-        let phi = self.phi0 - self.a_offset(self.r0) + phi_r + dphi_theta + self.a_offset(r);
+        point.phi =
+            self.phi0 - self.a_offset(self.r0) + phi_r + dphi_theta + self.a_offset(point.r);
         (
-            Point {
-                r,
-                theta: ct.clamp(-1.0, 1.0).acos(),
-                phi,
-                t: self.t0,
-                affine: 0.0,
-                dr,
-                dtheta: -self.u_plus.sqrt() * self.omega * jf.cn * jf.dn / st,
-                cos_theta: ct,
-                sin_theta: st,
-            },
+            point,
             new_base,
             [jf_radial.sn, jf_radial.cn, jf_radial.dn],
             [jf.sn, jf.cn, jf.dn],
         )
+    }
+
+    /// The point at Mino time s with φ̃ and t left at the launch's and the affine
+    /// parameter at 0 (r, θ and their rates only: two Jacobi functions, no elliptic
+    /// integral), with the Jacobi functions of the polar and the radial phase there.
+    pub(super) fn point_at_launch_azimuth(
+        &self,
+        s: f64,
+    ) -> (Point, elliptic::Jacobi, elliptic::Jacobi) {
+        let (r, dr, jf, ct, st, jf_radial) = self.radius_and_polar(s);
+        let point = Point {
+            r,
+            theta: ct.clamp(-1.0, 1.0).acos(),
+            phi: self.phi0,
+            t: self.t0,
+            affine: 0.0,
+            dr,
+            dtheta: -self.u_plus.sqrt() * self.omega * jf.cn * jf.dn / st,
+            cos_theta: ct,
+            sin_theta: st,
+        };
+        (point, jf, jf_radial)
     }
 
     /// The ray's point at the equatorial crossing of Mino time `s` (one of
