@@ -267,7 +267,7 @@ impl Renderer {
         // jumps to the gas's band about the plane and within it takes chords as long as
         // their straightness allows, `StepObserver::closed_form_band`), and through the
         // `[formula]` plasma and orbitals at about the integrator's cost with exact states
-        // (docs/BENCHMARKS.md, 2026-12-24).
+        // (docs/BENCHMARKS.md, "The [formula] plasma in closed form").
         let method = scene.integrator.method.method();
         Ok(Renderer {
             spacetime,
