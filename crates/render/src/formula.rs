@@ -237,32 +237,32 @@ impl Hermite {
     /// extrema within, where y′ = c₁ + 2c₂ s + 3c₃ s² = 0.
     fn range(&self) -> (f64, f64, f64) {
         let c = &self.c;
-        let mut knots = [0.0, 1.0, 1.0, 1.0];
+        let mut roots = [0.0; 2];
+        let mut found = 0;
+        let mut keep = |root: f64| {
+            if root > 0.0 && root < 1.0 {
+                roots[found] = root;
+                found += 1;
+            }
+        };
         let (qa, qb, qc) = (3.0 * c[3], 2.0 * c[2], c[1]);
-        let mut found = 1;
         if qa.abs() > 1e-300 {
             let disc = qb * qb - 4.0 * qa * qc;
             if disc > 0.0 {
                 let q = -0.5 * (qb + qb.signum() * disc.sqrt());
-                for root in [q / qa, if q != 0.0 { qc / q } else { f64::NAN }] {
-                    if root > 0.0 && root < 1.0 {
-                        knots[found] = root;
-                        found += 1;
-                    }
+                keep(q / qa);
+                if q != 0.0 {
+                    keep(qc / q);
                 }
             }
         } else if qb.abs() > 1e-300 {
-            let root = -qc / qb;
-            if root > 0.0 && root < 1.0 {
-                knots[found] = root;
-                found += 1;
-            }
+            keep(-qc / qb);
         }
-        let inner = &mut knots[1..found];
-        inner.sort_by(f64::total_cmp);
+        let roots = &mut roots[..found];
+        roots.sort_by(f64::total_cmp);
         let mut prev = self.at(0.0);
         let (mut lo, mut hi, mut var) = (prev, prev, 0.0);
-        for &k in knots[1..found].iter().chain(std::iter::once(&1.0)) {
+        for &k in roots.iter().chain(std::iter::once(&1.0)) {
             let y = self.at(k);
             lo = lo.min(y);
             hi = hi.max(y);

@@ -61,20 +61,13 @@ pub const RESEED_EVERY: u32 = 32;
 /// 10⁻⁴ to which the samples themselves converge, not to 10⁻⁸.
 pub const AFFINE_LIMIT: f64 = 1e-5;
 
-/// What a chain follows besides r and θ.
+/// What a chain follows besides r, θ and the affine parameter.
 #[derive(Clone, Copy, Debug)]
 struct Follow {
+    /// t̄ (otherwise left at the launch's).
     time: bool,
+    /// φ̃ (`false`: [`KerrRay::dense_without_azimuth`]).
     azimuth: bool,
-}
-
-impl Follow {
-    fn of(dense: &Dense) -> Follow {
-        Follow {
-            time: dense.with_time,
-            azimuth: dense.azimuth,
-        }
-    }
 }
 
 /// A dense-state chain along one ray ([`KerrRay::dense`]).
@@ -83,9 +76,7 @@ pub struct Dense {
     /// The series of the radial and the polar phase, made at the first chained step (most
     /// rays of a picture never take one).
     series: Option<(JacobiSeries, JacobiSeries)>,
-    with_time: bool,
-    /// Whether φ̃ is followed (`false`: [`KerrRay::dense_without_azimuth`]).
-    azimuth: bool,
+    follow: Follow,
     last: Option<Link>,
     /// Points from the chain and exact points (counted for the tests).
     pub chained: u64,
@@ -130,8 +121,10 @@ impl KerrRay {
     pub fn dense(&self, with_time: bool) -> Dense {
         Dense {
             series: None,
-            with_time,
-            azimuth: true,
+            follow: Follow {
+                time: with_time,
+                azimuth: true,
+            },
             last: None,
             chained: 0,
             exact: 0,
@@ -145,7 +138,10 @@ impl KerrRay {
     /// its steps may near the horizon (the affine rate Σ/E has no 1/Δ).
     pub fn dense_without_azimuth(&self) -> Dense {
         Dense {
-            azimuth: false,
+            follow: Follow {
+                time: false,
+                azimuth: false,
+            },
             ..self.dense(false)
         }
     }
@@ -163,10 +159,10 @@ impl KerrRay {
             return link.point;
         }
         dense.exact += 1;
-        let (point, radial, polar) = if !dense.azimuth {
+        let (point, radial, polar) = if !dense.follow.azimuth {
             let (point, jf, jr) = self.point_at_launch_azimuth(s);
             (point, [jr.sn, jr.cn, jr.dn], [jf.sn, jf.cn, jf.dn])
-        } else if dense.with_time {
+        } else if dense.follow.time {
             let (p, b, radial, polar) = self.point_with_phases(s, *base);
             *base = Some(b);
             (p, radial, polar)
@@ -182,10 +178,10 @@ impl KerrRay {
             point.dr,
             point.cos_theta,
             -point.sin_theta * point.dtheta,
-            Follow::of(dense),
+            dense.follow,
         );
         let mut point = point;
-        if !dense.with_time {
+        if !dense.follow.time {
             // A positional point has no affine parameter of its own: it is the last one's
             // plus the Hermite rule's step (affine′ = Σ/E is smooth; the emitters weigh
             // their samples by it). In one step: an exact point follows a long jump
@@ -194,7 +190,7 @@ impl KerrRay {
             // last are short.
             let (affine0, rate0, s0) = match &dense.last {
                 Some(last) => (last.point.affine, last.knot.rate[2], last.s),
-                None => (0.0, self.launch_rates(Follow::of(dense))[2], 0.0),
+                None => (0.0, self.launch_rates(dense.follow)[2], 0.0),
             };
             point.affine = affine0 + hermite5(rate0, rate[2], s - s0).0;
         }
@@ -235,7 +231,7 @@ impl KerrRay {
         }
         let h = s - last.s;
         let series = dense.series.as_ref()?;
-        let follow = Follow::of(dense);
+        let follow = dense.follow;
         let (end, geometry) = self.knot(series, &last.knot, h, follow)?;
         let Geometry {
             r,
@@ -253,7 +249,7 @@ impl KerrRay {
             (r - p0.r).abs(),
             (st * st - p0.sin_theta * p0.sin_theta).abs(),
         );
-        if dense.azimuth && !(d_r <= 0.5 * near && d_sin2 <= 0.5 * sin2) {
+        if follow.azimuth && !(d_r <= 0.5 * near && d_sin2 <= 0.5 * sin2) {
             return None;
         }
         let step = self.hermite(series, &last.knot, &end, h, follow, 0)?;
@@ -323,16 +319,13 @@ impl KerrRay {
         follow: Follow,
         depth: u32,
     ) -> Option<[f64; 3]> {
-        // Which increments are checked: all with time, φ̃ without, the affine parameter
-        // without φ̃ (to [`AFFINE_LIMIT`]).
-        let checked: &[(usize, f64)] = match (follow.time, follow.azimuth) {
-            (true, _) => &[
-                (0, DIFFERENCE_LIMIT),
-                (1, DIFFERENCE_LIMIT),
-                (2, DIFFERENCE_LIMIT),
-            ],
-            (false, true) => &[(0, DIFFERENCE_LIMIT)],
-            (false, false) => &[(2, AFFINE_LIMIT)],
+        // The limit on each increment's difference: all with time, φ̃ without, the affine
+        // parameter without φ̃ (to [`AFFINE_LIMIT`]); ∞ for those not checked.
+        let (d, unchecked) = (DIFFERENCE_LIMIT, f64::INFINITY);
+        let limits = match (follow.time, follow.azimuth) {
+            (true, _) => [d, d, d],
+            (false, true) => [d, unchecked, unchecked],
+            (false, false) => [unchecked, unchecked, AFFINE_LIMIT],
         };
         let mut step = [0.0; 3];
         let mut fine = true;
@@ -340,8 +333,8 @@ impl KerrRay {
             let (increment, difference) = hermite5(a.rate[i], b.rate[i], h);
             // Absolute for φ̃ (whose steps are below a radian), relative beyond a unit
             // step (t̄ and the affine parameter grow by up to r² per unit of s).
-            if let Some((_, limit)) = checked.iter().find(|c| c.0 == i) {
-                fine &= difference.abs() <= limit * increment.abs().max(1.0);
+            if limits[i] < unchecked {
+                fine &= difference.abs() <= limits[i] * increment.abs().max(1.0);
             }
             *step = increment;
         }
