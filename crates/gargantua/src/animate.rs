@@ -449,7 +449,7 @@ pub fn run(args: &AnimateArgs) -> Result<(), Failure> {
             min_opacity,
             args.cache_tolerance,
             budget,
-            &STOP,
+            &|| !STOP.load(Ordering::Relaxed),
             &|d| {
                 if let Some(b) = &bar {
                     b.set_position(d as u64);

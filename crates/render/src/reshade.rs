@@ -40,12 +40,16 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 /// A shaded row: linear colour, (bolometric, g, r), counts.
 type ShadedRow = (Vec<[f32; 3]>, Vec<[f32; 4]>, Stats);
 
-/// One gas sample of a ray, time-independent parts only (28 bytes).
+/// One gas sample of a ray, time-independent parts only (36 bytes).
 #[derive(Clone, Copy, Debug)]
 struct CachedSample {
     r: f32,
+    /// ln r and z / H(r): the turbulence's radial and vertical coordinates before the
+    /// noise's scales (shading-only keys) multiply them, kept so that a frame spends no
+    /// logarithm or disk height per sample.
+    ln_r: f32,
+    z_over_h: f32,
     phi: f32,
-    z: f32,
     omega: f32,
     /// ρ_smooth · E_gas · Δλ: Δτ = κ · turbulence · this.
     column: f32,
@@ -80,6 +84,9 @@ struct RowCache {
 pub struct ShadingCache {
     renderer: Renderer,
     scene: Scene,
+    /// The smallest `disk.opacity` a frame may have: rays were cut where they are opaque
+    /// at this opacity.
+    min_opacity: f64,
     rows: Vec<RowCache>,
     /// Bytes held by the rays and samples.
     pub bytes: usize,
@@ -258,8 +265,9 @@ impl StepObserver for Recorder<'_> {
             let column = gas.smooth * gas.e_gas * gas.dl;
             samples.push(CachedSample {
                 r: gas.r as f32,
+                ln_r: gas.r.ln() as f32,
+                z_over_h: (gas.z / disk.height(gas.r)) as f32,
                 phi: gas.phi as f32,
-                z: gas.z as f32,
                 omega: gas.omega as f32,
                 column: column as f32,
                 profile: gas.profile as f32,
@@ -279,13 +287,14 @@ impl StepObserver for Recorder<'_> {
 impl ShadingCache {
     /// Traces every ray of `scene` (the first frame) and records its samples.
     /// `min_opacity` is the smallest `disk.opacity` of any frame to be shaded (it bounds
-    /// how far a ray must be followed); `budget` caps the bytes held.
+    /// how far a ray must be followed); `budget` caps the bytes held. Rows not yet begun
+    /// are skipped once `keep_going` turns false, and the build is then `Interrupted`.
     pub fn build(
         scene: &Scene,
         min_opacity: f64,
         tolerance: f64,
         budget: usize,
-        stop: &AtomicBool,
+        keep_going: &(dyn Fn() -> bool + Sync),
         progress: &(dyn Fn(usize) + Sync),
     ) -> Result<ShadingCache, CacheError> {
         use rayon::prelude::*;
@@ -309,7 +318,7 @@ impl ShadingCache {
         let rows: Vec<RowCache> = (0..h)
             .into_par_iter()
             .map(|y| {
-                if over.load(Ordering::Relaxed) || stop.load(Ordering::Relaxed) {
+                if over.load(Ordering::Relaxed) || !keep_going() {
                     return RowCache::default();
                 }
                 let row = Self::trace_row(&renderer, y, spp, tau_floor, tolerance);
@@ -329,7 +338,7 @@ impl ShadingCache {
                 needed_at_least: bytes,
             });
         }
-        if stop.load(Ordering::Relaxed) {
+        if !keep_going() {
             return Err(CacheError::Interrupted);
         }
         let mut stats = Stats {
@@ -345,6 +354,7 @@ impl ShadingCache {
         Ok(ShadingCache {
             renderer,
             scene: scene.clone(),
+            min_opacity,
             rows,
             bytes,
             samples,
@@ -433,9 +443,33 @@ impl ShadingCache {
     /// Shades one frame (a scene that differs from the cached one in shading-only keys
     /// only; checked). Rows in parallel; deterministic.
     pub fn shade(&self, frame_scene: &Scene) -> Result<Frame, CacheError> {
+        self.shade_every(frame_scene, 1)
+    }
+
+    /// Whether [`Self::shade`] can draw `frame_scene` at the cache's size: it differs from
+    /// the traced scene in shading-only keys only, has the same image size and samples,
+    /// and is no less opaque than the cache was cut for.
+    pub fn serves(&self, frame_scene: &Scene) -> bool {
+        let im = &frame_scene.image;
+        (im.width, im.height, im.spp)
+            == (
+                self.scene.image.width,
+                self.scene.image.height,
+                self.scene.image.spp,
+            )
+            && frame_scene.disk.opacity >= self.min_opacity
+            && check_shading_only(&[self.scene.clone(), frame_scene.clone()]).is_ok()
+    }
+
+    /// [`Self::shade`] of every `step`-th row and column only: a picture of ⌈w/step⌉ ×
+    /// ⌈h/step⌉ pixels (each the cached pixel at its top-left corner), for an
+    /// interactive window that must keep a frame within a time budget. It costs about
+    /// 1/step² of a whole frame and needs no tracing.
+    pub fn shade_every(&self, frame_scene: &Scene, step: usize) -> Result<Frame, CacheError> {
         use rayon::prelude::*;
         check_shading_only(&[self.scene.clone(), frame_scene.clone()])
             .map_err(CacheError::NotShadingOnly)?;
+        let step = step.max(1);
         let r = &self.renderer;
         let emitters = Emitters::new(frame_scene, &r.spacetime).map_err(CacheError::Scene)?;
         let skies = if frame_scene.sky == self.scene.sky {
@@ -446,7 +480,7 @@ impl ShadingCache {
                 Sky::new(&frame_scene.sky.second).map_err(CacheError::Scene)?,
             ])
         };
-        let (w, h) = (r.width(), r.height());
+        let (w, h) = (r.width().div_ceil(step), r.height().div_ceil(step));
         let spp = r.spp() as usize;
         // The camera turned about the spin axis by Δφ: samples' azimuths and sky
         // directions turn with it (`azimuth_turns_rays`; otherwise Δφ is 0 here).
@@ -461,12 +495,17 @@ impl ShadingCache {
         let rows: Vec<ShadedRow> = self
             .rows
             .par_iter()
+            .step_by(step)
             .map(|row| {
                 let mut rgb = vec![[0.0f64; 3]; w];
                 let mut extra = vec![[0.0f64; 5]; w];
                 let mut start = 0usize;
                 for ray in &row.rays {
                     let end = ray.end as usize;
+                    if ray.x as usize % step != 0 {
+                        start = end;
+                        continue;
+                    }
                     let acc = shade_ray(&emitters, lanes.as_ref(), &row.samples[start..end], dphi);
                     start = end;
                     let mut c = acc.rgb;
@@ -498,7 +537,7 @@ impl ShadingCache {
                             }
                         }
                     }
-                    let x = ray.x as usize;
+                    let x = ray.x as usize / step;
                     add_sample(&mut rgb[x], &mut extra[x], &c, &acc);
                 }
                 let mut stats = Stats::default();
@@ -513,6 +552,11 @@ impl ShadingCache {
             frame.stats.nan_pixels += st.nan_pixels;
         }
         Ok(frame)
+    }
+
+    /// The notes of the traced scene's renderer (e.g. where the disk starts).
+    pub fn notes(&self) -> &[String] {
+        &self.renderer.emitters.notes
     }
 
     /// Image size.
@@ -651,9 +695,8 @@ fn turbulence_lanes(
     let mut base = [[0.0f32; LANES]; 3];
     let mut u_r = [0.0f64; LANES];
     for (l, s) in samples.iter().enumerate() {
-        let r = s.r as f64;
-        u_r[l] = r.ln() * nf.scale_r;
-        base[2][l] = (s.z as f64 / disk.height(r) * nf.scale_z) as f32;
+        u_r[l] = s.ln_r as f64 * nf.scale_r;
+        base[2][l] = (s.z_over_h as f64 * nf.scale_z) as f32;
     }
     // Each sample's cross-fade: the frame's, or with light-travel time the one at the
     // retarded time of the sample.

@@ -15,7 +15,6 @@
 use render::reshade::ShadingCache;
 use render::Renderer;
 use scene::{CrossfadeBlend, Scene};
-use std::sync::atomic::AtomicBool;
 
 fn preset(blend: CrossfadeBlend, light_travel_time: bool) -> Scene {
     let text = scene::presets::find("disk-turning").unwrap();
@@ -69,7 +68,7 @@ fn contrasts(blend: CrossfadeBlend, light_travel_time: bool) -> Vec<f64> {
         frames[0].disk.opacity,
         frames[0].image.tolerance,
         1 << 30,
-        &AtomicBool::new(false),
+        &|| true,
         &|_| {},
     )
     .unwrap();

@@ -26,6 +26,48 @@ use std::time::{Duration, Instant};
 
 /// Degrees of orbit per point of mouse drag.
 const DEGREES_PER_POINT: f64 = 0.3;
+/// Points a drag moves before it is decided whether it turns the azimuth, the
+/// inclination or both.
+const DRAG_DECIDE_POINTS: f32 = 6.0;
+
+/// What a drag of the picture moves. A drag that starts (nearly) horizontal keeps the
+/// inclination: an azimuth change is a re-shade of the ray cache (`render::reshade`),
+/// while an inclination change re-traces every ray, so a hand's small vertical wobble
+/// must not turn a cheap drag into an expensive one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DragAxes {
+    /// Not yet decided: the motion so far (applied once decided).
+    Undecided(Vec2),
+    Azimuth,
+    Inclination,
+    Both,
+}
+
+impl DragAxes {
+    /// Takes a drag's motion `d`: the part that moves the camera (none while undecided).
+    pub fn take(&mut self, d: Vec2) -> Vec2 {
+        match *self {
+            DragAxes::Undecided(sum) => {
+                let sum = sum + d;
+                if sum.length() < DRAG_DECIDE_POINTS {
+                    *self = DragAxes::Undecided(sum);
+                    return Vec2::ZERO;
+                }
+                *self = if sum.x.abs() >= 3.0 * sum.y.abs() {
+                    DragAxes::Azimuth
+                } else if sum.y.abs() >= 3.0 * sum.x.abs() {
+                    DragAxes::Inclination
+                } else {
+                    DragAxes::Both
+                };
+                self.take(sum)
+            }
+            DragAxes::Azimuth => Vec2::new(d.x, 0.0),
+            DragAxes::Inclination => Vec2::new(0.0, d.y),
+            DragAxes::Both => d,
+        }
+    }
+}
 /// Seconds without input after which an interactive preview is refined.
 const SETTLE_SECONDS: f64 = 0.2;
 /// Height of the status bar (two lines of text).
@@ -152,6 +194,8 @@ pub struct ViewerApp {
     hints_for: Option<(SpacetimeSection, DiskSection)>,
     /// The Presets menu was open last frame (a new opening starts at the top).
     presets_open: bool,
+    /// What the drag in progress moves.
+    drag: DragAxes,
 }
 
 impl ViewerApp {
@@ -188,6 +232,7 @@ impl ViewerApp {
             panel_message: false,
             hints_for: None,
             presets_open: false,
+            drag: DragAxes::Undecided(Vec2::ZERO),
         };
         app.request(false);
         app
@@ -672,12 +717,18 @@ impl ViewerApp {
                 Color32::WHITE,
             );
         }
+        if response.drag_started() {
+            self.drag = DragAxes::Undecided(Vec2::ZERO);
+        }
         if response.dragged() {
-            let d = response.drag_delta();
+            let d = self.drag.take(response.drag_delta());
             if d != Vec2::ZERO {
                 let c = &mut self.edit.camera;
                 c.azimuth = wrap_degrees(c.azimuth - d.x as f64 * DEGREES_PER_POINT);
-                c.inclination = (c.inclination - d.y as f64 * DEGREES_PER_POINT).clamp(0.5, 179.5);
+                if d.y != 0.0 {
+                    c.inclination =
+                        (c.inclination - d.y as f64 * DEGREES_PER_POINT).clamp(0.5, 179.5);
+                }
                 self.apply_edit(true);
             }
         }
@@ -938,7 +989,7 @@ fn wrap_degrees(a: f64) -> f64 {
 
 fn help_overlay(ui: &mut egui::Ui, area: Rect) {
     let lines = [
-        ("drag", "orbit the camera (azimuth, inclination)"),
+        ("drag", "orbit the camera (a level drag: azimuth only)"),
         ("wheel", "camera distance"),
         ("space", "play / pause time (the disk turns)"),
         ("R", "reset the view to the scene's camera"),
@@ -972,5 +1023,29 @@ fn help_overlay(ui: &mut egui::Ui, area: Rect) {
 impl eframe::App for ViewerApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.show(ui);
+    }
+}
+
+#[cfg(test)]
+mod drag_tests {
+    use super::*;
+
+    #[test]
+    fn a_level_drag_turns_the_azimuth_only() {
+        let mut d = DragAxes::Undecided(Vec2::ZERO);
+        // The first points are held until the drag's direction is clear…
+        assert_eq!(d.take(Vec2::new(3.0, 0.4)), Vec2::ZERO);
+        // …then applied, with the vertical wobble dropped for the rest of the drag.
+        assert_eq!(d.take(Vec2::new(4.0, 0.5)), Vec2::new(7.0, 0.0));
+        assert_eq!(d, DragAxes::Azimuth);
+        assert_eq!(d.take(Vec2::new(2.0, -1.5)), Vec2::new(2.0, 0.0));
+
+        let mut d = DragAxes::Undecided(Vec2::ZERO);
+        assert_eq!(d.take(Vec2::new(0.5, -8.0)), Vec2::new(0.0, -8.0));
+        assert_eq!(d, DragAxes::Inclination);
+
+        let mut d = DragAxes::Undecided(Vec2::ZERO);
+        assert_eq!(d.take(Vec2::new(5.0, 5.0)), Vec2::new(5.0, 5.0));
+        assert_eq!(d, DragAxes::Both);
     }
 }

@@ -11,6 +11,7 @@
 //! A GPU back end implements the same trait.
 
 use render::renderer::{Frame, Stats};
+use render::reshade::{CacheError, ShadingCache};
 use render::Renderer;
 use scene::Scene;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
@@ -32,6 +33,11 @@ pub struct FrameRequest {
 pub enum Stage {
     /// Small and fast (the CPU back end's frame while dragging).
     Preview,
+    /// The rays traced for the last full-size picture, shaded again for a scene that
+    /// differs only in shading-only keys (`camera.azimuth`, `time.t`, …; see
+    /// `render::reshade`): no ray is traced. Full size when it fits the time budget of
+    /// an interactive frame (or when still), else every k-th pixel.
+    Reshaded,
     /// Half the full size, full accuracy.
     Half,
     /// Full size, one sample per pixel, full accuracy.
@@ -44,6 +50,7 @@ impl Stage {
     pub fn name(self) -> &'static str {
         match self {
             Stage::Preview => "preview",
+            Stage::Reshaded => "re-shaded",
             Stage::Half => "half size",
             Stage::Full => "full size",
             Stage::Supersampled => "supersampled",
@@ -115,6 +122,10 @@ pub trait FrameSource: Send {
     fn set_final_pass(&mut self, _on: bool) {}
 }
 
+/// Fraction of a ray's light the viewer's ray cache may drop in its faintest samples
+/// (`gargantua animate --cache-tolerance`'s default).
+const CACHE_TOLERANCE: f64 = 1e-3;
+
 /// Settings of the CPU back end's preview.
 #[derive(Clone, Debug)]
 pub struct PreviewSettings {
@@ -134,6 +145,12 @@ pub struct PreviewSettings {
     pub max_octaves: u32,
     /// Samples per pixel of the last stage when the scene asks for one.
     pub refine_spp: u32,
+    /// Target time of one re-shaded frame while interacting (a ray cache shades every
+    /// k-th pixel when the whole picture would take longer).
+    pub reshade_budget_seconds: f64,
+    /// Largest ray cache kept for re-shading, in bytes (0: none; larger scenes are
+    /// rendered as before).
+    pub cache_bytes: usize,
 }
 
 impl Default for PreviewSettings {
@@ -146,6 +163,8 @@ impl Default for PreviewSettings {
             coarseness: 4.0,
             max_octaves: 3,
             refine_spp: 4,
+            reshade_budget_seconds: 0.1,
+            cache_bytes: 1 << 30,
         }
     }
 }
@@ -447,7 +466,77 @@ impl FrameSource for CpuProgressive {
     }
 }
 
+/// The ray cache of the last full-size picture, and what re-shading it costs.
+#[derive(Default)]
+struct Reshader {
+    cache: Option<ShadingCache>,
+    /// Seconds one whole re-shaded frame took (measured; picks the interactive step).
+    whole_frame_seconds: f64,
+    /// The scene (geometry) whose cache would not fit `cache_bytes`: not tried again.
+    too_large: Option<Scene>,
+}
+
+impl Reshader {
+    /// Every how many pixels an interactive re-shade keeps within `budget` seconds,
+    /// from the cost of the last whole frame (cost ∝ pixels ∝ 1/step²).
+    fn step_within(&self, budget: f64) -> usize {
+        if !(self.whole_frame_seconds > budget) {
+            return 1;
+        }
+        ((self.whole_frame_seconds / budget).sqrt().ceil() as usize).max(1)
+    }
+
+    /// Whether a cache is worth building for `scene`: it has gas to re-shade and is not
+    /// known to be too large.
+    fn may_cache(&self, scene: &Scene, settings: &PreviewSettings) -> bool {
+        settings.cache_bytes > 0
+            && render::reshade::check_shading_only(std::slice::from_ref(scene)).is_ok()
+            && self.too_large.as_ref().is_none_or(|s| {
+                render::reshade::check_shading_only(&[s.clone(), scene.clone()]).is_err()
+            })
+    }
+}
+
+/// Shades `scene` from the cache (every `step`-th pixel) and publishes it as `stage`,
+/// begun at `started` (the trace included, for a picture that built the cache).
+fn publish_reshade(
+    shared: &Shared,
+    reshader: &mut Reshader,
+    scene: &Scene,
+    (stage, step, started): (Stage, usize, Instant),
+    generation: u64,
+    on_frame: &(dyn Fn() + Send + Sync),
+) -> Result<(), String> {
+    let Some(cache) = &reshader.cache else {
+        return Err("no ray cache".into());
+    };
+    let start = Instant::now();
+    let frame = cache.shade_every(scene, step).map_err(|e| e.to_string())?;
+    let (width, height) = (frame.width, frame.height);
+    let mut shown = scene.clone();
+    shown.image.width = width as u32;
+    shown.image.height = height as u32;
+    let (rgb8, stats) = to_display(frame, &shown);
+    // A decimated frame measures the whole frame's cost too (∝ pixels shaded).
+    reshader.whole_frame_seconds = start.elapsed().as_secs_f64() * (step * step) as f64;
+    let seconds = started.elapsed().as_secs_f64();
+    *shared.out.done.lock().unwrap() = Some(DisplayFrame {
+        width,
+        height,
+        rgb8,
+        generation,
+        stage,
+        spp: scene.image.spp,
+        seconds,
+        stats,
+        notes: cache.notes().to_vec(),
+    });
+    on_frame();
+    Ok(())
+}
+
 fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn() + Send + Sync)) {
+    let mut reshader = Reshader::default();
     loop {
         let Some((generation, request)) = shared.queue.wait(
             |_| {},
@@ -470,6 +559,35 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
         if !shared.final_pass.load(Ordering::Relaxed) {
             plan.retain(|p| p.stage != Stage::Supersampled);
         }
+        // A scene that differs from the cached one in shading-only keys (an azimuth
+        // drag, a playing clock, a colour) is shaded from the cache: no ray is traced.
+        // While interacting, that frame is all; a still picture then goes on to the
+        // supersampled stage.
+        if reshader.cache.as_ref().is_some_and(|c| c.serves(scene)) {
+            let step = if request.interacting {
+                reshader.step_within(settings.reshade_budget_seconds)
+            } else {
+                1
+            };
+            *shared.out.progress.lock().unwrap() = Progress {
+                stage: Some(Stage::Reshaded),
+                rows_done: 0,
+                rows_total: (scene.image.height as usize).div_ceil(step),
+                started: Some(Instant::now()),
+                error: None,
+            };
+            match publish_reshade(
+                shared,
+                &mut reshader,
+                scene,
+                (Stage::Reshaded, step, Instant::now()),
+                generation,
+                on_frame,
+            ) {
+                Ok(()) => plan.retain(|p| p.stage == Stage::Supersampled && !request.interacting),
+                Err(e) => *shared.out.error.lock().unwrap() = Some(e),
+            }
+        }
         for step in plan {
             if !keep_going() {
                 break;
@@ -483,6 +601,41 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
                 error: None,
             };
             let start = Instant::now();
+            // The full-size picture is traced into a ray cache and shaded from it, so that
+            // the next azimuth drag or clock tick is a re-shade.
+            if step.stage == Stage::Full && reshader.may_cache(scene, settings) {
+                reshader.cache = None;
+                let cached = ShadingCache::build(
+                    &stage_scene(scene, &step, settings),
+                    scene.disk.opacity,
+                    CACHE_TOLERANCE,
+                    settings.cache_bytes,
+                    &keep_going,
+                    &|d| {
+                        shared.out.rows_done.fetch_max(d, Ordering::Relaxed);
+                    },
+                );
+                match cached {
+                    Ok(c) => {
+                        reshader.cache = Some(c);
+                        if publish_reshade(
+                            shared,
+                            &mut reshader,
+                            scene,
+                            (Stage::Full, 1, start),
+                            generation,
+                            on_frame,
+                        )
+                        .is_ok()
+                        {
+                            continue;
+                        }
+                    }
+                    Err(CacheError::Interrupted) => break,
+                    Err(CacheError::TooLarge { .. }) => reshader.too_large = Some(scene.clone()),
+                    Err(_) => {}
+                }
+            }
             let renderer = match stage_renderer(scene, &step, settings) {
                 Ok(r) => r,
                 // The window validates scenes before asking; a renderer that still

@@ -268,3 +268,135 @@ fn without_the_final_pass_refinement_stops_at_full_size_and_says_the_time_left()
     let none = viewer::backend::Progress { rows_done: 0, ..p };
     assert!(none.seconds_left(now).is_none());
 }
+
+/// Mean |Δ| of two 8-bit pictures, in levels.
+fn mean_levels(a: &[u8], b: &[u8]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(&x, &y)| (x as f64 - y as f64).abs())
+        .sum::<f64>()
+        / a.len() as f64
+}
+
+/// The picture `gargantua render` would give at one uniform sample per pixel.
+fn rendered(s: &scene::Scene) -> Vec<u8> {
+    let frame = render::Renderer::new(s)
+        .unwrap()
+        .without_refinement()
+        .render(&|_| {});
+    viewer::backend::to_display(frame, s).0
+}
+
+#[test]
+fn an_azimuth_drag_and_the_clock_are_re_shaded_from_the_last_picture() {
+    let mut source = CpuProgressive::new(
+        PreviewSettings {
+            min_height: 18,
+            max_height: 18,
+            // Whole frames however busy the machine (the step is the other test's).
+            reshade_budget_seconds: 60.0,
+            ..Default::default()
+        },
+        Box::new(|| {}),
+    );
+    source.set_final_pass(false);
+    let still = scene(128, 72);
+    source.request(FrameRequest {
+        scene: still.clone(),
+        interacting: false,
+    });
+    let frames = wait_for(&mut source, Stage::Full, Duration::from_secs(120));
+    let first = frames.last().expect("a full-size picture");
+    assert_eq!(first.stage, Stage::Full);
+
+    // A level drag: the camera turned by 40°, shaded from the rays traced for the still
+    // picture, at full size, and equal to a render of the turned scene.
+    let mut turned = still.clone();
+    turned.camera.azimuth += 40.0;
+    let g = source.request(FrameRequest {
+        scene: turned.clone(),
+        interacting: true,
+    });
+    let frames = wait_for(&mut source, Stage::Reshaded, Duration::from_secs(60));
+    let f = frames.last().expect("a re-shaded frame");
+    assert_eq!((f.stage, f.generation), (Stage::Reshaded, g));
+    assert_eq!((f.width, f.height), (128, 72));
+    let want = rendered(&turned);
+    let off = mean_levels(&f.rgb8, &want);
+    let moved = mean_levels(&first.rgb8, &want);
+    assert!(off < 0.3, "re-shade vs render: {off} levels");
+    assert!(
+        moved > 10.0 * off.max(0.05),
+        "the turn shows: {moved} levels"
+    );
+
+    // The clock: the disk's pattern turns, the rays do not.
+    let mut later = turned.clone();
+    later.time.t += 60.0;
+    source.request(FrameRequest {
+        scene: later.clone(),
+        interacting: true,
+    });
+    let f = wait_for(&mut source, Stage::Reshaded, Duration::from_secs(60))
+        .pop()
+        .expect("a re-shaded frame");
+    let off = mean_levels(&f.rgb8, &rendered(&later));
+    assert!(off < 0.3, "re-shade at t + 60 vs render: {off} levels");
+
+    // The inclination moves the rays: a preview is traced.
+    let mut tilted = turned.clone();
+    tilted.camera.inclination -= 5.0;
+    source.request(FrameRequest {
+        scene: tilted,
+        interacting: true,
+    });
+    let frames = wait_for(&mut source, Stage::Preview, Duration::from_secs(60));
+    assert!(frames.iter().all(|f| f.stage != Stage::Reshaded));
+    assert_eq!(frames.last().map(|f| f.stage), Some(Stage::Preview));
+}
+
+#[test]
+fn an_interactive_re_shade_keeps_within_its_time_budget() {
+    // A budget no whole frame meets: the re-shade shades every k-th pixel.
+    let mut source = CpuProgressive::new(
+        PreviewSettings {
+            min_height: 18,
+            max_height: 18,
+            reshade_budget_seconds: 1e-4,
+            ..Default::default()
+        },
+        Box::new(|| {}),
+    );
+    source.set_final_pass(false);
+    let still = scene(160, 90);
+    source.request(FrameRequest {
+        scene: still.clone(),
+        interacting: false,
+    });
+    let full = wait_for(&mut source, Stage::Full, Duration::from_secs(120))
+        .pop()
+        .expect("a full-size picture");
+    let mut turned = still;
+    turned.camera.azimuth -= 25.0;
+    source.request(FrameRequest {
+        scene: turned,
+        interacting: true,
+    });
+    let f = wait_for(&mut source, Stage::Reshaded, Duration::from_secs(60))
+        .pop()
+        .expect("a re-shaded frame");
+    // Every k-th pixel of each row and column, for some k > 1.
+    assert!(
+        (2..=160usize).any(|k| (f.width, f.height) == (160usize.div_ceil(k), 90usize.div_ceil(k))),
+        "decimated: {}x{}",
+        f.width,
+        f.height
+    );
+    assert!(
+        f.seconds < full.seconds,
+        "{} s against {} s",
+        f.seconds,
+        full.seconds
+    );
+}

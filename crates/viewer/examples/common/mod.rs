@@ -1,4 +1,4 @@
-//! The command line both frame-rate examples take: `[PRESET] [--size WxH] [--frames N]`.
+//! The command line the frame-rate examples take: `[PRESET] [--size WxH] [--frames N]`.
 
 /// The preset (or scene file) named, its scene sized to `--size` (default `size`), and
 /// `--frames` (default `frames`).
