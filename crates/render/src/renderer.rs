@@ -421,21 +421,28 @@ impl Renderer {
         let mut launched = vec![0usize; count];
         for (((res, obs), &x), (&e_cam, &doppler)) in results
             .iter()
-            .zip(&observers)
+            .zip(observers.iter_mut())
             .zip(&slots)
             .zip(energies.iter().zip(&dopplers))
         {
+            // The last gas samples are shaded now; a ray they leave opaque was absorbed
+            // (had they been shaded one by one, its tracing would have stopped there).
+            let fate = if obs.finish() {
+                &res.fate
+            } else {
+                &Fate::Absorbed
+            };
             stats.rays += 1;
             stats.steps += res.steps as u64;
-            stats.fates[res.fate.kind()] += 1;
-            fates[x] |= fate_bit(&res.fate);
+            stats.fates[fate.kind()] += 1;
+            fates[x] |= fate_bit(fate);
             launched[x] += 1;
             let acc = &obs.acc;
             let mut c = acc.rgb;
             if let Fate::Escaped {
                 direction,
                 universe,
-            } = &res.fate
+            } = fate
             {
                 if acc.transmittance > 0.0 {
                     let sky = &self.skies[usize::from(*universe < 0)];

@@ -29,8 +29,9 @@
 //! the smallest opacity of any frame); once τ_min > ln 10⁴ + 1 every frame has stopped
 //! and the ray is cut there. Beyond that the cache is capped by a byte budget.
 
-use crate::emitters::{Accumulated, Emitters, PixelObserver, VolumeDisk, MIN_TRANSMITTANCE};
-use crate::noise_lanes::{Fbm, LaneNoise, LANES};
+use crate::emitters::{Accumulated, Emitters, NoisePoint, PixelObserver, MIN_TRANSMITTANCE};
+
+use crate::noise_lanes::LANES;
 use crate::renderer::{add_sample, finish_row, merge, Channels, Frame, Renderer, RowLaunch, Stats};
 use crate::sky::Sky;
 use scene::{Scene, SceneError};
@@ -487,11 +488,6 @@ impl ShadingCache {
         let dphi = (frame_scene.camera.azimuth - self.scene.camera.azimuth).to_radians();
         let (sin_d, cos_d) = dphi.sin_cos();
         let turned = dphi != 0.0;
-        let lanes = emitters
-            .volume
-            .as_ref()
-            .and_then(|v| v.noise.as_ref())
-            .map(|n| LaneNoise::new(&n.perlin));
         let rows: Vec<ShadedRow> = self
             .rows
             .par_iter()
@@ -506,7 +502,7 @@ impl ShadingCache {
                         start = end;
                         continue;
                     }
-                    let acc = shade_ray(&emitters, lanes.as_ref(), &row.samples[start..end], dphi);
+                    let acc = shade_ray(&emitters, &row.samples[start..end], dphi);
                     start = end;
                     let mut c = acc.rgb;
                     if let (Some((d, u)), false) = (ray.sky, acc.transmittance < MIN_TRANSMITTANCE)
@@ -637,12 +633,7 @@ fn prune(emitters: &Emitters, samples: &mut Vec<CachedSample>, sky_light: f64, t
 
 /// The emission–absorption sum of one ray's samples at the frame's time, in the
 /// renderer's order and with its stopping rule.
-fn shade_ray(
-    emitters: &Emitters,
-    lanes: Option<&LaneNoise>,
-    samples: &[CachedSample],
-    dphi: f64,
-) -> Accumulated {
+fn shade_ray(emitters: &Emitters, samples: &[CachedSample], dphi: f64) -> Accumulated {
     let mut acc = Accumulated {
         transmittance: 1.0,
         ..Default::default()
@@ -655,7 +646,17 @@ fn shade_ray(
     for (i, s) in samples.iter().enumerate() {
         if i % LANES == 0 {
             let end = (i + LANES).min(samples.len());
-            turbulence_lanes(disk, lanes, &samples[i..end], dphi, &mut turbulence);
+            let mut points = [NoisePoint::default(); LANES];
+            for (q, s) in points.iter_mut().zip(&samples[i..end]) {
+                *q = NoisePoint {
+                    ln_r: s.ln_r as f64,
+                    z_over_h: s.z_over_h as f64,
+                    phi: s.phi as f64 + dphi,
+                    omega: s.omega as f64,
+                    dt: s.dt as f64,
+                };
+            }
+            turbulence = disk.turbulence_lanes(&points[..end - i]);
         }
         let r = s.r as f64;
         let g = s.g as f64;
@@ -669,74 +670,6 @@ fn shade_ray(
         }
     }
     acc
-}
-
-/// The turbulence exp(c · Σ_copies w · fBm) at up to [`LANES`] samples, as
-/// `VolumeDisk::turbulence` computes it but with the fBm of eight points at once in f32
-/// (`noise_lanes`; the f32 and f64 noise agree to ~10⁻⁶).
-fn turbulence_lanes(
-    disk: &VolumeDisk,
-    lanes: Option<&LaneNoise>,
-    samples: &[CachedSample],
-    dphi: f64,
-    out: &mut [f64; LANES],
-) {
-    let (Some(nf), Some(lanes)) = (&disk.noise, lanes) else {
-        *out = [1.0; LANES];
-        return;
-    };
-    let fbm = Fbm {
-        period: nf.cells_phi as i32,
-        octaves: nf.octaves,
-        lacunarity: nf.lacunarity as f32,
-        gain: nf.gain as f32,
-    };
-    let mut value = [0.0f64; LANES];
-    let mut base = [[0.0f32; LANES]; 3];
-    let mut u_r = [0.0f64; LANES];
-    for (l, s) in samples.iter().enumerate() {
-        u_r[l] = s.ln_r as f64 * nf.scale_r;
-        base[2][l] = (s.z_over_h as f64 * nf.scale_z) as f32;
-    }
-    // Each sample's cross-fade: the frame's, or with light-travel time the one at the
-    // retarded time of the sample.
-    let mut fades = [disk.crossfade; LANES];
-    if disk.light_travel_time {
-        for (l, s) in samples.iter().enumerate() {
-            fades[l] = disk.crossfade_at(s.dt as f64);
-        }
-    }
-    for i in 0..2 {
-        if fades[..samples.len()].iter().all(|f| f.copies[i].0 <= 1e-6) {
-            continue;
-        }
-        let mut p = base;
-        // The second copy is offset so the two patterns are independent.
-        let offset = 37.0 * i as f64;
-        for (l, s) in samples.iter().enumerate() {
-            let t = fades[l].copies[i].1;
-            let phi0 = s.phi as f64 + dphi - s.omega as f64 * t;
-            // rem_euclid(1) exactly (x − trunc x is exact), without the fmod call.
-            let x = phi0 / std::f64::consts::TAU;
-            let mut frac = x - (x as i64) as f64;
-            if frac < 0.0 {
-                frac += 1.0;
-            }
-            p[0][l] = (frac * nf.cells_phi as f64) as f32;
-            p[1][l] = (u_r[l] + offset) as f32;
-        }
-        let n = lanes.fbm_periodic_x(&p, fbm);
-        for l in 0..samples.len() {
-            let w = fades[l].copies[i].0;
-            // As `VolumeDisk::turbulence`: a copy of (nearly) zero weight is left out.
-            if w > 1e-6 {
-                value[l] += w * n[l] as f64;
-            }
-        }
-    }
-    for l in 0..samples.len() {
-        out[l] = (nf.contrast * value[l]).exp();
-    }
 }
 
 /// Shading-only check as a scene error (for messages that name a key).

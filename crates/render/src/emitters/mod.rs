@@ -43,7 +43,7 @@ pub use orbital::OrbitalEmitter;
 pub use thin::ThinEmitter;
 pub use transfer::Accumulated;
 pub use volume::VolumeDisk;
-pub(crate) use volume::VolumeSample;
+pub(crate) use volume::{NoisePoint, VolumeSample};
 
 use crate::formula::FormulaPlasma;
 use crate::gas::GasMotion;

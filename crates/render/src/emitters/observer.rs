@@ -2,9 +2,12 @@
 //! ([`PixelObserver`]'s `max_step`), what each accepted step adds (`accept`), and the
 //! redshift factor g of the gas (Cunningham & Bardeen 1973; [`gas_redshift`]).
 
-use super::{lerp4, midplane_crossing, Accumulated, Emitters, VolumeDisk, VolumeSample};
+use super::{
+    lerp4, midplane_crossing, Accumulated, Emitters, NoisePoint, VolumeDisk, VolumeSample,
+};
 use super::{CHORD_SAG, CLOSED_FORM_GAS_MARGIN, MIN_TRANSMITTANCE};
 use crate::gas::GasMotion;
+use crate::noise_lanes::LANES;
 use spacetime::linalg::Vec4;
 use spacetime::{RayState, Spacetime, StepObserver};
 
@@ -77,6 +80,50 @@ pub struct PixelObserver<'a> {
     /// crossing needs no short steps near the plane, and the volume's chords need only be
     /// straight (`max_step`).
     pub closed_form: bool,
+    /// Gas samples whose turbulence is not yet computed: it is computed eight at a time
+    /// (`VolumeDisk::turbulence_lanes`), so samples wait here, across steps, until eight
+    /// have come or the ray ends ([`PixelObserver::finish`]).
+    gas: GasBatch,
+}
+
+/// Up to [`LANES`] gas samples waiting for their turbulence, in order along the ray.
+#[derive(Clone, Copy, Debug, Default)]
+struct GasBatch {
+    samples: [VolumeSample; LANES],
+    len: usize,
+}
+
+impl GasBatch {
+    /// Adds the waiting samples' emission and absorption to `acc`, in order, stopping
+    /// (and answering false) at the first that leaves the ray opaque, exactly where
+    /// shading the samples one at a time would stop; the batch is then empty.
+    fn shade(&mut self, disk: &VolumeDisk, emitters: &Emitters, acc: &mut Accumulated) -> bool {
+        let n = std::mem::take(&mut self.len);
+        if n == 0 {
+            return true;
+        }
+        let mut points = [NoisePoint::default(); LANES];
+        for (q, gas) in points.iter_mut().zip(&self.samples[..n]) {
+            *q = NoisePoint {
+                ln_r: gas.r.ln(),
+                z_over_h: gas.z / disk.height(gas.r),
+                phi: gas.phi,
+                omega: gas.omega,
+                dt: gas.dt,
+            };
+        }
+        let turbulence = disk.turbulence_lanes(&points[..n]);
+        for (gas, t) in self.samples[..n].iter().zip(turbulence) {
+            let dtau = disk.kappa * gas.smooth * t * gas.e_gas * gas.dl;
+            let (rgb, bright) = emitters.thermal(gas.temperature, gas.g);
+            let rgb = rgb.map(|c| c * disk.brightness);
+            acc.add(rgb, bright * disk.brightness, dtau, gas.g, gas.r);
+            if acc.transmittance < MIN_TRANSMITTANCE {
+                return false;
+            }
+        }
+        true
+    }
 }
 
 impl<'a> PixelObserver<'a> {
@@ -93,6 +140,16 @@ impl<'a> PixelObserver<'a> {
                 ..Default::default()
             },
             formula_end: None,
+            gas: GasBatch::default(),
+        }
+    }
+
+    /// Shades the gas samples still waiting for their turbulence: call once the ray has
+    /// ended, before reading `acc`. True unless they left the ray opaque.
+    pub fn finish(&mut self) -> bool {
+        match &self.emitters.volume {
+            Some(disk) => self.gas.shade(disk, self.emitters, &mut self.acc),
+            None => true,
         }
     }
 
@@ -421,16 +478,17 @@ impl StepObserver for PixelObserver<'_> {
         if let Some(disk) = &self.emitters.volume {
             let emitters = self.emitters;
             let mut acc = self.acc;
-            let go_on = self.volume_chord(disk, from, to, dlambda, |gas| {
-                let crossfade = disk.crossfade_at(gas.dt);
-                let density =
-                    gas.smooth * disk.turbulence(gas.r, gas.phi, gas.z, gas.omega, &crossfade);
-                let dtau = disk.kappa * density * gas.e_gas * gas.dl;
-                let (rgb, bright) = emitters.thermal(gas.temperature, gas.g);
-                let rgb = rgb.map(|c| c * disk.brightness);
-                acc.add(rgb, bright * disk.brightness, dtau, gas.g, gas.r);
-                !(acc.transmittance < MIN_TRANSMITTANCE)
+            let mut batch = self.gas;
+            let mut go_on = self.volume_chord(disk, from, to, dlambda, |gas| {
+                batch.samples[batch.len] = *gas;
+                batch.len += 1;
+                batch.len < LANES || batch.shade(disk, emitters, &mut acc)
             });
+            // An orbital's light on this step lies behind the gas sampled so far.
+            if go_on && emitters.orbital.is_some() {
+                go_on = batch.shade(disk, emitters, &mut acc);
+            }
+            self.gas = batch;
             self.acc = acc;
             if !go_on {
                 return false;

@@ -5,6 +5,7 @@
 use super::crossfade::Crossfade;
 use super::{disk_direction, NoiseData};
 use crate::noise::Perlin;
+use crate::noise_lanes::{Fbm, LaneNoise, LANES};
 use crate::page_thorne::DiskFlux;
 use crate::thin_disk::{shakura_sunyaev_peak_radius, shakura_sunyaev_shape};
 use scene::{CrossfadeBlend, Scene, TemperatureProfile};
@@ -41,6 +42,18 @@ pub struct VolumeDisk {
     band: f64,
 }
 
+/// Where the turbulence is looked up: the noise's coordinates before its scales (ln r,
+/// z/H(r)), the azimuth φ, the angular velocity Ω of the gas there, and the coordinate
+/// time since the camera event (for light-travel time).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct NoisePoint {
+    pub ln_r: f64,
+    pub z_over_h: f64,
+    pub phi: f64,
+    pub omega: f64,
+    pub dt: f64,
+}
+
 /// Smooth density × largest turbulence factor below which a sample holds no gas.
 pub(super) const GAS_CUT: f64 = 1e-7;
 
@@ -51,7 +64,9 @@ const RADIAL_CELLS: usize = 4096;
 /// [`NoiseData`] itself (read through `Deref`), so that both back ends hold one copy.
 #[derive(Clone, Debug)]
 pub(crate) struct NoiseField {
-    pub(crate) perlin: Perlin,
+    /// The Perlin field, evaluated eight points at a time in f32 (`noise_lanes`; bit for
+    /// bit the f32 reference, which the GPU's shader computes too).
+    pub(crate) lanes: LaneNoise,
     params: NoiseData,
 }
 
@@ -69,7 +84,7 @@ impl NoiseField {
                 lacunarity: n.lacunarity,
                 gain: n.gain,
             },
-            perlin,
+            lanes: LaneNoise::new(&perlin),
         }
     }
 
@@ -150,7 +165,7 @@ impl Profile {
 
 /// One sample of the gas along a ray, before the time-dependent turbulence: everything
 /// here is fixed by the ray's path (and so can be cached for re-shading, `reshade`).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct VolumeSample {
     /// Radius, azimuth φ (Boyer–Lindquist-like, see `sample_volume`), height z.
     pub r: f64,
@@ -327,7 +342,9 @@ impl VolumeDisk {
     }
 
     /// Noise factor exp(contrast · fBm) of the turbulence at (r, φ, z), cross-faded
-    /// between the two copies, each rotated back by Ω(r)·t to where the gas was at t = 0.
+    /// between the two copies, each rotated back by Ω(r)·t to where the gas was at t = 0:
+    /// the f64 reference of [`Self::turbulence_lanes`], which the renderer uses.
+    #[cfg(test)]
     pub(crate) fn turbulence(
         &self,
         r: f64,
@@ -349,7 +366,7 @@ impl VolumeDisk {
             let u_phi = (phi0 / std::f64::consts::TAU).rem_euclid(1.0) * nf.cells_phi as f64;
             // The second copy is offset so the two patterns are independent.
             let offset = 37.0 * i as f64;
-            let n = nf.perlin.fbm_periodic_x(
+            let n = nf.lanes.perlin().fbm_periodic_x(
                 [u_phi, u_r + offset, u_z],
                 nf.cells_phi as i32,
                 nf.octaves,
@@ -359,6 +376,69 @@ impl VolumeDisk {
             value += w * n;
         }
         (nf.contrast * value).exp()
+    }
+
+    /// [`Self::turbulence`] at up to [`LANES`] points at once, with the fBm of the eight
+    /// in f32 lanes (`noise_lanes`; the f32 and f64 noise agree to ~10⁻⁶ of its range).
+    /// Each point's cross-fade is the disk's, or with light-travel time the one at its
+    /// retarded time. Lanes beyond `points.len()` are 1.
+    pub(crate) fn turbulence_lanes(&self, points: &[NoisePoint]) -> [f64; LANES] {
+        let mut out = [1.0f64; LANES];
+        let Some(nf) = &self.noise else {
+            return out;
+        };
+        let n_points = points.len().min(LANES);
+        let points = &points[..n_points];
+        let fbm = Fbm {
+            period: nf.cells_phi as i32,
+            octaves: nf.octaves,
+            lacunarity: nf.lacunarity as f32,
+            gain: nf.gain as f32,
+        };
+        let mut value = [0.0f64; LANES];
+        let mut base = [[0.0f32; LANES]; 3];
+        let mut u_r = [0.0f64; LANES];
+        for (l, q) in points.iter().enumerate() {
+            u_r[l] = q.ln_r * nf.scale_r;
+            base[2][l] = (q.z_over_h * nf.scale_z) as f32;
+        }
+        let mut fades = [self.crossfade; LANES];
+        if self.light_travel_time {
+            for (l, q) in points.iter().enumerate() {
+                fades[l] = self.crossfade_at(q.dt);
+            }
+        }
+        for i in 0..2 {
+            if fades[..n_points].iter().all(|f| f.copies[i].0 <= 1e-6) {
+                continue;
+            }
+            let mut p = base;
+            // The second copy is offset so the two patterns are independent.
+            let offset = 37.0 * i as f64;
+            for (l, q) in points.iter().enumerate() {
+                let phi0 = q.phi - q.omega * fades[l].copies[i].1;
+                // rem_euclid(1) exactly (x − trunc x is exact), without the fmod call.
+                let x = phi0 / std::f64::consts::TAU;
+                let mut frac = x - (x as i64) as f64;
+                if frac < 0.0 {
+                    frac += 1.0;
+                }
+                p[0][l] = (frac * nf.cells_phi as f64) as f32;
+                p[1][l] = (u_r[l] + offset) as f32;
+            }
+            let n = nf.lanes.fbm_periodic_x(&p, fbm);
+            for l in 0..n_points {
+                let w = fades[l].copies[i].0;
+                // As `turbulence`: a copy of (nearly) zero weight is left out.
+                if w > 1e-6 {
+                    value[l] += w * n[l] as f64;
+                }
+            }
+        }
+        for l in 0..n_points {
+            out[l] = (nf.contrast * value[l]).exp();
+        }
+        out
     }
 
     /// The largest noise factor exp(1.2 c W), W the cross-fade's largest weight sum (for
@@ -375,6 +455,55 @@ impl VolumeDisk {
 mod tests {
     use super::*;
     use scene::{InnerEdge, SpacetimeKind};
+
+    /// The eight-lane f32 turbulence the renderer uses against the f64 reference, at
+    /// points across the disk, with the cross-fade of the frame's time and with each
+    /// point's retarded time (light-travel time), in batches of 1 to 8 points.
+    #[test]
+    fn lane_turbulence_matches_the_f64_reference() {
+        for light_travel_time in [false, true] {
+            let mut scene = Scene::default();
+            scene.disk.noise.octaves = 6;
+            scene.time.t = 123.4;
+            scene.effects.light_travel_time = light_travel_time;
+            let st = scene.build_spacetime().unwrap();
+            let (disk, _) = VolumeDisk::new(&scene, &st);
+            let mut worst = 0.0f64;
+            let mut spread = (f64::MAX, 0.0f64);
+            for batch in 0..60 {
+                let n = 1 + batch % LANES;
+                let points: Vec<(f64, f64, f64, f64, f64)> = (0..n)
+                    .map(|l| {
+                        let k = (batch * LANES + l) as f64;
+                        let r = 3.0 + 20.0 * ((k * 0.618_034) % 1.0);
+                        let phi = std::f64::consts::TAU * ((k * 0.754_877_7) % 1.0) - 1.0;
+                        let z = (2.0 * ((k * 0.569_840_3) % 1.0) - 1.0) * disk.height(r);
+                        (r, phi, z, 1.0 / (r.powf(1.5) + 0.9), -40.0 * ((k * 0.3) % 1.0))
+                    })
+                    .collect();
+                let lanes: Vec<NoisePoint> = points
+                    .iter()
+                    .map(|&(r, phi, z, omega, dt)| NoisePoint {
+                        ln_r: r.ln(),
+                        z_over_h: z / disk.height(r),
+                        phi,
+                        omega,
+                        dt,
+                    })
+                    .collect();
+                let got = disk.turbulence_lanes(&lanes);
+                for (l, &(r, phi, z, omega, dt)) in points.iter().enumerate() {
+                    let want = disk.turbulence(r, phi, z, omega, &disk.crossfade_at(dt));
+                    worst = worst.max((got[l] / want - 1.0).abs());
+                    spread = (spread.0.min(want), spread.1.max(want));
+                }
+                assert!(got[n..].iter().all(|&t| t == 1.0), "unused lanes are 1");
+            }
+            // f32 coordinates (≈ 6·10⁻⁸ of ≈ 40 cells) and f32 sums: ~10⁻⁵ of the factor.
+            assert!(worst < 2e-5, "worst relative difference {worst:e}");
+            assert!(spread.1 > 2.0 * spread.0, "the points see the pattern: {spread:?}");
+        }
+    }
 
     /// A Schwarzschild volume disk from r_in = 6 to r_out = 20 with soft edges 1.5 and 4
     /// wide, H/r = 0.05 flaring as (r/r_in)^{1/2}, density ∝ (r/r_in)^{−3/2}.
