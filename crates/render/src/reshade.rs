@@ -5,7 +5,7 @@
 //! length per sample, the smooth density or the temperature profile there. The tracing
 //! pass ([`ShadingCache::build`]) follows each ray with the same step control and chord
 //! sub-sampling as the renderer ([`PixelObserver`]) and records, per gas sample,
-//! (r, φ, z, Ω, ρ_smooth·E_gas·Δλ, temperature profile, g) in f32 (28 bytes), and per
+//! (r, ln r, z/H, φ, Ω, ρ_smooth·E_gas·Δλ, temperature profile, g, Δt) in f32 (36 bytes), and per
 //! ray its fate and sky radiance. A frame ([`ShadingCache::shade`]) then evaluates only
 //! the time-dependent turbulence exp(c·fBm(φ − Ω t, r, z)) and the emission–absorption
 //! sum
