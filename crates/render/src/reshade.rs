@@ -467,6 +467,17 @@ impl ShadingCache {
     /// interactive window that must keep a frame within a time budget. It costs about
     /// 1/step² of a whole frame and needs no tracing.
     pub fn shade_every(&self, frame_scene: &Scene, step: usize) -> Result<Frame, CacheError> {
+        self.shade_every_while(frame_scene, step, &|| true)
+    }
+
+    /// [`Self::shade_every`], giving up (`Interrupted`) as soon as `keep_going` turns
+    /// false: rows not yet begun are skipped.
+    pub fn shade_every_while(
+        &self,
+        frame_scene: &Scene,
+        step: usize,
+        keep_going: &(dyn Fn() -> bool + Sync),
+    ) -> Result<Frame, CacheError> {
         use rayon::prelude::*;
         check_shading_only(&[self.scene.clone(), frame_scene.clone()])
             .map_err(CacheError::NotShadingOnly)?;
@@ -493,6 +504,9 @@ impl ShadingCache {
             .par_iter()
             .step_by(step)
             .map(|row| {
+                if !keep_going() {
+                    return (Vec::new(), Vec::new(), Stats::default());
+                }
                 let mut rgb = vec![[0.0f64; 3]; w];
                 let mut extra = vec![[0.0f64; 5]; w];
                 let mut start = 0usize;
@@ -541,6 +555,9 @@ impl ShadingCache {
                 (a, b, stats)
             })
             .collect();
+        if !keep_going() {
+            return Err(CacheError::Interrupted);
+        }
         let mut frame = Frame::empty(w, h, self.stats.spp, Channels::All);
         frame.stats = self.stats.clone();
         for (y, (rgb, ch, st)) in rows.into_iter().enumerate() {

@@ -506,12 +506,22 @@ fn publish_reshade(
     (stage, step, started): (Stage, usize, Instant),
     generation: u64,
     on_frame: &(dyn Fn() + Send + Sync),
-) -> Result<(), String> {
+) -> Result<(), CacheError> {
     let Some(cache) = &reshader.cache else {
-        return Err("no ray cache".into());
+        return Err(CacheError::Scene("no ray cache".into()));
     };
     let start = Instant::now();
-    let frame = cache.shade_every(scene, step).map_err(|e| e.to_string())?;
+    // An interactive frame (every k-th pixel, within its budget) is finished, like a
+    // preview; a whole still frame gives way to a newer request at once.
+    let open = || !shared.queue.is_closed();
+    let current =
+        || shared.generation.load(Ordering::Relaxed) == generation && !shared.queue.is_closed();
+    let go: &(dyn Fn() -> bool + Sync) = if stage == Stage::Reshaded && step > 1 {
+        &open
+    } else {
+        &current
+    };
+    let frame = cache.shade_every_while(scene, step, go)?;
     let (width, height) = (frame.width, frame.height);
     let mut shown = scene.clone();
     shown.image.width = width as u32;
@@ -585,7 +595,8 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
                 on_frame,
             ) {
                 Ok(()) => plan.retain(|p| p.stage == Stage::Supersampled && !request.interacting),
-                Err(e) => *shared.out.error.lock().unwrap() = Some(e),
+                Err(CacheError::Interrupted) => plan.clear(),
+                Err(e) => *shared.out.error.lock().unwrap() = Some(e.to_string()),
             }
         }
         for step in plan {
@@ -618,17 +629,18 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
                 match cached {
                     Ok(c) => {
                         reshader.cache = Some(c);
-                        if publish_reshade(
+                        match publish_reshade(
                             shared,
                             &mut reshader,
                             scene,
                             (Stage::Full, 1, start),
                             generation,
                             on_frame,
-                        )
-                        .is_ok()
-                        {
-                            continue;
+                        ) {
+                            Ok(()) => continue,
+                            Err(CacheError::Interrupted) => break,
+                            // Rendered in full instead.
+                            Err(_) => {}
                         }
                     }
                     Err(CacheError::Interrupted) => break,

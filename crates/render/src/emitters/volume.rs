@@ -478,7 +478,13 @@ mod tests {
                         let r = 3.0 + 20.0 * ((k * 0.618_034) % 1.0);
                         let phi = std::f64::consts::TAU * ((k * 0.754_877_7) % 1.0) - 1.0;
                         let z = (2.0 * ((k * 0.569_840_3) % 1.0) - 1.0) * disk.height(r);
-                        (r, phi, z, 1.0 / (r.powf(1.5) + 0.9), -40.0 * ((k * 0.3) % 1.0))
+                        (
+                            r,
+                            phi,
+                            z,
+                            1.0 / (r.powf(1.5) + 0.9),
+                            -40.0 * ((k * 0.3) % 1.0),
+                        )
                     })
                     .collect();
                 let lanes: Vec<NoisePoint> = points
@@ -501,7 +507,10 @@ mod tests {
             }
             // f32 coordinates (≈ 6·10⁻⁸ of ≈ 40 cells) and f32 sums: ~10⁻⁵ of the factor.
             assert!(worst < 2e-5, "worst relative difference {worst:e}");
-            assert!(spread.1 > 2.0 * spread.0, "the points see the pattern: {spread:?}");
+            assert!(
+                spread.1 > 2.0 * spread.0,
+                "the points see the pattern: {spread:?}"
+            );
         }
     }
 
