@@ -1,6 +1,8 @@
 //! The progressive CPU back end on real scenes: stages arrive in order, a new request
 //! cancels the old one, and the window shows what the back end renders.
 
+mod common;
+
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -269,16 +271,6 @@ fn without_the_final_pass_refinement_stops_at_full_size_and_says_the_time_left()
     assert!(none.seconds_left(now).is_none());
 }
 
-/// Mean |Δ| of two 8-bit pictures, in levels.
-fn mean_levels(a: &[u8], b: &[u8]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .map(|(&x, &y)| (x as f64 - y as f64).abs())
-        .sum::<f64>()
-        / a.len() as f64
-}
-
 /// The picture `gargantua render` would give at one uniform sample per pixel.
 fn rendered(s: &scene::Scene) -> Vec<u8> {
     let frame = render::Renderer::new(s)
@@ -288,27 +280,37 @@ fn rendered(s: &scene::Scene) -> Vec<u8> {
     viewer::backend::to_display(frame, s).0
 }
 
-#[test]
-fn an_azimuth_drag_and_the_clock_are_re_shaded_from_the_last_picture() {
+/// A CPU back end with `reshade_budget_seconds` and no final pass, and the full-size
+/// picture of `still` it has traced into its ray cache.
+fn still_picture(
+    still: &scene::Scene,
+    reshade_budget_seconds: f64,
+) -> (CpuProgressive, viewer::backend::DisplayFrame) {
     let mut source = CpuProgressive::new(
         PreviewSettings {
             min_height: 18,
             max_height: 18,
-            // Whole frames however busy the machine (the step is the other test's).
-            reshade_budget_seconds: 60.0,
+            reshade_budget_seconds,
             ..Default::default()
         },
         Box::new(|| {}),
     );
     source.set_final_pass(false);
-    let still = scene(128, 72);
     source.request(FrameRequest {
         scene: still.clone(),
         interacting: false,
     });
     let frames = wait_for(&mut source, Stage::Full, Duration::from_secs(120));
-    let first = frames.last().expect("a full-size picture");
+    let first = frames.last().expect("a full-size picture").clone();
     assert_eq!(first.stage, Stage::Full);
+    (source, first)
+}
+
+#[test]
+fn an_azimuth_drag_and_the_clock_are_re_shaded_from_the_last_picture() {
+    let still = scene(128, 72);
+    // Whole frames however busy the machine (the step is the other test's).
+    let (mut source, first) = still_picture(&still, 60.0);
 
     // A level drag: the camera turned by 40°, shaded from the rays traced for the still
     // picture, at full size, and equal to a render of the turned scene.
@@ -323,8 +325,8 @@ fn an_azimuth_drag_and_the_clock_are_re_shaded_from_the_last_picture() {
     assert_eq!((f.stage, f.generation), (Stage::Reshaded, g));
     assert_eq!((f.width, f.height), (128, 72));
     let want = rendered(&turned);
-    let off = mean_levels(&f.rgb8, &want);
-    let moved = mean_levels(&first.rgb8, &want);
+    let off = common::mean_abs_diff(&f.rgb8, &want);
+    let moved = common::mean_abs_diff(&first.rgb8, &want);
     assert!(off < 0.3, "re-shade vs render: {off} levels");
     assert!(
         moved > 10.0 * off.max(0.05),
@@ -341,7 +343,7 @@ fn an_azimuth_drag_and_the_clock_are_re_shaded_from_the_last_picture() {
     let f = wait_for(&mut source, Stage::Reshaded, Duration::from_secs(60))
         .pop()
         .expect("a re-shaded frame");
-    let off = mean_levels(&f.rgb8, &rendered(&later));
+    let off = common::mean_abs_diff(&f.rgb8, &rendered(&later));
     assert!(off < 0.3, "re-shade at t + 60 vs render: {off} levels");
 
     // The inclination moves the rays: a preview is traced.
@@ -359,24 +361,8 @@ fn an_azimuth_drag_and_the_clock_are_re_shaded_from_the_last_picture() {
 #[test]
 fn an_interactive_re_shade_keeps_within_its_time_budget() {
     // A budget no whole frame meets: the re-shade shades every k-th pixel.
-    let mut source = CpuProgressive::new(
-        PreviewSettings {
-            min_height: 18,
-            max_height: 18,
-            reshade_budget_seconds: 1e-4,
-            ..Default::default()
-        },
-        Box::new(|| {}),
-    );
-    source.set_final_pass(false);
     let still = scene(160, 90);
-    source.request(FrameRequest {
-        scene: still.clone(),
-        interacting: false,
-    });
-    let full = wait_for(&mut source, Stage::Full, Duration::from_secs(120))
-        .pop()
-        .expect("a full-size picture");
+    let (mut source, full) = still_picture(&still, 1e-4);
     let mut turned = still;
     turned.camera.azimuth -= 25.0;
     source.request(FrameRequest {

@@ -4,6 +4,8 @@
 //! metric falls back to the CPU with the reason in the name. Without an adapter the
 //! tests say they were skipped, unless GARGANTUA_REQUIRE_GPU=1, where they fail.
 
+mod common;
+
 use std::time::{Duration, Instant};
 use viewer::backend::{
     CpuProgressive, DisplayFrame, FrameRequest, FrameSource, PreviewSettings, Stage,
@@ -61,15 +63,6 @@ fn luma(rgb8: &[u8], w: usize, x: usize, y: usize) -> f64 {
     0.2126 * rgb8[i] as f64 + 0.7152 * rgb8[i + 1] as f64 + 0.0722 * rgb8[i + 2] as f64
 }
 
-fn mean_abs_diff(a: &[u8], b: &[u8]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .map(|(&x, &y)| (x as f64 - y as f64).abs())
-        .sum::<f64>()
-        / a.len() as f64
-}
-
 #[test]
 fn gpu_frames_match_the_cpu_and_supersede() {
     let Some(device) = gpu() else { return };
@@ -101,7 +94,7 @@ fn gpu_frames_match_the_cpu_and_supersede() {
     let cpu_frames = wait_for(&mut cpu, cg, Stage::Supersampled, Duration::from_secs(300));
     let cpu_frame = cpu_frames.last().unwrap();
     assert_eq!((cpu_frame.width, cpu_frame.height), (w, h));
-    let diff = mean_abs_diff(&gpu_frame.rgb8, &cpu_frame.rgb8);
+    let diff = common::mean_abs_diff(&gpu_frame.rgb8, &cpu_frame.rgb8);
     eprintln!("mean |Δ| GPU − CPU source: {diff:.3} of 255");
     assert!(
         diff < 2.0,
@@ -134,7 +127,7 @@ fn gpu_frames_match_the_cpu_and_supersede() {
     );
     let moved_frame = frames.last().unwrap();
     assert!(
-        mean_abs_diff(&moved_frame.rgb8, &gpu_frame.rgb8) > 1.0,
+        common::mean_abs_diff(&moved_frame.rgb8, &gpu_frame.rgb8) > 1.0,
         "the newest request's picture is the old one"
     );
     assert_eq!(
