@@ -327,6 +327,7 @@ fn an_azimuth_drag_and_the_clock_are_re_shaded_from_the_last_picture() {
     let want = rendered(&turned);
     let off = common::mean_abs_diff(&f.rgb8, &want);
     let moved = common::mean_abs_diff(&first.rgb8, &want);
+    eprintln!("turned 40°: re-shade vs render {off:.4} levels, vs the unturned {moved:.2}");
     assert!(off < 0.3, "re-shade vs render: {off} levels");
     assert!(
         moved > 10.0 * off.max(0.05),
@@ -344,6 +345,7 @@ fn an_azimuth_drag_and_the_clock_are_re_shaded_from_the_last_picture() {
         .pop()
         .expect("a re-shaded frame");
     let off = common::mean_abs_diff(&f.rgb8, &rendered(&later));
+    eprintln!("t + 60: re-shade vs render {off:.4} levels");
     assert!(off < 0.3, "re-shade at t + 60 vs render: {off} levels");
 
     // The inclination moves the rays: a preview is traced.
