@@ -573,7 +573,18 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
         // drag, a playing clock, a colour) is shaded from the cache: no ray is traced.
         // While interacting, that frame is all; a still picture then goes on to the
         // supersampled stage.
-        if reshader.cache.as_ref().is_some_and(|c| c.serves(scene)) {
+        // The cache holds the full-size stage's rays: one uniform sample per pixel.
+        let full = stage_scene(
+            scene,
+            &StagePlan {
+                stage: Stage::Full,
+                width: scene.image.width as usize,
+                height: scene.image.height as usize,
+                spp: 1,
+            },
+            settings,
+        );
+        if reshader.cache.as_ref().is_some_and(|c| c.serves(&full)) {
             let step = if request.interacting {
                 reshader.step_within(settings.reshade_budget_seconds)
             } else {
@@ -589,7 +600,7 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
             match publish_reshade(
                 shared,
                 &mut reshader,
-                scene,
+                &full,
                 (Stage::Reshaded, step, Instant::now()),
                 generation,
                 on_frame,
@@ -617,7 +628,7 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
             if step.stage == Stage::Full && reshader.may_cache(scene, settings) {
                 reshader.cache = None;
                 let cached = ShadingCache::build(
-                    &stage_scene(scene, &step, settings),
+                    &full,
                     scene.disk.opacity,
                     CACHE_TOLERANCE,
                     settings.cache_bytes,
@@ -632,7 +643,7 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
                         match publish_reshade(
                             shared,
                             &mut reshader,
-                            scene,
+                            &full,
                             (Stage::Full, 1, start),
                             generation,
                             on_frame,

@@ -362,8 +362,10 @@ fn an_azimuth_drag_and_the_clock_are_re_shaded_from_the_last_picture() {
 
 #[test]
 fn an_interactive_re_shade_keeps_within_its_time_budget() {
-    // A budget no whole frame meets: the re-shade shades every k-th pixel.
-    let still = scene(160, 90);
+    // A budget no whole frame meets: the re-shade shades every k-th pixel. The scene asks
+    // for 4 spp: the cache (and the re-shade) has the full-size stage's one.
+    let mut still = scene(160, 90);
+    still.image.spp = 4;
     let (mut source, full) = still_picture(&still, 1e-4);
     let mut turned = still;
     turned.camera.azimuth -= 25.0;
@@ -374,6 +376,7 @@ fn an_interactive_re_shade_keeps_within_its_time_budget() {
     let f = wait_for(&mut source, Stage::Reshaded, Duration::from_secs(60))
         .pop()
         .expect("a re-shaded frame");
+    assert_eq!(f.spp, 1);
     // Every k-th pixel of each row and column, for some k > 1.
     assert!(
         (2..=160usize).any(|k| (f.width, f.height) == (160usize.div_ceil(k), 90usize.div_ceil(k))),
