@@ -55,12 +55,12 @@ impl LaneNoise {
         }
     }
 
-    /// Whether the vector path runs on this CPU.
     /// The field these lanes evaluate (its f64 and f32 references).
     pub fn perlin(&self) -> &Perlin {
         &self.perlin
     }
 
+    /// Whether the vector path runs on this CPU.
     pub fn vectorised(&self) -> bool {
         self.avx2
     }

@@ -5,8 +5,8 @@
 //! length per sample, the smooth density or the temperature profile there. The tracing
 //! pass ([`ShadingCache::build`]) follows each ray with the same step control and chord
 //! sub-sampling as the renderer ([`PixelObserver`]) and records, per gas sample,
-//! (r, ln r, z/H, φ, Ω, ρ_smooth·E_gas·Δλ, temperature profile, g, Δt) in f32 (36 bytes), and per
-//! ray its fate and sky radiance. A frame ([`ShadingCache::shade`]) then evaluates only
+//! (r, ln r, z/H, φ, Ω, ρ_smooth·E_gas·Δλ, temperature profile, g, Δt) in f32 (36 bytes),
+//! and per ray its fate and sky radiance. A frame ([`ShadingCache::shade`]) then evaluates only
 //! the time-dependent turbulence exp(c·fBm(φ − Ω t, r, z)) and the emission–absorption
 //! sum
 //!   I = Σ_i S_i (1 − e^{−Δτ_i}) Π_{j<i} e^{−Δτ_j},  Δτ_i = κ ρ_i E_gas,i Δλ_i,
@@ -30,7 +30,6 @@
 //! and the ray is cut there. Beyond that the cache is capped by a byte budget.
 
 use crate::emitters::{Accumulated, Emitters, NoisePoint, PixelObserver, MIN_TRANSMITTANCE};
-
 use crate::noise_lanes::LANES;
 use crate::renderer::{add_sample, finish_row, merge, Channels, Frame, Renderer, RowLaunch, Stats};
 use crate::sky::Sky;
@@ -447,18 +446,11 @@ impl ShadingCache {
         self.shade_every(frame_scene, 1)
     }
 
-    /// Whether [`Self::shade`] can draw `frame_scene` at the cache's size: it differs from
-    /// the traced scene in shading-only keys only, has the same image size and samples,
-    /// and is no less opaque than the cache was cut for.
+    /// Whether [`Self::shade`] can draw `frame_scene`: it differs from the traced scene in
+    /// shading-only keys only (so also has its image size and samples) and is no less
+    /// opaque than the cache was cut for.
     pub fn serves(&self, frame_scene: &Scene) -> bool {
-        let im = &frame_scene.image;
-        (im.width, im.height, im.spp)
-            == (
-                self.scene.image.width,
-                self.scene.image.height,
-                self.scene.image.spp,
-            )
-            && frame_scene.disk.opacity >= self.min_opacity
+        frame_scene.disk.opacity >= self.min_opacity
             && check_shading_only(&[self.scene.clone(), frame_scene.clone()]).is_ok()
     }
 

@@ -29,6 +29,13 @@ const DEGREES_PER_POINT: f64 = 0.3;
 /// Points a drag moves before it is decided whether it turns the azimuth, the
 /// inclination or both.
 const DRAG_DECIDE_POINTS: f32 = 6.0;
+/// Seconds without input after which an interactive preview is refined.
+const SETTLE_SECONDS: f64 = 0.2;
+/// Height of the status bar (two lines of text).
+const STATUS_HEIGHT: f32 = 44.0;
+const ERROR_RED: Color32 = Color32::from_rgb(255, 110, 90);
+const NOTE_YELLOW: Color32 = Color32::from_rgb(235, 200, 110);
+const OK_GREEN: Color32 = Color32::from_rgb(140, 220, 140);
 
 /// What a drag of the picture moves. A drag that starts (nearly) horizontal keeps the
 /// inclination: an azimuth change is a re-shade of the ray cache (`render::reshade`),
@@ -68,13 +75,6 @@ impl DragAxes {
         }
     }
 }
-/// Seconds without input after which an interactive preview is refined.
-const SETTLE_SECONDS: f64 = 0.2;
-/// Height of the status bar (two lines of text).
-const STATUS_HEIGHT: f32 = 44.0;
-const ERROR_RED: Color32 = Color32::from_rgb(255, 110, 90);
-const NOTE_YELLOW: Color32 = Color32::from_rgb(235, 200, 110);
-const OK_GREEN: Color32 = Color32::from_rgb(140, 220, 140);
 
 /// The picture on screen and how it was made.
 #[derive(Clone, Debug)]

@@ -483,7 +483,7 @@ impl Reshader {
         if !(self.whole_frame_seconds > budget) {
             return 1;
         }
-        ((self.whole_frame_seconds / budget).sqrt().ceil() as usize).max(1)
+        (self.whole_frame_seconds / budget).sqrt().ceil() as usize
     }
 
     /// Whether a cache is worth building for `scene`: it has gas to re-shade and is not
@@ -497,30 +497,21 @@ impl Reshader {
     }
 }
 
-/// Shades `scene` from the cache (every `step`-th pixel) and publishes it as `stage`,
-/// begun at `started` (the trace included, for a picture that built the cache).
+/// Shades `scene` from the cache (every `step`-th pixel, rows begun while `go` holds) and
+/// publishes it as `stage`, begun at `started` (the trace included, for a picture that
+/// built the cache).
 fn publish_reshade(
     shared: &Shared,
     reshader: &mut Reshader,
     scene: &Scene,
     (stage, step, started): (Stage, usize, Instant),
-    generation: u64,
+    (generation, go): (u64, &(dyn Fn() -> bool + Sync)),
     on_frame: &(dyn Fn() + Send + Sync),
 ) -> Result<(), CacheError> {
     let Some(cache) = &reshader.cache else {
         return Err(CacheError::Scene("no ray cache".into()));
     };
     let start = Instant::now();
-    // An interactive frame (every k-th pixel, within its budget) is finished, like a
-    // preview; a whole still frame gives way to a newer request at once.
-    let open = || !shared.queue.is_closed();
-    let current =
-        || shared.generation.load(Ordering::Relaxed) == generation && !shared.queue.is_closed();
-    let go: &(dyn Fn() -> bool + Sync) = if stage == Stage::Reshaded && step > 1 {
-        &open
-    } else {
-        &current
-    };
     let frame = cache.shade_every_while(scene, step, go)?;
     let (width, height) = (frame.width, frame.height);
     let mut shown = scene.clone();
@@ -556,6 +547,8 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
         };
         let keep_going =
             || shared.generation.load(Ordering::Relaxed) == generation && !shared.queue.is_closed();
+        // Frames that are finished even when a newer request arrives (see below).
+        let open = || !shared.queue.is_closed();
         *shared.out.error.lock().unwrap() = None;
         let scene = &request.scene;
         let mut plan = plan_stages(
@@ -597,12 +590,15 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
                 started: Some(Instant::now()),
                 error: None,
             };
+            // An interactive frame (every k-th pixel, within its budget) is finished, like
+            // a preview; a whole frame gives way to a newer request at once.
+            let go: &(dyn Fn() -> bool + Sync) = if step > 1 { &open } else { &keep_going };
             match publish_reshade(
                 shared,
                 &mut reshader,
                 &full,
                 (Stage::Reshaded, step, Instant::now()),
-                generation,
+                (generation, go),
                 on_frame,
             ) {
                 Ok(()) => plan.retain(|p| p.stage == Stage::Supersampled && !request.interacting),
@@ -645,7 +641,7 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
                             &mut reshader,
                             &full,
                             (Stage::Full, 1, start),
-                            generation,
+                            (generation, &keep_going),
                             on_frame,
                         ) {
                             Ok(()) => continue,
@@ -674,7 +670,6 @@ fn worker_loop(shared: &Shared, settings: &PreviewSettings, on_frame: &(dyn Fn()
             // faster than previews can be rendered, and cancelling each one would show
             // nothing at all. The newest request is taken up when this one is done, so
             // the picture lags by at most one preview. Refinement stages stop at once.
-            let open = || !shared.queue.is_closed();
             let go: &(dyn Fn() -> bool + Sync) = if step.stage == Stage::Preview {
                 &open
             } else {
