@@ -5,43 +5,120 @@ use scene::Scene;
 use serde_json::{json, Value};
 use spacetime::integrate::PathRecorder;
 use spacetime::launch::image_plane_ray;
-use spacetime::linalg::Vec4;
 use spacetime::linalg::{angle_between, spatial};
 use spacetime::{Direction, Fate, RayState, Spacetime, StepObserver};
 
-/// Records the path and the crossings of the disk's mid-plane (z = 0) inside the disk.
+/// Records the path, the crossings of the disk's mid-plane (z = 0) inside the disk and
+/// the smallest radius, each located inside the step that contains it.
 struct TraceObserver<'a> {
     spacetime: &'a Spacetime,
     path: PathRecorder,
     disk: Option<(f64, f64, render::gas::GasMotion)>,
     camera_energy: f64,
     crossings: Vec<Value>,
+    /// Smallest |r| inside a step (a turning point between its ends), when smaller than
+    /// at the step's ends, which the integrator's own `min_radius` holds.
+    min_radius: f64,
+}
+
+impl TraceObserver<'_> {
+    /// The ray's state a fraction `s` into the accepted step of affine length `dlambda`
+    /// from `from`: one Dormand–Prince step of s·dlambda, as accurate as the step itself.
+    fn inside(&self, from: &RayState, dlambda: f64, s: f64) -> Option<RayState> {
+        spacetime::integrate::dormand_prince_step(self.spacetime, from, s * dlambda)
+    }
+
+    /// The smallest |r| strictly inside the step, if r has a minimum there: the step
+    /// starts inwards and ends outwards (the sign of d|r|/dλ along each end's exact
+    /// velocity), and the minimum is located on the ray itself by a golden-section
+    /// search over exact sub-steps from the step's start, so that a turning point is the
+    /// root of the radial potential to the integrator's accuracy (the step's ends alone
+    /// miss it by O(step²)).
+    fn interior_minimum(&self, from: &RayState, to: &RayState, dlambda: f64) -> Option<f64> {
+        if from.sheet != to.sheet {
+            return None;
+        }
+        let st = self.spacetime;
+        // d|r|/dλ by a central difference of |r| along the velocity.
+        let radial_rate = |state: &RayState| {
+            let (v, _, _) = st.hamilton(&state.pos, &state.p, state.sheet);
+            let x = &state.pos;
+            let size = (x[1] * x[1] + x[2] * x[2] + x[3] * x[3])
+                .sqrt()
+                .max(st.scale());
+            let speed = (v[1] * v[1] + v[2] * v[2] + v[3] * v[3]).sqrt().max(1e-300);
+            let eps = 1e-6 * size / speed;
+            let at = |sign: f64| {
+                let p: [f64; 4] = std::array::from_fn(|m| x[m] + sign * eps * v[m]);
+                st.radius(&p, state.sheet).abs()
+            };
+            (at(1.0) - at(-1.0)) / (2.0 * eps)
+        };
+        if !(radial_rate(from) < 0.0 && radial_rate(to) > 0.0) {
+            return None;
+        }
+        let exact = |s: f64| {
+            self.inside(from, dlambda, s)
+                .map_or(f64::INFINITY, |state| {
+                    st.radius(&state.pos, state.sheet).abs()
+                })
+        };
+        // Golden-section search on exact values, not derivatives: at a minimum the value
+        // is flat, so an error δs in its place moves r by only O(δs²).
+        let s = spacetime::orbits::golden_section_minimum(exact, 0.0, 1.0);
+        let r = exact(s);
+        r.is_finite().then_some(r)
+    }
+
+    /// Where the step crosses the mid-plane z = 0 on the home sheet, if it does: the
+    /// crossing on the step's interpolant ([`render::emitters::midplane_crossing`]),
+    /// then Newton's method on z of exact sub-steps from the step's start, so the point
+    /// is the ray's own however long the step. Position, backward momentum, radius.
+    fn plane_crossing(
+        &self,
+        from: &RayState,
+        to: &RayState,
+        dlambda: f64,
+    ) -> Option<([f64; 4], [f64; 4], f64)> {
+        let hermite = render::emitters::midplane_crossing(self.spacetime, from, to, dlambda)?;
+        let (z0, z1) = (from.pos[3], to.pos[3]);
+        let mut s = z0 / (z0 - z1);
+        for _ in 0..20 {
+            let Some(state) = self.inside(from, dlambda, s) else {
+                break;
+            };
+            let (dx, _, _) = self.spacetime.hamilton(&state.pos, &state.p, state.sheet);
+            let step = state.pos[3] / (dlambda * dx[3]);
+            if !step.is_finite() {
+                break;
+            }
+            let next = (s - step).clamp(0.0, 1.0);
+            let converged = (next - s).abs() < 1e-14;
+            s = next;
+            if converged {
+                let state = self.inside(from, dlambda, s)?;
+                let mut pos = state.pos;
+                pos[3] = 0.0;
+                let r = self.spacetime.radius(&pos, 1.0);
+                return Some((pos, state.p, r));
+            }
+        }
+        // Newton did not settle (a step that grazes the plane): the interpolant's point.
+        Some(hermite)
+    }
 }
 
 impl StepObserver for TraceObserver<'_> {
-    /// Near the disk, steps shrink towards the mid-plane so that the crossing point found
-    /// by interpolating within a step is accurate (chord error ∝ step²): a step moves the
-    /// ray at most max(|z|, 10⁻³ r) in coordinate distance.
-    fn max_step(&mut self, state: &RayState, velocity: &Vec4) -> f64 {
-        let Some((_, r_out, _)) = self.disk else {
-            return f64::INFINITY;
-        };
-        let x = &state.pos;
-        let r = (x[1] * x[1] + x[2] * x[2] + x[3] * x[3]).sqrt();
-        if r > 1.5 * r_out + 2.0 {
-            return f64::INFINITY;
-        }
-        let v = velocity;
-        let speed = (v[1] * v[1] + v[2] * v[2] + v[3] * v[3]).sqrt().max(1e-12);
-        x[3].abs().max(1e-3 * r) / speed
-    }
-
+    // No cap near the disk's plane: its crossings are located inside whatever step
+    // contains them (`TraceObserver::plane_crossing`), so a ray in the plane costs what its
+    // neighbours cost.
     fn accept(&mut self, from: &RayState, to: &RayState, dlambda: f64) -> bool {
         self.path.accept(from, to, dlambda);
+        if let Some(r) = self.interior_minimum(from, to, dlambda) {
+            self.min_radius = self.min_radius.min(r);
+        }
         if let Some((r_in, r_out, motion)) = &self.disk {
-            if let Some((pos, k, r)) =
-                render::emitters::midplane_crossing(self.spacetime, from, to, dlambda)
-            {
+            if let Some((pos, k, r)) = self.plane_crossing(from, to, dlambda) {
                 if r >= *r_in && r <= *r_out {
                     let g = render::emitters::gas_redshift(
                         self.spacetime,
@@ -168,6 +245,7 @@ pub fn report(scene: &Scene, alpha: f64, beta: f64, with_path: bool) -> Result<V
         disk,
         camera_energy,
         crossings: Vec::new(),
+        min_radius: f64::INFINITY,
     };
     // `integrator.method`: with --path the integrator's steps are the path's points, so
     // `auto` integrates numerically there; `analytic` gives the closed form's states.
@@ -204,7 +282,7 @@ pub fn report(scene: &Scene, alpha: f64, beta: f64, with_path: bool) -> Result<V
         "steps": result.steps,
         "rejected_steps": result.rejected,
         "final_position": position_json(&spacetime, &result.end.pos, result.end.sheet),
-        "min_radius": result.min_radius,
+        "min_radius": result.min_radius.min(observer.min_radius),
         "hamiltonian": result.hamiltonian,
         "max_hamiltonian": result.max_hamiltonian,
         "affine_parameter": result.affine,

@@ -121,14 +121,24 @@ shared_constants! {
     /// from then on.
     FATE_NONE: u32 = 99;
     FATE_LEFT: u32 = 98;
+    /// Out of its dispatch's work budget, its state kept for the next (trace_ray).
+    FATE_SUSPENDED: u32 = 97;
     /// The bit of a pixel's fate set (film_rgb.w) for an escape into the second universe.
     FATE_BIT_SECOND_UNIVERSE: u32 = render::adaptive::SECOND_UNIVERSE_BIT;
+
+    /// The bit of film_rgb.w that marks a pixel's partial sums between the dispatches of
+    /// its samples (above every fate bit).
+    FILM_PARTIAL_BIT: u32 = 1 << 8;
 
     /// The trace's counters: one per fate code (rays), then accepted steps and non-finite
     /// pixels.
     COUNTER_STEPS: u32 = FateKind::COUNT as u32;
     COUNTER_NAN: u32 = COUNTER_STEPS + 1;
-    COUNTERS: u32 = COUNTER_NAN + 1;
+    /// Rays suspended by the dispatch (resumed by the next).
+    COUNTER_SUSPENDED: u32 = COUNTER_NAN + 1;
+    COUNTERS: u32 = COUNTER_SUSPENDED + 1;
+    /// vec4 texels of one suspended ray in the carry buffer (`store_carry`).
+    CARRY_TEXELS: u32 = 8;
 
     /// Invocations per side of a compute workgroup (8 × 8 × 1), in every entry point; the
     /// host dispatches ⌈width / 8⌉ × ⌈rows / 8⌉ groups.

@@ -31,6 +31,11 @@ fn acc_empty() -> Acc {
 var<private> camera_energy: f32;
 var<private> camera_doppler: f32;
 
+// The loop iterations of the emitters' samples along the current ray's chords since the
+// ray was last started or resumed: with its steps, the work trace_ray measures against
+// a dispatch's budget (Tile.work_budget) on a software rasteriser.
+var<private> emitter_work: u32;
+
 // Linear interpolation in a table of cells + 1 rows seg_from r0 seg_to r1 at `offset`.
 fn table_at(offset: u32, cells: u32, r0: f32, r1: f32, r: f32) -> vec4<f32> {
     let x = (r - r0) / (r1 - r0) * f32(cells);
@@ -445,6 +450,8 @@ fn accept(acc: ptr<function, Acc>, x0: vec3<f32>, p0: vec3<f32>, s0: f32, x1: ve
             let sin_gamma = max(abs(dx.z) / max(len, 1e-30), 1e-3);
             let spacing = min(0.25 * h / sin_gamma, 0.03 * max(r_mid, P.vol_r_in));
             let n = u32(clamp(ceil(len / spacing), 1.0, 256.0));
+            // A sample's loops: the noise's octaves, for each of two cross-faded copies.
+            emitter_work = emitter_work + n * (2u + 2u * P.noise_octaves);
             let dl = dlambda / f32(n);
             for (var i = 0u; i < n; i = i + 1u) {
                 let s = (f32(i) + 0.5) / f32(n);
@@ -466,6 +473,9 @@ fn accept(acc: ptr<function, Acc>, x0: vec3<f32>, p0: vec3<f32>, s0: f32, x1: ve
         let r_mid = length(0.5 * (x0 + x1));
         if (r_mid < P.orb_radius + len) {
             let n = u32(clamp(ceil(len / (P.orb_radius / 160.0)), 1.0, 64.0));
+            // A sample's loops: the Laguerre and Legendre recurrences, powers of ρ and
+            // the azimuthal rotation (fewer than n + 2l).
+            emitter_work = emitter_work + n * (2u + P.orb_n + 2u * P.orb_l);
             let dl = len / f32(n);
             for (var i = 0u; i < n; i = i + 1u) {
                 let s = (f32(i) + 0.5) / f32(n);

@@ -266,8 +266,18 @@ shared_struct! {
 shared_struct! {
     /// The band of rows one dispatch renders; `refine` > 0: the adaptive refinement
     /// pass, with that many strata per side, of the pixels whose `film_rgb.w` is set.
+    /// The dispatch traces samples `sample_begin..sample_end` of each pixel: all of them
+    /// on a hardware GPU, one at a time on a software rasteriser
+    /// (`scene_data::SOFTWARE_SAMPLES_PER_DISPATCH`), the sums carried in the film
+    /// between dispatches.
     Tile {
-        y0, rows, refine, _pad1: u32,
+        y0, rows, refine, sample_begin, sample_end: u32,
+        /// 1: go on with the rays the previous dispatch of this share suspended.
+        resume: u32,
+        /// Work (steps, rejected steps, emitter samples) an invocation's ray may spend
+        /// before it is suspended; 0: unlimited (hardware GPUs).
+        work_budget: u32,
+        _pad0: u32,
     }
 }
 

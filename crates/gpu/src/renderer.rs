@@ -1,7 +1,8 @@
 //! The GPU renderer: buffers, pipelines, tiled dispatch, read-back, post-processing.
 
 use crate::constants::{
-    COUNTERS, COUNTER_NAN, COUNTER_STEPS, TONE_ACES, TONE_NONE, TONE_REINHARD, WORKGROUP_SIZE,
+    CARRY_TEXELS, COUNTERS, COUNTER_NAN, COUNTER_STEPS, COUNTER_SUSPENDED, TONE_ACES, TONE_NONE,
+    TONE_REINHARD, WORKGROUP_SIZE,
 };
 use crate::context::{Gpu, GpuError};
 use crate::layout::{Params, PostParams, Tile};
@@ -62,6 +63,9 @@ pub struct GpuRenderer {
     film_aux: wgpu::Buffer,
     counters: wgpu::Buffer,
     counters_read: wgpu::Buffer,
+    /// Rows of a band whose suspended rays the carry buffer holds (software rasterisers;
+    /// a band is never taller).
+    carry_rows: usize,
     post_layout: wgpu::BindGroupLayout,
     post_pipelines: [wgpu::ComputePipeline; 4],
     /// Rows per band that keep a dispatch near [`TARGET_DISPATCH`] (adapted as it runs).
@@ -192,8 +196,7 @@ impl GpuRenderer {
     pub fn new(gpu: &Gpu, cpu: &render::Renderer) -> Result<GpuRenderer, GpuError> {
         let software =
             gpu.info.device_type == wgpu::DeviceType::Cpu || gpu.info.name.contains("llvmpipe");
-        let data: SceneData =
-            scene_data::build(cpu, software.then_some(scene_data::LLVMPIPE_ITERATIONS))?;
+        let data: SceneData = scene_data::build(cpu, software)?;
         let device = gpu.device.clone();
         let queue = gpu.queue.clone();
         let (width, height) = (cpu.width(), cpu.height());
@@ -216,6 +219,21 @@ impl GpuRenderer {
         let film_rgb = film_buffer(&device, "film rgb", pixels);
         let film_aux = film_buffer(&device, "film aux", pixels);
         let counters = buffer(&device, "counters", COUNTER_BYTES, STORAGE_RW);
+        // Suspended rays (software rasterisers only, `trace_share`): CARRY_TEXELS texels
+        // for each pixel of a band, bands at most `carry_rows` tall.
+        let carry_texel_bytes = CARRY_TEXELS as usize * 16;
+        let carry_rows = if software {
+            (scene_data::CARRY_BUFFER_BYTES / (width.max(1) * carry_texel_bytes))
+                .clamp(1, height.max(1))
+        } else {
+            0
+        };
+        let carry = buffer(
+            &device,
+            "ray carry",
+            ((width * carry_rows).max(1) * carry_texel_bytes) as u64,
+            STORAGE_RW,
+        );
         let read_back = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
         let counters_read = buffer(&device, "counters read", COUNTER_BYTES, read_back);
         let trace_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -229,6 +247,7 @@ impl GpuRenderer {
                 entry(5, WRITE),
                 entry(6, WRITE),
                 entry(7, WRITE),
+                entry(8, WRITE),
             ],
         });
         let trace_pipeline = pipelines(
@@ -250,6 +269,7 @@ impl GpuRenderer {
                 &film_rgb,
                 &film_aux,
                 &counters,
+                &carry,
             ],
         );
         let post_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -277,7 +297,11 @@ impl GpuRenderer {
             post.remove(0),
             post.remove(0),
         ];
-        let first = (FIRST_BAND_RAYS / (width * cpu.spp() as usize).max(1)).clamp(1, height.max(1));
+        let mut first =
+            (FIRST_BAND_RAYS / (width * cpu.spp() as usize).max(1)).clamp(1, height.max(1));
+        if software {
+            first = first.min(carry_rows);
+        }
         Ok(GpuRenderer {
             device,
             queue,
@@ -291,6 +315,7 @@ impl GpuRenderer {
             film_aux,
             counters,
             counters_read,
+            carry_rows,
             post_layout,
             post_pipelines,
             band_rows: std::cell::Cell::new(first),
@@ -317,10 +342,7 @@ impl GpuRenderer {
                 "the image size, spp or adaptive sampling changed: build a new GpuRenderer".into(),
             ));
         }
-        let data = scene_data::build(
-            cpu,
-            self.software.then_some(scene_data::LLVMPIPE_ITERATIONS),
-        )?;
+        let data = scene_data::build(cpu, self.software)?;
         let [(params, _), (tables, nt), (blackbody, nb), (sky, ns)] = &self.scene_buffers;
         if (
             data.tables.len(),
@@ -357,13 +379,105 @@ impl GpuRenderer {
             .map_err(|e| GpuError::Device(e.to_string()))
     }
 
-    /// Traces one band of rows and waits for it; returns the band's counters.
+    /// Traces one band of rows and waits for it; returns the band's counters. The
+    /// pixels' samples go in shares of [`GpuRenderer::samples_per_dispatch`], the sums
+    /// carried in the film between them.
     fn trace_band(&self, y0: usize, rows: usize, refine: u32) -> Result<Counters, GpuError> {
+        let spp = if refine > 0 {
+            refine * refine
+        } else {
+            self.spp
+        };
+        let share = self.samples_per_dispatch().min(spp);
+        let mut total: Counters = [0; COUNTERS as usize];
+        let mut begin = 0;
+        while begin < spp {
+            let end = (begin + share).min(spp);
+            let c = self.trace_share(y0, rows, refine, begin, end)?;
+            for (t, v) in total.iter_mut().zip(c) {
+                *t += v;
+            }
+            begin = end;
+        }
+        Ok(total)
+    }
+
+    /// Samples of a pixel one invocation traces: all of them on a hardware GPU, on a
+    /// software rasteriser [`scene_data::SOFTWARE_SAMPLES_PER_DISPATCH`].
+    fn samples_per_dispatch(&self) -> u32 {
+        if self.software {
+            scene_data::SOFTWARE_SAMPLES_PER_DISPATCH
+        } else {
+            u32::MAX
+        }
+    }
+
+    /// Samples `begin..end` of each pixel of a band. On a software rasteriser an invocation
+    /// spends at most [`scene_data::SOFTWARE_WORK_BUDGET`] units of work (steps and the
+    /// emitters' samples, about one loop iteration each) in one dispatch and is then
+    /// suspended, its ray's state kept in the carry buffer; further dispatches resume
+    /// the suspended pixels until none is left. llvmpipe ends an invocation's loops after
+    /// a fixed total of iterations (every step of every sample, with the emitters' own
+    /// loops inside them), and a ray cut off that way vanished without a fate:
+    /// hydrogen-3-2-1's 16-sample refinement lost 5 076 of its 10 880 rays, and a barely
+    /// naked hole's rays, which wind through its throat for ~10⁴ steps, 11 324 of 58 000
+    /// at a = 1.0001 from 30 M. The counters are the sums over the dispatches.
+    fn trace_share(
+        &self,
+        y0: usize,
+        rows: usize,
+        refine: u32,
+        begin: u32,
+        end: u32,
+    ) -> Result<Counters, GpuError> {
+        let budget = if self.software {
+            scene_data::SOFTWARE_WORK_BUDGET
+        } else {
+            0
+        };
+        let mut total: Counters = [0; COUNTERS as usize];
+        let mut resume = 0;
+        // Every dispatch moves each suspended pixel on by a budget's work (a step at
+        // least), and each of its rays ends within max_steps + max_rejected steps: a
+        // bound on the dispatches a band needs.
+        let most = 2 + (end - begin) * 2 * scene_data::GPU_MAX_STEPS as u32;
+        for _ in 0..most {
+            let c = self.dispatch_share(y0, rows, refine, [begin, end], resume, budget)?;
+            for (t, v) in total.iter_mut().zip(c) {
+                *t += v;
+            }
+            if c[COUNTER_SUSPENDED as usize] == 0 {
+                total[COUNTER_SUSPENDED as usize] = 0;
+                return Ok(total);
+            }
+            resume = 1;
+        }
+        Err(GpuError::Device(format!(
+            "pixels still suspended after {most} dispatches of rows {y0}..{}",
+            y0 + rows
+        )))
+    }
+
+    /// One dispatch over a band's samples `sample_begin..sample_end`, or (with `resume`)
+    /// over the pixels the previous one suspended.
+    fn dispatch_share(
+        &self,
+        y0: usize,
+        rows: usize,
+        refine: u32,
+        [sample_begin, sample_end]: [u32; 2],
+        resume: u32,
+        work_budget: u32,
+    ) -> Result<Counters, GpuError> {
         let tile = Tile {
             y0: y0 as u32,
             rows: rows as u32,
             refine,
-            _pad1: 0,
+            sample_begin,
+            sample_end,
+            resume,
+            work_budget,
+            _pad0: 0,
         };
         self.queue
             .write_buffer(&self.tile_buffer, 0, bytemuck::bytes_of(&tile));
@@ -476,8 +590,11 @@ impl GpuRenderer {
             // most 4× at a time (the next rows may be slower than these).
             let per_row = dt.as_secs_f64() / rows as f64;
             let ideal = (TARGET_DISPATCH.as_secs_f64() / per_row.max(1e-9)) as usize;
-            self.band_rows
-                .set(ideal.clamp(1, (4 * rows).max(1)).min(self.height.max(1)));
+            let mut next = ideal.clamp(1, (4 * rows).max(1)).min(self.height.max(1));
+            if self.software {
+                next = next.min(self.carry_rows);
+            }
+            self.band_rows.set(next);
             // The first counters are the rays by fate code (`counters[res.fate]`).
             let mut band = render::FateCounts::default();
             for kind in FateKind::ALL {
@@ -569,6 +686,17 @@ impl GpuRenderer {
 
             stats,
         }))
+    }
+
+    /// The set of fates of each pixel's samples after [`GpuRenderer::render`] (one bit
+    /// per `FateKind` code, as `render::adaptive::fate_bit`; a refined pixel's are its
+    /// refinement's), row-major: with one sample per pixel, each pixel's ray's fate.
+    pub fn pixel_fates(&self) -> Result<Vec<u8>, GpuError> {
+        let rgb = self.read_texels(&self.film_rgb)?;
+        Ok(rgb[..self.width * self.height]
+            .iter()
+            .map(|c| c[3] as u32 as u8)
+            .collect())
     }
 
     /// Runs the post-processing passes on the film held on the device and waits; with

@@ -86,16 +86,46 @@ fn omega(spacetime: &Spacetime, r: f64, motion: &GasMotion) -> f32 {
     motion.omega(spacetime, r) as f32
 }
 
-/// Loop iterations (accepted plus rejected steps, over all the rays of a pixel) that one
-/// shader invocation may run on llvmpipe (lavapipe). Its code generator ends long loops
-/// (a guard against hangs, nominally after 65 535 iterations), and a ray cut off that way
-/// vanishes without a fate: measured on the naked-singularity preset, 8 of 20 736 rays
-/// vanished with a budget of 30 000 per pixel and none with 20 000.
-pub const LLVMPIPE_ITERATIONS: usize = 20000;
+/// Loop iterations that one shader invocation may run on llvmpipe (lavapipe): its code
+/// generator ends an invocation's loops after this many in all (a guard against hangs),
+/// and a ray cut off that way vanishes without a fate. What the budgets for software
+/// rasterisers below are measured against.
+pub const LLVMPIPE_LOOP_GUARD: usize = 65_535;
+
+/// Samples of a pixel that one invocation traces on a software rasteriser; the rest go
+/// in further dispatches (`GpuRenderer::trace_band`). llvmpipe's guard counts every loop
+/// iteration of the invocation — the closed form's elliptic integrals, which
+/// `SOFTWARE_WORK_BUDGET` does not count, the emitters' sub-sampling and the noise's
+/// octaves — so several rays in one invocation run out of it together where each alone
+/// would not: at 16 samples per invocation hydrogen-3-2-1 lost 47 % of its rays, the
+/// Kerr presets ~150 each at 96 × 54.
+pub const SOFTWARE_SAMPLES_PER_DISPATCH: u32 = 1;
+
+/// Work one invocation may spend in one dispatch on a software rasteriser before it is
+/// suspended and resumed by the next dispatch (`GpuRenderer::trace_share`): its trial
+/// steps (10 units each) and the emitters' samples along the chords (their loops'
+/// iterations), about the loop iterations llvmpipe's guard counts, within half of the
+/// [`LLVMPIPE_LOOP_GUARD`] iterations it allows (the guard is shared by the lanes that run together, and a step's
+/// samples may overshoot the budget).
+pub const SOFTWARE_WORK_BUDGET: u32 = 30_000;
+
+/// Bytes of the buffer that keeps a band's suspended rays on a software rasteriser
+/// (CARRY_TEXELS vec4 a pixel): bands are at most as tall as it holds.
+pub const CARRY_BUFFER_BYTES: usize = 64 << 20;
+
+/// The smallest throat Δ_min = a² + Q² − M² (in M²) of a naked Kerr–Newman singularity
+/// the GPU renders. Backward rays cross the throat at r = M with |k| ~ E/Δ_min and wind
+/// there ~π/√Δ_min radians of Kerr–Schild azimuth; in f32 the null condition then holds
+/// to ~10⁻⁷/Δ_min only. Measured from 30 M with the default disk (tests/naked.rs), one
+/// sample a pixel: at a = 1.001 (Δ_min = 2.0 × 10⁻³) 0.35 % of the rays end otherwise
+/// than on the CPU (the CPU at half its tolerance: 0.17 %); at a = 1.0003 160 of 52 544
+/// rays ran to max_steps; at a = 1.0001 (2 × 10⁻⁴) 1.8–5.2 % ended otherwise and up to
+/// 4 % ran to max_steps, changing with how the shader happened to be compiled.
+pub const NAKED_THROAT_F32: f64 = 2e-3;
 
 /// Why the GPU back end cannot render this scene, if it cannot, decided from the scene
 /// alone (no device is opened): a custom metric, a time-dependent one, or the `[formula]`
-/// plasma have no WGSL version. `--backend auto` asks this before it looks for an adapter,
+/// plasma have no WGSL version, and a barely naked throat needs f64 ([`NAKED_THROAT_F32`]). `--backend auto` asks this before it looks for an adapter,
 /// so such scenes pay nothing for the GPU's start-up.
 pub fn unsupported(renderer: &Renderer) -> Option<String> {
     let st = &renderer.spacetime;
@@ -106,6 +136,18 @@ pub fn unsupported(renderer: &Renderer) -> Option<String> {
     }
     if !st.is_stationary() {
         return Some("a time-dependent metric".into());
+    }
+    if let Spacetime::KerrNewman(kn) = st {
+        // Δ_min = a² + Q² − M², at r = M: a barely naked hole's throat.
+        let throat = -kn.extremality();
+        let m2 = kn.mass * kn.mass;
+        if throat > 0.0 && kn.mass > 0.0 && throat < NAKED_THROAT_F32 * m2 {
+            return Some(format!(
+                "a barely naked singularity (a² + Q² − M² = {throat:.2e} M², below {NAKED_THROAT_F32:.0e} M²): \
+                 its backward rays cross the throat at r = M with |k| ~ 1/Δ_min, which f32 \
+                 cannot follow; it renders on the CPU (f64)"
+            ));
+        }
     }
     if renderer.emitters.formula.is_some() {
         return Some(
@@ -128,17 +170,23 @@ pub fn closed_form(renderer: &Renderer) -> bool {
 
 /// Whether the volume in closed form fits a software rasteriser's loop budget: llvmpipe
 /// ends an invocation's loops after a fixed count of iterations (see
-/// [`LLVMPIPE_ITERATIONS`]), and counts every one — the closed form's elliptic integrals
+/// [`LLVMPIPE_LOOP_GUARD`]), and counts every one — the closed form's elliptic integrals
 /// and Jacobi functions, about a hundred per state, as much as the integrator's steps.
 /// Measured on `kerr-noise-fine` at 16 samples per pixel: 152 of 82 944 rays ended in
 /// error in closed form (682 with root cases 3 and 4 handed to the integrator after
-/// it, as `cf_volume` does), 88 integrated. With at most 4 samples per pixel (both passes) nothing was
-/// lost (with light-travel time: 1 sample); beyond that a software rasteriser integrates
-/// the volume. Hardware GPUs have no such guard.
-fn volume_fits(renderer: &Renderer, iteration_budget: Option<usize>) -> bool {
-    let samples = renderer
+/// /// it, as `cf_volume` does), 88 integrated, when one invocation traced all 16. With at
+/// most 4 samples per invocation (both passes) nothing was lost (with light-travel
+/// time: 1 sample); beyond that a software rasteriser would integrate the volume. Its
+/// invocations now trace one sample each ([`SOFTWARE_SAMPLES_PER_DISPATCH`]), so the
+/// closed form fits. Hardware GPUs have no such guard.
+fn volume_fits(renderer: &Renderer, software: bool) -> bool {
+    // The most samples of a pixel one invocation traces, in either pass.
+    let mut samples = renderer
         .refinement()
         .map_or(renderer.spp(), |r| renderer.spp().max(r.strata * r.strata));
+    if software {
+        samples = samples.min(SOFTWARE_SAMPLES_PER_DISPATCH);
+    }
     // Light-travel time adds t̄ in closed form at every state (`cf_time`: a 16-point
     // sum and two Carlson integrals): at 4 samples per pixel rays integrated beside such
     // rays in one workgroup were cut short (a streak of 24 pixels at the shadow's edge in
@@ -149,13 +197,13 @@ fn volume_fits(renderer: &Renderer, iteration_budget: Option<usize>) -> bool {
         .as_ref()
         .is_some_and(|v| v.light_travel_time);
     let limit = if timed { 1 } else { 4 };
-    iteration_budget.is_none() || samples <= limit
+    !software || samples <= limit
 }
 
 /// Builds the upload for a renderer; `Unsupported` for what [`unsupported`] names. With
-/// `iteration_budget` (software rasterisers, see [`LLVMPIPE_ITERATIONS`]) the accepted and
-/// rejected steps of each of a pixel's rays are capped so the pixel stays within it.
-pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<SceneData, GpuError> {
+/// `software` (a software rasteriser, see [`LLVMPIPE_LOOP_GUARD`]) the volume is
+/// integrated where its closed form would not fit the guard ([`volume_fits`]).
+pub fn build(renderer: &Renderer, software: bool) -> Result<SceneData, GpuError> {
     if let Some(why) = unsupported(renderer) {
         return Err(GpuError::Unsupported(why));
     }
@@ -208,14 +256,10 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
 
     // Integration settings and where rays end.
     let o = renderer.options();
-    let mut max_steps = o.max_steps.min(GPU_MAX_STEPS);
-    let mut max_rejected = max_steps;
-    if let Some(budget) = iteration_budget {
-        // Two thirds for accepted steps, one third for rejections, per ray.
-        let per_ray = budget / renderer.spp().max(1) as usize;
-        max_steps = max_steps.min((2 * per_ray / 3).max(100));
-        max_rejected = max_rejected.min((per_ray / 3).max(50));
-    }
+    // The same caps on every device: on a software rasteriser a long ray is suspended
+    // and resumed across dispatches rather than cut short (SOFTWARE_WORK_BUDGET).
+    let max_steps = o.max_steps.min(GPU_MAX_STEPS);
+    let max_rejected = max_steps;
     p.max_steps = max_steps as u32;
     p.max_rejected = max_rejected as u32;
     p.length_scale = st.scale() as f32;
@@ -273,7 +317,7 @@ pub fn build(renderer: &Renderer, iteration_budget: Option<usize>) -> Result<Sce
     if em.effects.shift_law == scene::ShiftLaw::Spectral {
         flags |= FLAG_SPECTRAL;
     }
-    if closed_form(renderer) && (em.volume.is_none() || volume_fits(renderer, iteration_budget)) {
+    if closed_form(renderer) && (em.volume.is_none() || volume_fits(renderer, software)) {
         flags |= FLAG_CLOSED_FORM;
     }
     let grey = table.lookup(render::sky::GREY_SKY_KELVIN);

@@ -23,6 +23,9 @@
 @group(0) @binding(5) var<storage, read_write> film_rgb: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read_write> film_aux: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read_write> counters: array<atomic<u32>, COUNTERS>;
+// The suspended rays of a band on a software rasteriser (store_carry), CARRY_TEXELS per
+// pixel of the band.
+@group(0) @binding(8) var<storage, read_write> ray_carry: array<vec4<f32>>;
 
 // The constants shared with the host (METRIC_*, FLAG_*, FATE_*, SKY_*, COUNTER_*, …) are
 // not spelled here: crates/gpu/src/constants.rs declares them before this text.
@@ -209,6 +212,9 @@ struct Capture {
     inside_end: f32,
     // radius is the turning point ρ and no emitter reaches it: ends either way inside.
     confined: bool,
+    // Without a horizon: bound between two turning points of R, inside every emitter's
+    // reach (Spacetime::capture's `trapped`).
+    trapped: bool,
 }
 
 // Relative slack of the radial-potential test in f32 (CAPTURE_SLACK is 1e-9 in f64):
@@ -220,13 +226,14 @@ fn potential_at(c: vec4<f32>, r: f32) -> f32 {
     return ((c.w * r * r + c.z) * r + c.y) * r + c.x;
 }
 
-// Bisection between a (q > 0) and b (q ≤ 0); the last point with q > 0.
+// Bisection between a (q > 0) and b (q ≤ 0), in either order; the last point with q > 0.
 fn potential_bisect(c: vec4<f32>, a_in: f32, b_in: f32) -> f32 {
     var a = a_in;
     var b = b_in;
     for (var i = 0; i < 64; i = i + 1) {
         let mid = 0.5 * (a + b);
-        if (mid <= a || mid >= b) {
+        // (Either order: a may lie above b.)
+        if (mid == a || mid == b) {
             break;
         }
         if (potential_at(c, mid) > 0.0) {
@@ -238,13 +245,10 @@ fn potential_bisect(c: vec4<f32>, a_in: f32, b_in: f32) -> f32 {
     return a;
 }
 
-// RadialPotential::first_root_above: the smallest r ≥ lo with q(r) ≤ 0, or BIG. The
-// stationary points (roots of the depressed cubic q′ = 4c4 r³ + 2c2 r + c1) cut
-// [lo, ∞) into intervals where q is monotone.
-fn potential_first_root(c: vec4<f32>, lo: f32) -> f32 {
-    if (!(potential_at(c, lo) > 0.0)) {
-        return lo;
-    }
+// The stationary points of q (roots of the depressed cubic q′ = 4c4 r³ + 2c2 r + c1),
+// ascending, −BIG for the missing ones: they cut the axis into intervals where q is
+// monotone.
+fn potential_stationary(c: vec4<f32>) -> vec3<f32> {
     var t = vec3<f32>(-BIG);
     if (c.w != 0.0) {
         let p = c.z / (2.0 * c.w);
@@ -269,8 +273,37 @@ fn potential_first_root(c: vec4<f32>, lo: f32) -> f32 {
     let t2 = max(t1, t.z);
     t1 = max(t0, min(t1, t.z));
     t0 = min(t0, t.z);
+    return vec3<f32>(t0, t1, t2);
+}
+
+// RadialPotential::last_root_below: the largest r in [lo, hi] with q(r) ≤ 0, or −BIG.
+fn potential_last_root(c: vec4<f32>, hi: f32, lo: f32) -> f32 {
+    if (!(potential_at(c, hi) > 0.0)) {
+        return hi;
+    }
+    let t = potential_stationary(c);
+    var b = hi;
+    var ts = array<f32, 4>(t.z, t.y, t.x, lo);
+    for (var i = 0; i < 4; i = i + 1) {
+        let point = ts[i];
+        if (point < b && point >= lo) {
+            if (!(potential_at(c, point) > 0.0)) {
+                return potential_bisect(c, b, point);
+            }
+            b = point;
+        }
+    }
+    return -BIG;
+}
+
+// RadialPotential::first_root_above: the smallest r ≥ lo with q(r) ≤ 0, or BIG.
+fn potential_first_root(c: vec4<f32>, lo: f32) -> f32 {
+    if (!(potential_at(c, lo) > 0.0)) {
+        return lo;
+    }
+    let t = potential_stationary(c);
     var a = lo;
-    var ts = array<f32, 3>(t0, t1, t2);
+    var ts = array<f32, 3>(t.x, t.y, t.z);
     for (var i = 0; i < 3; i = i + 1) {
         if (ts[i] > a) {
             if (!(potential_at(c, ts[i]) > 0.0)) {
@@ -294,20 +327,11 @@ fn potential_first_root(c: vec4<f32>, lo: f32) -> f32 {
     return BIG;
 }
 
-// Spacetime::capture for the ray at x with backward momentum (pt, p) on `sheet`.
-fn ray_capture(x: vec3<f32>, p: vec3<f32>, pt: f32, sheet: f32) -> Capture {
-    var cap: Capture;
-    cap.radius = 0.0;
-    cap.inside_end = BIG;
-    cap.confined = false;
-    if (P.metric != METRIC_KERR_NEWMAN || P.has_horizon == 0u) {
-        return cap;
-    }
+// E, L_z and Carter's Q of the photon at x with backward momentum (pt, p) on `sheet`
+// (p = −k; R needs them only up to a common sign), as KerrNewman::carter_constant:
+// sin²θ = (x² + y²)/(r² + a²), cos θ = z/r.
+fn ray_constants(x: vec3<f32>, p: vec3<f32>, pt: f32, sheet: f32) -> vec3<f32> {
     let a = P.spin;
-    let rh = abs(P.horizon);
-    // E, L_z, Carter's Q of the photon (p = −k; R needs them only up to a common sign),
-    // as KerrNewman::carter_constant: sin²θ = (x² + y²)/(r² + a²), cos θ = z/r.
-    let energy = pt;
     let lz = -(x.x * p.y - x.y * p.x);
     let r = kn_radius(x, sheet);
     var ct = 0.0;
@@ -321,14 +345,62 @@ fn ray_capture(x: vec3<f32>, p: vec3<f32>, pt: f32, sheet: f32) -> Capture {
     if (s2 > 1e-30) {
         angular = (num * num + ct * ct * lz * lz) / s2;
     }
-    let carter = angular - ct * ct * a * a * energy * energy;
-    let k = carter + (lz - a * energy) * (lz - a * energy);
+    return vec3<f32>(pt, lz, angular - ct * ct * a * a * pt * pt);
+}
+
+// The radial potential's coefficients (RadialPotential::new) for constants (E, L, Q),
+// the mass signed as `side`, with relative weights wp, wd of its two parts (the slack).
+fn potential_coefficients(k3: vec3<f32>, side: f32, wp: f32, wd: f32) -> vec4<f32> {
+    let a = P.spin;
+    let energy = k3.x;
+    let lz = k3.y;
+    let k = k3.z + (lz - a * energy) * (lz - a * energy);
     let b = a * a * energy - a * lz;
-    let wp = 1.0 - CAPTURE_SLACK_F32;
-    let wd = 1.0 + CAPTURE_SLACK_F32;
-    let m = P.mass * sign(P.horizon);
-    let c = vec4<f32>(wp * b * b - wd * (a * a + P.charge * P.charge) * k, wd * 2.0 * m * k,
+    let m = P.mass * side;
+    return vec4<f32>(wp * b * b - wd * (a * a + P.charge * P.charge) * k, wd * 2.0 * m * k,
         wp * 2.0 * energy * b - wd * k, wp * energy * energy);
+}
+
+// Spacetime::capture's `trapped` without a horizon: a ray between two roots of its
+// radial potential (found with the slack the other way, so that the forbidden zones are
+// certain) is bound to that shell — the photon regions by the ring of a naked
+// singularity — and ends `trapped` when the shell lies inside every emitter's reach.
+fn naked_trapped(x: vec3<f32>, p: vec3<f32>, pt: f32, sheet: f32) -> bool {
+    let r = kn_radius(x, sheet);
+    if (!(sheet > 0.0 && r > 0.0 && P.capture_inside > r)) {
+        return false;
+    }
+    let c = potential_coefficients(ray_constants(x, p, pt, sheet), 1.0,
+        1.0 + CAPTURE_SLACK_F32, 1.0 - CAPTURE_SLACK_F32);
+    if (!(finite(c.x) && finite(c.y) && finite(c.z) && finite(c.w))) {
+        return false;
+    }
+    let hi = potential_first_root(c, r);
+    let lo = potential_last_root(c, r, 0.0);
+    return lo > 0.0 && lo < r && r < hi && hi < P.capture_inside;
+}
+
+// Spacetime::capture for the ray at x with backward momentum (pt, p) on `sheet`.
+fn ray_capture(x: vec3<f32>, p: vec3<f32>, pt: f32, sheet: f32) -> Capture {
+    var cap: Capture;
+    cap.radius = 0.0;
+    cap.inside_end = BIG;
+    cap.confined = false;
+    cap.trapped = false;
+    if (P.metric != METRIC_KERR_NEWMAN) {
+        return cap;
+    }
+    if (P.has_horizon == 0u) {
+        cap.trapped = naked_trapped(x, p, pt, sheet);
+        return cap;
+    }
+    let a = P.spin;
+    let rh = abs(P.horizon);
+    let k3 = ray_constants(x, p, pt, sheet);
+    let energy = k3.x;
+    let lz = k3.y;
+    let c = potential_coefficients(k3, sign(P.horizon), 1.0 - CAPTURE_SLACK_F32,
+        1.0 + CAPTURE_SLACK_F32);
     if (!(finite(c.x) && finite(c.y) && finite(c.z) && finite(c.w))) {
         cap.radius = P.capture_radius;
         return cap;
@@ -498,6 +570,72 @@ fn sky_direction(x_in: vec3<f32>, v_in: vec3<f32>, sheet: f32, universe: i32) ->
 // ---------------------------------------------------------------------------------------
 // The integrator (integrate.rs: Dormand & Prince 1980; Hairer, Nørsett & Wanner table 5.2)
 
+// Σ = r² + a² cos²θ (r² + a²z²/r², or on the ring's disk a² − x² − y²).
+fn ring_sigma(x: vec3<f32>, sheet: f32) -> f32 {
+    let r = kn_radius(x, sheet);
+    let a2 = P.spin * P.spin;
+    if (r != 0.0) {
+        return r * r + a2 * (x.z / r) * (x.z / r);
+    }
+    return max(a2 - x.x * x.x - x.y * x.y, 0.0);
+}
+
+// Σ (in units of the length scale squared) below which a ray whose f32 step underflows
+// has met the ring singularity rather than failed: 10⁻² M from the ring.
+const RING_SIGMA_F32: f32 = 1e-4;
+
+// KerrNewman::hamiltonian: H = ½(η^{μν}k_μk_ν − f L²), L = l^μ k_μ (zero on light rays).
+fn kn_hamiltonian(x: vec3<f32>, p: vec3<f32>, pt: f32, sheet: f32) -> f32 {
+    let fl = kn_f_and_l(x, sheet);
+    let big_l = -pt + dot(fl.xyz, p);
+    return 0.5 * (-pt * pt + dot(p, p) - fl.w * big_l * big_l);
+}
+
+// |H|/|k|² above which a state with |k| > NAKED_TRANSVERSE_RATIO |k_t| is put back on
+// the null cone (integrate.rs, Context::project, whose CONSTRAINT_DRIFT is 10⁻⁹ in
+// f64): above the f32 rounding of H itself, ~10⁻⁷ |k|².
+const CONSTRAINT_DRIFT_F32: f32 = 1e-7;
+const NAKED_TRANSVERSE_RATIO: f32 = 10.0;
+
+struct Projected {
+    ok: bool,
+    p: vec3<f32>,
+    d: Deriv,
+}
+
+// integrate.rs, Context::project: in a spacetime without a horizon, where |k| far
+// exceeds the energy (the throat at r ≈ M of a barely naked hole, |k| ~ 1/Δ), an
+// accepted state that has drifted off the null cone is moved back by one Newton step
+// k_i → k_i − μ v_i along v = ∂H/∂k (spatial; k_t, hence E, kept), μ = H/|v|² (Hairer,
+// Lubich & Wanner, Geometric Numerical Integration, §IV.4). Without it the drift of
+// the per-step errors settles rays onto spurious orbits: at a = 1.0001 from 30 M, 7.8 %
+// of the rays ended otherwise than on the CPU (1.8 % with it, tests/naked.rs). In f32
+// the drift is measured against H's own rounding, ~10⁻⁷ |k|².
+fn project_null(x: vec3<f32>, p: vec3<f32>, d: Deriv, pt: f32, start: vec3<f32>,
+    sheet: f32) -> Projected {
+    var out: Projected;
+    out.ok = false;
+    let s = sheet_after(start, x, sheet);
+    let ks2 = dot(p, p);
+    let v2 = dot(d.dx, d.dx);
+    if (!(ks2 > NAKED_TRANSVERSE_RATIO * NAKED_TRANSVERSE_RATIO * pt * pt) || !(v2 > 0.0)) {
+        return out;
+    }
+    let ham = kn_hamiltonian(x, p, pt, s);
+    if (!(abs(ham) > CONSTRAINT_DRIFT_F32 * (ks2 + pt * pt))) {
+        return out;
+    }
+    let q = p - (ham / v2) * d.dx;
+    let dq = hamilton(x, q, pt, s);
+    if (finite3(q) && finite3(dq.dx) && finite3(dq.dp)
+        && abs(kn_hamiltonian(x, q, pt, s)) < abs(ham)) {
+        out.ok = true;
+        out.p = q;
+        out.d = dq;
+    }
+    return out;
+}
+
 // The tableau (A21 … E7) is spacetime::DORMAND_PRINCE, declared in f32 before this text
 // (crates/gpu/src/constants.rs).
 
@@ -506,44 +644,68 @@ struct RayOut {
     steps: u32,
     universe: i32,
     direction: vec3<f32>,
+    // Why a ray ended in FATE_ERROR (ERROR_*), for the probes.
+    why: u32,
+    // Its Boyer–Lindquist radius (signed by sheet) and |k| where it ended.
+    r_end: f32,
+    k_end: f32,
+    // Units of work this call spent (steps and the emitters' samples, see trace_ray).
+    work: u32,
 }
 
+// RayOut::why.
+const ERROR_NOT_FINITE_START: u32 = 1u;
+const ERROR_STEP_UNDERFLOW: u32 = 2u;
+const ERROR_REJECTED: u32 = 3u;
+
+// What a ray carries from one dispatch to the next when its dispatch's work budget
+// runs out (a software rasteriser's loop guard, see GpuRenderer::trace_band): the
+// integrator's whole state, so that the resumed ray goes on bit for bit as if it had
+// not stopped (k1 is recomputed from x and p exactly as the step computed it).
+struct Carry {
+    x: vec3<f32>,
+    p: vec3<f32>,
+    x_lo: vec3<f32>,
+    p_lo: vec3<f32>,
+    sheet: f32,
+    h: f32,
+    t: f32,
+    t_lo: f32,
+    steps: u32,
+    rejected: u32,
+    inside: bool,
+    last_rejected: bool,
+    cap: Capture,
+}
+
+// Follows the backward ray from (x_start, p_start) on sheet_start — or, with `resume`,
+// from the state in `carry` — until its fate, or until `budget` units of work (0: no
+// budget) are spent: then the state is left in `carry` and the fate is FATE_SUSPENDED.
+// A unit is about one loop iteration of llvmpipe's guard: STEP_WORK for each trial step
+// (its own loops: the thin disk's Newton crossing), and for each sample the emitters
+// take along a chord its loops' iterations (`emitter_work`).
+const STEP_WORK: u32 = 10u;
+
 fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
-    acc: ptr<function, Acc>) -> RayOut {
+    acc: ptr<function, Acc>, carry: ptr<function, Carry>, resume: bool, budget: u32) -> RayOut {
     var out: RayOut;
     out.fate = FATE_MAX_STEPS;
     out.steps = 0u;
     out.universe = 0;
     out.direction = vec3<f32>(0.0);
+    out.why = 0u;
+    out.work = 0u;
+    emitter_work = 0u;
     var x = x_start;
     var p = p_start;
     var sheet = sheet_start;
-    var k1 = rhs(x, p, pt, x, sheet);
-    if (!(finite3(x) && finite3(p) && finite3(k1.dx) && finite3(k1.dp))) {
-        out.fate = FATE_ERROR;
-        return out;
-    }
-    // A ray from a camera inside the outer horizon (integrate.rs, Lane::inside).
-    let r0 = radius(x, sheet);
-    var inside = starts_inside(r0);
-    let cap = ray_capture(x, p, pt, sheet);
-    var fate0: u32;
-    if (inside) {
-        fate0 = termination_inside(x, k1.dx, k1.dt, r0, cap);
-        if (fate0 == FATE_LEFT) {
-            fate0 = FATE_NONE;
-        }
-    } else {
-        fate0 = termination(x, k1.dx, r0, cap);
-    }
-    if (fate0 != FATE_NONE) {
-        out.fate = fate0;
-        return out;
-    }
+    var k1: Deriv;
+    var inside = false;
+    var cap: Capture;
     let scale = P.length_scale;
     let tol = P.tolerance;
     let frac = P.max_step_fraction;
-    var h = 1e-2 * max(length(x), scale) / max(length(k1.dx), 1e-30);
+    var h = 0.0;
     var rejected = 0u;
     var last_rejected = false;
     var x_lo = vec3<f32>(0.0);
@@ -551,11 +713,79 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
     // Δt = t − t_camera (compensated like x), excluded from the error norm as on the CPU.
     var t = 0.0;
     var t_lo = 0.0;
+    if (resume) {
+        let c = *carry;
+        x = c.x;
+        p = c.p;
+        x_lo = c.x_lo;
+        p_lo = c.p_lo;
+        sheet = c.sheet;
+        h = c.h;
+        t = c.t;
+        t_lo = c.t_lo;
+        out.steps = c.steps;
+        rejected = c.rejected;
+        inside = c.inside;
+        last_rejected = c.last_rejected;
+        cap = c.cap;
+        k1 = rhs(x, p, pt, x, sheet);
+    } else {
+        k1 = rhs(x, p, pt, x, sheet);
+        if (!(finite3(x) && finite3(p) && finite3(k1.dx) && finite3(k1.dp))) {
+            out.fate = FATE_ERROR;
+            out.why = ERROR_NOT_FINITE_START;
+            return out;
+        }
+        // A ray from a camera inside the outer horizon (integrate.rs, Lane::inside).
+        let r0 = radius(x, sheet);
+        inside = starts_inside(r0);
+        cap = ray_capture(x, p, pt, sheet);
+        var fate0: u32;
+        if (inside) {
+            fate0 = termination_inside(x, k1.dx, k1.dt, r0, cap);
+            if (fate0 == FATE_LEFT) {
+                fate0 = FATE_NONE;
+            }
+        } else {
+            fate0 = termination(x, k1.dx, r0, cap);
+        }
+        if (fate0 != FATE_NONE) {
+            out.fate = fate0;
+            return out;
+        }
+        if (cap.trapped && !inside) {
+            out.fate = FATE_TRAPPED;
+            return out;
+        }
+        h = 1e-2 * max(length(x), scale) / max(length(k1.dx), 1e-30);
+    }
+    var work = 0u;
     loop {
         if (out.steps >= P.max_steps) {
             out.fate = FATE_MAX_STEPS;
             break;
         }
+        if (budget > 0u && work + emitter_work >= budget) {
+            var c: Carry;
+            c.x = x;
+            c.p = p;
+            c.x_lo = x_lo;
+            c.p_lo = p_lo;
+            c.sheet = sheet;
+            c.h = h;
+            c.t = t;
+            c.t_lo = t_lo;
+            c.steps = out.steps;
+            c.rejected = rejected;
+            c.inside = inside;
+            c.last_rejected = last_rejected;
+            c.cap = cap;
+            *carry = c;
+            out.fate = FATE_SUSPENDED;
+            out.work = work + emitter_work;
+            return out;
+        }
+        work = work + STEP_WORK;
         // Step cap h ≤ fraction · r/|v|, and the emitters' limits.
         let r2_here = max(dot(x, x), scale * scale);
         let v2 = dot(k1.dx, k1.dx);
@@ -565,7 +795,15 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
         h = min(h, max_step(x, p, k1.dx, sheet));
         // f32: a step below one ulp of the position would make no progress.
         if (!(h > 1e-15 * scale) || h * sqrt(v2) < 1e-7 * sqrt(r2_here)) {
+            // Within RING_SIGMA_F32 of a naked ring the f32 step can no longer resolve
+            // the curvature (∝ M/Σ^{3/2}) or the sheet of each stage: the ray has met the
+            // singularity (the CPU's f64 follows it to Σ < 10⁻⁶ M²).
+            if (P.metric == METRIC_KERR_NEWMAN && ring_sigma(x, sheet) < RING_SIGMA_F32 * scale * scale) {
+                out.fate = FATE_SINGULARITY;
+                break;
+            }
             out.fate = FATE_ERROR;
+            out.why = ERROR_STEP_UNDERFLOW;
             break;
         }
         let k2 = rhs(x + h * A21 * k1.dx, p + h * A21 * k1.dp, pt, x, sheet);
@@ -583,16 +821,17 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
         let inc_p = h * (B1 * k1.dp + B3 * k3.dp + B4 * k4.dp + B5 * k5.dp + B6 * k6.dp) + p_lo;
         let inc_t = h * (B1 * k1.dt + B3 * k3.dt + B4 * k4.dt + B5 * k5.dt + B6 * k6.dt) + t_lo;
         let x_new = x + inc_x;
-        let p_new = p + inc_p;
-        let k7 = rhs(x_new, p_new, pt, x, sheet);
-        let err_x = h * (E1 * k1.dx + E3 * k3.dx + E4 * k4.dx + E5 * k5.dx + E6 * k6.dx + E7 * k7.dx);
-        let err_p = h * (E1 * k1.dp + E3 * k3.dp + E4 * k4.dp + E5 * k5.dp + E6 * k6.dp + E7 * k7.dp);
+        let p_step = p + inc_p;
+        let k7_step = rhs(x_new, p_step, pt, x, sheet);
+        let err_x = h * (E1 * k1.dx + E3 * k3.dx + E4 * k4.dx + E5 * k5.dx + E6 * k6.dx + E7 * k7_step.dx);
+        let err_p = h * (E1 * k1.dp + E3 * k3.dp + E4 * k4.dp + E5 * k5.dp + E6 * k6.dp + E7 * k7_step.dp);
         let pos_scale = tol * max(max(length(x), length(x_new)), scale);
-        let mom_scale = tol * max(max(length(p), length(p_new)), 1e-30);
+        let mom_scale = tol * max(max(length(p), length(p_step)), 1e-30);
         let ex = abs(err_x) / pos_scale;
         let ep = abs(err_p) / mom_scale;
         let e = max(max(max(ex.x, ex.y), ex.z), max(max(ep.x, ep.y), ep.z));
-        let ok = finite(e) && finite3(x_new) && finite3(p_new) && finite3(k7.dx) && finite3(k7.dp);
+        let ok = finite(e) && finite3(x_new) && finite3(p_step) && finite3(k7_step.dx)
+            && finite3(k7_step.dp);
         if (!ok || e > 1.0) {
             rejected = rejected + 1u;
             if (ok) {
@@ -603,11 +842,23 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
             last_rejected = true;
             if (rejected > P.max_rejected) {
                 out.fate = FATE_ERROR;
+                out.why = ERROR_REJECTED;
                 break;
             }
             continue;
         }
-        // Accept.
+        // Accept (on the null cone, where a barely naked hole's throat needs it).
+        var p_new = p_step;
+        var k7 = k7_step;
+        var projected = false;
+        if (P.metric == METRIC_KERR_NEWMAN && P.has_horizon == 0u) {
+            let onto = project_null(x_new, p_step, k7_step, pt, x, sheet);
+            if (onto.ok) {
+                p_new = onto.p;
+                k7 = onto.d;
+                projected = true;
+            }
+        }
         let new_sheet = sheet_after(x, x_new, sheet);
         out.steps = out.steps + 1u;
         let t_new = t + inc_t;
@@ -617,6 +868,11 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
         let r_new = max(length(x_new), scale);
         x_lo = inc_x - (x_new - x);
         p_lo = inc_p - (p_new - p);
+        if (projected) {
+            // The projection moved k off the Runge–Kutta sum: nothing of its rounding
+            // is left to carry.
+            p_lo = vec3<f32>(0.0);
+        }
         t_lo = inc_t - (t_new - t);
         x = x_new;
         p = p_new;
@@ -665,6 +921,9 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
         h = h * max(fac, 0.2) * (r_new / r_old);
         last_rejected = false;
     }
+    out.r_end = radius(x, sheet);
+    out.k_end = length(p);
+    out.work = work + emitter_work;
     return out;
 }
 
@@ -678,6 +937,61 @@ fn hash2(a: u32, b: u32) -> u32 {
     x = x ^ (x >> 15u);
     x = x * 0x846ca68bu;
     return x ^ (x >> 16u);
+}
+
+// Texel 4's z bit of a pixel whose pending sample is a ray in flight (its Carry kept),
+// not one still to start.
+const CARRY_IN_FLIGHT: u32 = 8u;
+
+// A suspended ray's Carry and accumulator in ray_carry at `slot` (CARRY_TEXELS texels),
+// with the pixel's pending sample + 1 in texel 4's w.
+fn store_carry(slot: u32, acc: Acc, c: Carry, pending: u32) {
+    ray_carry[slot] = vec4<f32>(c.x, c.sheet);
+    ray_carry[slot + 1u] = vec4<f32>(c.p, c.h);
+    ray_carry[slot + 2u] = vec4<f32>(c.x_lo, c.t);
+    ray_carry[slot + 3u] = vec4<f32>(c.p_lo, c.t_lo);
+    let flags = select(0u, 1u, c.inside) | select(0u, 2u, c.last_rejected)
+        | select(0u, 4u, c.cap.confined) | CARRY_IN_FLIGHT;
+    ray_carry[slot + 4u] = bitcast<vec4<f32>>(vec4<u32>(c.steps, c.rejected, flags, pending));
+    ray_carry[slot + 5u] = vec4<f32>(c.cap.radius, c.cap.inside_end, 0.0, 0.0);
+    ray_carry[slot + 6u] = vec4<f32>(acc.rgb, acc.transmittance);
+    ray_carry[slot + 7u] = vec4<f32>(acc.bolometric, acc.g_sum, acc.r_sum, acc.weight);
+}
+
+fn load_carry(slot: u32, acc: ptr<function, Acc>, carry: ptr<function, Carry>) {
+    var c: Carry;
+    let v0 = ray_carry[slot];
+    let v1 = ray_carry[slot + 1u];
+    let v2 = ray_carry[slot + 2u];
+    let v3 = ray_carry[slot + 3u];
+    let v4 = bitcast<vec4<u32>>(ray_carry[slot + 4u]);
+    let v5 = ray_carry[slot + 5u];
+    let v6 = ray_carry[slot + 6u];
+    let v7 = ray_carry[slot + 7u];
+    c.x = v0.xyz;
+    c.sheet = v0.w;
+    c.p = v1.xyz;
+    c.h = v1.w;
+    c.x_lo = v2.xyz;
+    c.t = v2.w;
+    c.p_lo = v3.xyz;
+    c.t_lo = v3.w;
+    c.steps = v4.x;
+    c.rejected = v4.y;
+    c.inside = (v4.z & 1u) != 0u;
+    c.last_rejected = (v4.z & 2u) != 0u;
+    c.cap.confined = (v4.z & 4u) != 0u;
+    c.cap.radius = v5.x;
+    c.cap.inside_end = v5.y;
+    *carry = c;
+    var a: Acc;
+    a.rgb = v6.xyz;
+    a.transmittance = v6.w;
+    a.bolometric = v7.x;
+    a.g_sum = v7.y;
+    a.r_sum = v7.z;
+    a.weight = v7.w;
+    *acc = a;
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE, WORKGROUP_SIZE, 1)
@@ -706,7 +1020,49 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
     // The set of the samples' fates, one bit each as adaptive::fate_bit: escaped into
     // the second universe is bit FATE_BIT_SECOND_UNIVERSE.
     var fates = 0u;
-    for (var s = 0u; s < spp; s = s + 1u) {
+    // On a software rasteriser the invocation spends at most T.work_budget units of
+    // work (trace_ray), then suspends: its ray's state, or the sample to start next, in
+    // ray_carry; the pixel's sums so far in the film, marked FILM_PARTIAL_BIT (which
+    // also keeps a refined pixel's mark non-zero). A resumed dispatch (T.resume) goes
+    // on from there (texel 4's w: the pending sample + 1; 0 once the pixel is done).
+    // The dispatch traces samples T.sample_begin..T.sample_end: all of them on a
+    // hardware GPU, one a dispatch on a software rasteriser (its loop guard counts the
+    // closed form's iterations too, which are not budgeted), the sums carried in the
+    // film between dispatches.
+    let s_end = min(T.sample_end, spp);
+    let slot = (gid.y * P.width + px) * CARRY_TEXELS;
+    let budgeted = T.work_budget > 0u;
+    var left = T.work_budget;
+    var s_first = T.sample_begin;
+    var in_flight = false;
+    if (s_first > 0u && T.resume == 0u) {
+        let partial = film_rgb[idx];
+        rgb_sum = partial.xyz;
+        fates = u32(partial.w) & (FILM_PARTIAL_BIT - 1u);
+        extra = film_aux[idx];
+    }
+    if (T.resume != 0u) {
+        let head = bitcast<vec4<u32>>(ray_carry[slot + 4u]);
+        if (head.w == 0u) {
+            return;
+        }
+        s_first = head.w - 1u;
+        in_flight = (head.z & CARRY_IN_FLIGHT) != 0u;
+        let partial = film_rgb[idx];
+        rgb_sum = partial.xyz;
+        fates = u32(partial.w) & (FILM_PARTIAL_BIT - 1u);
+        extra = film_aux[idx];
+    }
+    for (var s = s_first; s < s_end; s = s + 1u) {
+        let resumed = in_flight && s == s_first;
+        if (budgeted && left == 0u && !resumed) {
+            // Out of budget between two samples: the next dispatch starts sample s.
+            ray_carry[slot + 4u] = bitcast<vec4<f32>>(vec4<u32>(0u, 0u, 0u, s + 1u));
+            film_rgb[idx] = vec4<f32>(rgb_sum, f32(fates | FILM_PARTIAL_BIT));
+            film_aux[idx] = extra;
+            atomicAdd(&counters[COUNTER_SUSPENDED], 1u);
+            return;
+        }
         var fx = f32(px) + 0.5;
         var fy = f32(py) + 0.5;
         if (spp > 1u) {
@@ -739,9 +1095,12 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
         let k_ref = -P.ref_dot.x + dir.x * P.ref_dot.y + dir.y * P.ref_dot.z + dir.z * P.ref_dot.w;
         camera_doppler = 1.0 / k_ref;
         var acc = acc_empty();
+        var carry: Carry;
         var res: RayOut;
         var closed = false;
-        if (has(FLAG_CLOSED_FORM)) {
+        if (resumed) {
+            load_carry(slot, &acc, &carry);
+        } else if (has(FLAG_CLOSED_FORM)) {
             // Kerr in closed form (kerr_rays.wgsl); rays it cannot trust in f32 are
             // integrated (the accumulator is untouched then).
             let cf = trace_closed_form(P.cam_pos.xyz, k.yzw, k.x, &acc);
@@ -749,7 +1108,20 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
             res = cf.out;
         }
         if (!closed) {
-            res = trace_ray(P.cam_pos.xyz, k.yzw, k.x, P.cam_sheet, &acc);
+            res = trace_ray(P.cam_pos.xyz, k.yzw, k.x, P.cam_sheet, &acc, &carry, resumed,
+                left);
+            if (budgeted) {
+                left = left - min(res.work, left);
+            }
+        }
+        if (res.fate == FATE_SUSPENDED) {
+            // Out of this dispatch's budget: the ray, the pixel's sums so far and which
+            // sample it is wait for the next dispatch.
+            store_carry(slot, acc, carry, s + 1u);
+            film_rgb[idx] = vec4<f32>(rgb_sum, f32(fates | FILM_PARTIAL_BIT));
+            film_aux[idx] = extra;
+            atomicAdd(&counters[COUNTER_SUSPENDED], 1u);
+            return;
         }
         atomicAdd(&counters[res.fate], 1u);
         atomicAdd(&counters[COUNTER_STEPS], res.steps);
@@ -780,6 +1152,14 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         rgb_sum = rgb_sum + c;
         extra = extra + vec4<f32>(acc.bolometric, acc.g_sum, acc.r_sum, acc.weight);
+    }
+    if (budgeted) {
+        ray_carry[slot + 4u].w = bitcast<f32>(0u);
+    }
+    if (s_end < spp) {
+        film_rgb[idx] = vec4<f32>(rgb_sum, f32(fates | FILM_PARTIAL_BIT));
+        film_aux[idx] = extra;
+        return;
     }
     let inv = 1.0 / f32(spp);
     var pixel = rgb_sum * inv;

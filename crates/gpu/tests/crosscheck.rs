@@ -106,8 +106,16 @@ fn save(dir: &str, name: &str, frame: &Frame, scene: &scene::Scene, backend: &st
 /// positions that differ by ~10⁻⁴ M (the integrators' tolerance, not f32 rounding) give
 /// per-pixel differences of 1–2 % over the whole disk (p99 5.8 %; the CPU against itself
 /// at half the tolerance: p99 7.7 %, `fine_noise_within_the_cpus_own_spread`). At 16 spp
-/// the pixels average the pattern: mean 0.38 %, p99 3.7 %.
-const SUPERSAMPLED: &[(&str, u32)] = &[("kerr-noise-fine", 16)];
+/// the pixels average the pattern: mean 0.38 %, p99 3.7 %. `kerr-orbiting-ship-animation`
+/// (fine turbulence seen from 10 M through a 100° field, with light-travel time) is as
+/// sensitive: the CPU against itself at half the tolerance differs by a mean of 3.7 %
+/// (p99 37 %), and at 4 spp the GPU's f32 rounding alone moved its mean difference from
+/// 0.35 % to 1.35 % when unrelated shader code changed how llvmpipe compiled the step; at
+/// 16 spp: 0.31 %, p99 2.2 %.
+const SUPERSAMPLED: &[(&str, u32)] = &[
+    ("kerr-noise-fine", 16),
+    ("kerr-orbiting-ship-animation", 16),
+];
 
 #[test]
 fn every_preset_matches_the_cpu() {
@@ -227,7 +235,12 @@ fn check_case(
         eprintln!("  fates cpu {:?} gpu {:?}", c.stats.fates, g.stats.fates);
     }
     // The shadow under a uniform sky, without emitters.
-    let mut bare_overrides: Vec<&str> = extra.to_vec();
+    // (A sky file of the case is not the uniform sky's.)
+    let mut bare_overrides: Vec<&str> = extra
+        .iter()
+        .copied()
+        .filter(|o| !o.starts_with("sky.image="))
+        .collect();
     bare_overrides.extend([
         "sky.kind=uniform",
         "sky.brightness=1",
@@ -743,4 +756,94 @@ fn adaptive_sampling_matches_the_cpu() {
         100.0 * eg
     );
     assert!(ec < 0.8 * e1 && eg < 0.8 * e1);
+}
+
+/// Both back ends' displayed picture (post-processing and the tone curve, 0–1 per
+/// channel, before sRGB encoding) of a film.
+fn display(film: &Frame, post: &scene::PostSection) -> Vec<[f32; 3]> {
+    let mut f = film.clone();
+    render::output::post_process(&mut f, post);
+    let curve = render::output::tone_curve(post.tone_map);
+    f.rgb
+        .iter()
+        .map(|c| {
+            curve
+                .apply([c[0] as f64, c[1] as f64, c[2] as f64], 1.0)
+                .map(|v| v.clamp(0.0, 1.0) as f32)
+        })
+        .collect()
+}
+
+/// Every preset as a new user renders it, at its own defaults (adaptive sampling on, the
+/// preset's spp and method) but the size, on both back ends: no ray of either ends in
+/// `error` or `max_steps`, and the GPU's picture is the CPU's within the cross-check's
+/// bounds at its defaults: mean |Δ| of the linear film ≤ 2 % of the CPU's mean, and the
+/// 99th percentile of |Δ| of the displayed picture ≤ 0.1 of full scale. (The first pass
+/// decides which pixels are refined from f32 and f64 films that differ at rounding,
+/// so a pixel near the threshold may be refined on one back end only: the bounds are
+/// wider than the uniform cross-check's.)
+#[test]
+fn every_preset_at_its_defaults_matches_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    let only = std::env::var("GARGANTUA_CROSSCHECK_ONLY").ok();
+    let mut failures = Vec::new();
+    for (name, text) in presets() {
+        if let Some(o) = &only {
+            if !o.split(',').any(|n| n == name) {
+                continue;
+            }
+        }
+        let s = Scene::from_toml_with_overrides(
+            &text,
+            "preset",
+            &[format!("image.width={W}"), format!("image.height={H}")],
+        )
+        .expect("scene");
+        let cpu = Renderer::new(&s).expect("cpu renderer");
+        let g = match gpu_frame(&gpu, &cpu) {
+            Ok(f) => f,
+            Err(GpuError::Unsupported(why)) => {
+                eprintln!("{name:28} CPU only ({why})");
+                continue;
+            }
+            Err(e) => panic!("{name}: {e}"),
+        };
+        let c = cpu.render(&|_| {});
+        use spacetime::FateKind;
+        for (backend, stats) in [("CPU", &c.stats), ("GPU", &g.stats)] {
+            for kind in [FateKind::Error, FateKind::MaxSteps] {
+                if stats.fates[kind] > 0 {
+                    failures.push(format!(
+                        "{name}: {} rays end in `{}` on the {backend} (fates {:?})",
+                        stats.fates[kind],
+                        kind.name(),
+                        stats.fates
+                    ));
+                }
+            }
+        }
+        let film = compare(&c.rgb, &g.rgb);
+        let (dc, dg) = (display(&c, &s.post), display(&g, &s.post));
+        let mut diffs: Vec<f32> = dc
+            .iter()
+            .zip(&dg)
+            .map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f32::max))
+            .collect();
+        diffs.sort_by(f32::total_cmp);
+        let p99 = diffs[(diffs.len() as f64 * 0.99) as usize];
+        eprintln!(
+            "{name:28} defaults: film mean |Δ| {:6.3} %  display p99 {:.4}  refined CPU {} GPU {}",
+            100.0 * film.mean_rel,
+            p99,
+            c.stats.refined,
+            g.stats.refined
+        );
+        if film.mean_rel > 0.02 || p99 > 0.1 {
+            failures.push(format!(
+                "{name}: film mean {:.3} %, display p99 {p99:.4}",
+                100.0 * film.mean_rel
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -298,10 +298,15 @@ fn generate(rng: &mut StdRng, i: usize) -> Case {
         c.set("disk.model", model);
         let prograde = rng.random_bool(0.7);
         c.set("disk.prograde", prograde);
+        // The gas's own keys only for the volume disk (the thin disk refuses them); the
+        // draws are made either way, so every other key keeps its random stream.
+        let volume = model == "volume";
         let noise = rng.random_bool(0.6);
-        c.set("disk.noise.enabled", noise);
-        if noise {
-            c.tag("noise");
+        if volume {
+            c.set("disk.noise.enabled", noise);
+            if noise {
+                c.tag("noise");
+            }
         }
         let inner = if rng.random_bool(0.5) {
             if !isco {
@@ -320,7 +325,10 @@ fn generate(rng: &mut StdRng, i: usize) -> Case {
         };
         c.set("disk.outer", f(inner + rng.random_range(3.0..30.0)));
         if rng.random_bool(0.3) {
-            c.set("disk.thickness", f(rng.random_range(0.005..0.3)));
+            let thickness = rng.random_range(0.005..0.3);
+            if volume {
+                c.set("disk.thickness", f(thickness));
+            }
         }
         c.set("disk.temperature", f(log_uniform(rng, 1500.0, 1e5)));
     } else {

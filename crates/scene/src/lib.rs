@@ -424,6 +424,80 @@ fn table_kind(table: &toml::Table) -> Option<SpacetimeKind> {
     }
 }
 
+/// Whether a table's `disk.model` is `"thin"`.
+fn table_thin_disk(table: &toml::Table) -> bool {
+    matches!(
+        table.get("disk").and_then(|d| d.get("model")),
+        Some(toml::Value::String(m)) if m == "thin"
+    )
+}
+
+/// `--set disk.model=thin` over a text with a volume disk: the text's volume-only keys
+/// ([`VOLUME_ONLY_DISK_KEYS`]) are left out, one note each, as a change of spacetime
+/// kind leaves out the parameters the new kind does not use; one set by an override is
+/// kept, so validation names it.
+fn leave_out_volume_keys(
+    table: &mut toml::Table,
+    origin: &str,
+    set: &[String],
+    notes: &mut Vec<String>,
+) {
+    let Some(toml::Value::Table(disk)) = table.get_mut("disk") else {
+        return;
+    };
+    for name in VOLUME_ONLY_DISK_KEYS {
+        let key = format!("disk.{name}");
+        if set
+            .iter()
+            .any(|k| *k == key || k.starts_with(&format!("{key}.")))
+        {
+            continue;
+        }
+        if let Some(value) = disk.remove(*name) {
+            let shown = match &value {
+                toml::Value::Table(_) => "a section".to_string(),
+                v => v.to_string(),
+            };
+            notes.push(format!(
+                "`{key}` ({shown}, from {origin}) applies to the volume disk only; left out for disk.model = \"thin\""
+            ));
+        }
+    }
+}
+
+/// `--set sky.kind=K` (or `sky.second.kind`) with K other than `image` over a text with
+/// a sky file: the text's file is left out, with a note (only `kind = "image"` reads
+/// it); one set by an override is kept, so validation names it.
+fn leave_out_sky_image(
+    table: &mut toml::Table,
+    sky: &str,
+    origin: &str,
+    set: &[String],
+    notes: &mut Vec<String>,
+) {
+    let key = format!("{sky}.image");
+    if set.iter().any(|k| *k == key) {
+        return;
+    }
+    let mut layer = Some(&mut *table);
+    for part in sky.split('.') {
+        layer = match layer.and_then(|t| t.get_mut(part)) {
+            Some(toml::Value::Table(t)) => Some(t),
+            _ => None,
+        };
+    }
+    let Some(layer) = layer else { return };
+    let image_kind = matches!(layer.get("kind"), Some(toml::Value::String(k)) if k == "image");
+    if image_kind {
+        return;
+    }
+    if let Some(value) = layer.remove("image") {
+        notes.push(format!(
+            "`{key}` ({value}, from {origin}) is only read by {sky}.kind = \"image\"; left out"
+        ));
+    }
+}
+
 /// Applies `--set` overrides to the table of a scene read from `origin`, in order (see
 /// [`apply_override`]), and returns notes on what it left out.
 ///
@@ -440,12 +514,21 @@ pub fn apply_overrides(
     overrides: &[String],
 ) -> Result<Vec<String>, SceneError> {
     let kind_before = table_kind(table);
+    let thin_before = table_thin_disk(table);
     for o in overrides {
         apply_override(table, o)?;
     }
     let set: Vec<String> = overrides.iter().filter_map(|o| override_key(o)).collect();
     let kind_after = table_kind(table);
     let mut notes = Vec::new();
+    if !thin_before && table_thin_disk(table) && set.iter().any(|k| k == "disk.model") {
+        leave_out_volume_keys(table, origin, &set, &mut notes);
+    }
+    for sky in ["sky", "sky.second"] {
+        if set.iter().any(|k| *k == format!("{sky}.kind")) {
+            leave_out_sky_image(table, sky, origin, &set, &mut notes);
+        }
+    }
     let (Some(before), Some(after)) = (kind_before, kind_after) else {
         return Ok(notes);
     };
@@ -751,6 +834,12 @@ impl Scene {
         validate_time(&self.time)?;
         if let Some(source) = &self.source {
             validate_source(source)?;
+            if self.formula.is_none() {
+                return Err(SceneError::new(
+                    "source",
+                    "[source] sets the physical scale (mass, distance, frequency) of an emitter in physical units, and only [formula] is one: add a [formula] section or remove [source]",
+                ));
+            }
         }
         validate_formula(self)?;
         if self.post.channel == Channel::Intensity

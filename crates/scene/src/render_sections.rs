@@ -193,6 +193,70 @@ impl Default for DiskSection {
     }
 }
 
+/// The `[disk]` keys that only the volume model reads (its gas: edges' fall-offs, scale
+/// height, density, opacity and turbulence). The thin disk is an opaque plane with hard
+/// edges at `inner` and `outer`, so with `model = "thin"` a value other than the default
+/// is refused, naming the key ([`validate_disk`]), and `--set disk.model=thin` over a
+/// file leaves the file's out, with a note ([`crate::apply_overrides`]).
+pub const VOLUME_ONLY_DISK_KEYS: &[&str] = &[
+    "inner_falloff",
+    "outer_falloff",
+    "thickness",
+    "flare",
+    "density_power",
+    "opacity",
+    "rotate",
+    "crossfade_rate",
+    "crossfade_blend",
+    "noise",
+];
+
+impl DiskSection {
+    /// The volume-only keys ([`VOLUME_ONLY_DISK_KEYS`]) set to something other than
+    /// their defaults, as dotted keys with their values (`disk.noise.octaves = 8`).
+    pub fn volume_only_changes(&self) -> Vec<(String, String)> {
+        let table = |d: &DiskSection| match toml::Value::try_from(d) {
+            Ok(toml::Value::Table(t)) => t,
+            _ => toml::Table::new(),
+        };
+        let (ours, defaults) = (table(self), table(&DiskSection::default()));
+        let mut out = Vec::new();
+        for key in VOLUME_ONLY_DISK_KEYS {
+            match (ours.get(*key), defaults.get(*key)) {
+                (Some(toml::Value::Table(a)), Some(toml::Value::Table(b))) => {
+                    for (sub, v) in a {
+                        if b.get(sub) != Some(v) {
+                            out.push((format!("disk.{key}.{sub}"), v.to_string()));
+                        }
+                    }
+                }
+                (Some(a), b) if Some(a) != b => out.push((format!("disk.{key}"), a.to_string())),
+                _ => {}
+            }
+        }
+        out
+    }
+
+    /// The volume-only keys back at their defaults (what a thin disk may hold).
+    pub fn reset_volume_only(&mut self) {
+        self.take_volume_only(&DiskSection::default());
+    }
+
+    /// The volume-only keys taken from `other`, the rest kept.
+    pub fn take_volume_only(&mut self, other: &DiskSection) {
+        self.inner_falloff = other.inner_falloff;
+        self.outer_falloff = other.outer_falloff;
+        self.thickness = other.thickness;
+        self.flare = other.flare;
+        self.density_power = other.density_power;
+        self.opacity = other.opacity;
+        self.rotate = other.rotate;
+        self.crossfade_rate = other.crossfade_rate;
+        self.crossfade_blend = other.crossfade_blend;
+        self.noise = other.noise.clone();
+    }
+}
+
 /// `[orbital]`: the hydrogen-orbital volume (flat-space test of the volume integrator).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -240,6 +304,18 @@ pub enum SkyKind {
     Stars,
     Uniform,
     Image,
+}
+
+impl SkyKind {
+    /// The name a scene file gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            SkyKind::Black => "black",
+            SkyKind::Stars => "stars",
+            SkyKind::Uniform => "uniform",
+            SkyKind::Image => "image",
+        }
+    }
 }
 
 /// One sky.
@@ -553,6 +629,16 @@ pub fn validate_disk(d: &DiskSection) -> Result<(), SceneError> {
         "a power-law index",
     )?;
     range("disk.opacity", d.opacity, 0.0, 1e4, "an optical depth")?;
+    if d.opacity == 0.0 && d.enabled && d.model == DiskModel::Volume {
+        // The gas emits its source function in proportion to its optical depth
+        // (j = κS; `render::emitters::transfer`), so at zero opacity it is invisible.
+        return Err(SceneError::new(
+            "disk.opacity",
+            "must be > 0 for the volume disk: its gas emits in proportion to its optical \
+             depth (j = κS), so at 0 nothing is seen; use a small value for optically thin \
+             gas, or disk.enabled = false for no disk",
+        ));
+    }
     range(
         "disk.temperature",
         d.temperature,
@@ -591,6 +677,19 @@ pub fn validate_disk(d: &DiskSection) -> Result<(), SceneError> {
         ));
     }
     range("disk.noise.gain", n.gain, 0.0, 1.0, "an amplitude ratio")?;
+    if d.enabled && d.model == DiskModel::Thin {
+        if let Some((key, value)) = d.volume_only_changes().into_iter().next() {
+            return Err(SceneError::new(
+                key.clone(),
+                format!(
+                    "`{key} = {value}` applies to the volume disk only (disk.model = \"volume\"): \
+                     the thin disk is an opaque plane with hard edges at disk.inner and \
+                     disk.outer, no fall-offs, opacity or turbulence; remove the key or use \
+                     the volume model"
+                ),
+            ));
+        }
+    }
     Ok(())
 }
 
@@ -682,6 +781,13 @@ fn validate_sky_layer(prefix: &str, s: &SkyLayer) -> Result<(), SceneError> {
                 format!("cannot read the sky image \"{path}\": no such file"),
             ))
         }
+        (kind, Some(path)) if kind != SkyKind::Image => Err(SceneError::new(
+            format!("{prefix}image"),
+            format!(
+                "`{prefix}image = \"{path}\"` is only read by {prefix}kind = \"image\" (the kind is \"{}\"): set {prefix}kind = \"image\" to show it, or remove the key",
+                kind.name()
+            ),
+        )),
         _ => Ok(()),
     }
 }

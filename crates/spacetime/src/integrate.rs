@@ -371,6 +371,60 @@ pub fn asymptotic_direction(x: &[f64; 3], d: &[f64; 3], mass: f64) -> [f64; 3] {
     ])
 }
 
+/// One Dormand–Prince 5(4) step of affine length `h` from `from`, without error control:
+/// the 5th-order solution, each stage on the sheet reached from `from` (as the driver's
+/// stages). Within an accepted step of length H, a step of h ≤ H from its start is at
+/// least as accurate as the accepted one (local error ∝ h⁶), so this locates points
+/// inside a step — an extremum of r, a crossing of a plane — to the integrator's own
+/// accuracy, where an interpolant between the step's ends is only O(H⁴).
+/// `None` when a stage is not finite.
+pub fn dormand_prince_step(spacetime: &Spacetime, from: &RayState, h: f64) -> Option<RayState> {
+    let y: Y = [
+        from.pos[0],
+        from.pos[1],
+        from.pos[2],
+        from.pos[3],
+        from.p[0],
+        from.p[1],
+        from.p[2],
+        from.p[3],
+    ];
+    let rhs = |arg: &Y| {
+        let (x, p) = split(arg);
+        let s = spacetime.sheet_after(&from.pos, &x, from.sheet);
+        let (dx, dp, _) = spacetime.hamilton(&x, &p, s);
+        [dx[0], dx[1], dx[2], dx[3], dp[0], dp[1], dp[2], dp[3]]
+    };
+    let k1 = rhs(&y);
+    let k2 = rhs(&combine(&y, h, &[(A21, &k1)]));
+    let k3 = rhs(&combine(&y, h, &[(A31, &k1), (A32, &k2)]));
+    let k4 = rhs(&combine(&y, h, &[(A41, &k1), (A42, &k2), (A43, &k3)]));
+    let k5 = rhs(&combine(
+        &y,
+        h,
+        &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)],
+    ));
+    let k6 = rhs(&combine(
+        &y,
+        h,
+        &[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
+    ));
+    let out = combine(
+        &y,
+        h,
+        &[(B1, &k1), (B3, &k3), (B4, &k4), (B5, &k5), (B6, &k6)],
+    );
+    if !out.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let (pos, p) = split(&out);
+    Some(RayState {
+        pos,
+        p,
+        sheet: spacetime.sheet_after(&from.pos, &pos, from.sheet),
+    })
+}
+
 /// Traces one ray until its fate is decided.
 pub fn trace(
     spacetime: &Spacetime,

@@ -359,6 +359,19 @@ pub fn set_spacetime_kind(scene: &mut Scene, kind: SpacetimeKind) {
     }
 }
 
+/// Switching the disk's model: to thin, the volume-only keys go back to their defaults
+/// (the thin disk refuses others) and are kept in the window's memory; back to volume,
+/// they come back, so a round trip loses nothing.
+fn switch_disk_model(ui: &mut Ui, d: &mut scene::DiskSection, from: DiskModel) {
+    let id = egui::Id::unique("gargantua-volume-disk-keys");
+    if from == DiskModel::Volume {
+        ui.data_mut(|m| m.insert_temp(id, d.clone()));
+        d.reset_volume_only();
+    } else if let Some(kept) = ui.data_mut(|m| m.get_temp::<scene::DiskSection>(id)) {
+        d.take_volume_only(&kept);
+    }
+}
+
 /// The unit of lengths and times in labels: M where the spacetime has a mass, else the
 /// scene's length unit (flat space, the wormhole, a custom metric without `mass`).
 fn length_unit(scene: &Scene) -> &'static str {
@@ -492,14 +505,19 @@ pub fn scene_panel(ui: &mut Ui, scene: &mut Scene) -> PanelResponse {
     p.section("Disk", true, |p| {
         let d = &mut scene.disk;
         p.bool("disk enabled", &mut d.enabled);
+        let model_before = d.model;
         p.choice(
             "model",
             &mut d.model,
             &[
                 (DiskModel::Volume, "volume (emitting gas)"),
-                (DiskModel::Thin, "thin (Novikov–Thorne)"),
+                (DiskModel::Thin, "thin (opaque plane)"),
             ],
         );
+        if d.model != model_before {
+            switch_disk_model(p.ui, d, model_before);
+        }
+        let volume = d.model == DiskModel::Volume;
         let mut at_isco = matches!(d.inner, InnerEdge::Named(_));
         let before = at_isco;
         p.bool("inner edge at the ISCO", &mut at_isco);
@@ -514,24 +532,27 @@ pub fn scene_panel(ui: &mut Ui, scene: &mut Scene) -> PanelResponse {
             p.f64(&format!("inner edge ({m})"), r, log(0.5, 50.0));
         }
         p.f64(&format!("outer edge ({m})"), &mut d.outer, log(2.0, 200.0));
-        p.f64(
-            &format!("inner fall-off ({m})"),
-            &mut d.inner_falloff,
-            lin(0.0, 10.0, 0.01),
-        );
-        p.f64(
-            &format!("outer fall-off ({m})"),
-            &mut d.outer_falloff,
-            lin(0.0, 50.0, 0.1),
-        );
-        p.f64("thickness H/r", &mut d.thickness, log(0.001, 1.0));
-        p.f64(
-            "flare (H ~ r^(1+flare))",
-            &mut d.flare,
-            lin(-1.0, 2.0, 0.01),
-        );
-        p.f64("density power", &mut d.density_power, lin(-5.0, 5.0, 0.01));
-        p.f64("opacity (mid-plane τ)", &mut d.opacity, log(0.01, 1e4));
+        // The gas's own keys (scene::VOLUME_ONLY_DISK_KEYS): the thin disk refuses them.
+        if volume {
+            p.f64(
+                &format!("inner fall-off ({m})"),
+                &mut d.inner_falloff,
+                lin(0.0, 10.0, 0.01),
+            );
+            p.f64(
+                &format!("outer fall-off ({m})"),
+                &mut d.outer_falloff,
+                lin(0.0, 50.0, 0.1),
+            );
+            p.f64("thickness H/r", &mut d.thickness, log(0.001, 1.0));
+            p.f64(
+                "flare (H ~ r^(1+flare))",
+                &mut d.flare,
+                lin(-1.0, 2.0, 0.01),
+            );
+            p.f64("density power", &mut d.density_power, lin(-5.0, 5.0, 0.01));
+            p.f64("opacity (mid-plane τ)", &mut d.opacity, log(0.01, 1e4));
+        }
         p.f64("temperature (K)", &mut d.temperature, log(1000.0, 1e5));
         p.choice(
             "temperature profile",
@@ -544,6 +565,9 @@ pub fn scene_panel(ui: &mut Ui, scene: &mut Scene) -> PanelResponse {
         );
         p.f64("brightness", &mut d.brightness, log(0.01, 1000.0));
         p.bool("prograde (orbits with the spin)", &mut d.prograde);
+        if !volume {
+            return;
+        }
         p.bool("rotate (Keplerian Ω(r))", &mut d.rotate);
         p.f64(
             &format!("cross-fade rate (1/{m})"),
@@ -722,6 +746,7 @@ pub fn scene_panel(ui: &mut Ui, scene: &mut Scene) -> PanelResponse {
 }
 
 fn sky_layer(p: &mut Panel<'_>, name: &str, s: &mut SkyLayer) {
+    let kind_before = s.kind;
     p.choice(
         &format!("{name} kind"),
         &mut s.kind,
@@ -748,7 +773,17 @@ fn sky_layer(p: &mut Panel<'_>, name: &str, s: &mut SkyLayer) {
         log(0.001, 1.0),
     );
     p.seed(&format!("{name} seed"), &mut s.seed);
-    if s.kind == SkyKind::Image || s.image.is_some() {
+    // Only kind = "image" reads (and allows) a file: switching away keeps it in the
+    // window's memory, switching back brings it back.
+    let id = egui::Id::unique(("gargantua-sky-image", name));
+    if kind_before == SkyKind::Image && s.kind != SkyKind::Image {
+        if let Some(path) = s.image.take() {
+            p.ui.data_mut(|m| m.insert_temp(id, path));
+        }
+    } else if s.kind == SkyKind::Image && s.image.is_none() {
+        s.image = p.ui.data_mut(|m| m.get_temp::<String>(id));
+    }
+    if s.kind == SkyKind::Image {
         let mut path = s.image.clone().unwrap_or_default();
         p.text(&format!("{name} image file"), &mut path);
         s.image = (!path.trim().is_empty()).then(|| path.trim().to_string());

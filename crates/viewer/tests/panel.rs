@@ -208,6 +208,58 @@ fn switching_the_spacetime_kind_keeps_the_scene_valid() {
     assert!(h.state().error.is_none());
 }
 
+/// The thin disk refuses the volume disk's own keys: switching to it puts them back at
+/// their defaults (and hides their sliders), switching back restores the preset's.
+#[test]
+fn switching_the_disk_model_keeps_the_scene_valid_and_loses_nothing() {
+    let mut h = harness(&Recorder::default());
+    let volume = h.state().scene.disk.clone();
+    assert!(
+        !volume.volume_only_changes().is_empty(),
+        "interstellar's gas has its own keys"
+    );
+    choose(&mut h, "model", "thin (opaque plane)");
+    let d = &h.state().scene.disk;
+    assert_eq!(d.model, scene::DiskModel::Thin);
+    assert!(
+        d.volume_only_changes().is_empty(),
+        "{:?}",
+        d.volume_only_changes()
+    );
+    assert_eq!((d.outer, d.temperature), (volume.outer, volume.temperature));
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    assert!(
+        h.query_by_label("thickness H/r").is_none(),
+        "a slider the thin disk refuses"
+    );
+    choose(&mut h, "model", "volume (emitting gas)");
+    assert_eq!(h.state().scene.disk, volume);
+    assert!(h.state().error.is_none());
+}
+
+/// Only `kind = "image"` reads a sky file: away from it the path is kept aside, and
+/// comes back with the kind.
+#[test]
+fn switching_the_sky_away_from_an_image_keeps_the_scene_valid() {
+    let mut h = harness(&Recorder::default());
+    let file = std::env::temp_dir().join("gargantua-panel-sky.png");
+    image::RgbImage::new(8, 4).save(&file).unwrap();
+    let path = file.to_string_lossy().into_owned();
+    {
+        let sky = &mut h.state_mut().edit.sky.home;
+        sky.kind = scene::SkyKind::Image;
+        sky.image = Some(path.clone());
+    }
+    h.run_steps(3);
+    h.get_by_label("Sky").click();
+    h.run_steps(3);
+    choose(&mut h, "sky kind", "black");
+    assert_eq!(h.state().scene.sky.home.image, None);
+    assert!(h.state().scene.validate().is_ok());
+    choose(&mut h, "sky kind", "image (equirectangular)");
+    assert_eq!(h.state().scene.sky.home.image, Some(path));
+}
+
 #[test]
 fn dragging_the_picture_orbits_then_refines() {
     let (recorder, mut h) = recorded_window();

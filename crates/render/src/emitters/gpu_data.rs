@@ -113,7 +113,7 @@ impl ThinEmitter {
             r_out: self.r_out,
             temperature: self.temperature,
             brightness: self.brightness,
-            page_thorne: self.disk.is_some(),
+            page_thorne: self.page_thorne(),
         }
     }
 }

@@ -155,6 +155,18 @@ impl Emitters {
                 inner_radius(scene, spacetime)
             ));
         }
+        if d.enabled && matches!(d.inner, InnerEdge::Named(_)) {
+            // (A radius given for disk.inner is checked against disk.outer by the scene.)
+            let r_in = inner_radius(scene, spacetime);
+            if !(d.outer > r_in) {
+                return Err(format!(
+                    "disk.outer = {} must lie beyond the disk's inner edge, disk.inner = \"isco\" \
+                     at r = {r_in:.4} M in this spacetime ({} orbits): the disk would be empty",
+                    d.outer,
+                    if d.prograde { "prograde" } else { "retrograde" }
+                ));
+            }
+        }
         let (volume, thin) = if !d.enabled {
             (None, None)
         } else {

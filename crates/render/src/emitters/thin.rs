@@ -1,23 +1,36 @@
-//! The geometrically thin, optically thick Novikov–Thorne disk in the plane z = 0: each
-//! face radiates the Page–Thorne flux F(r) as a blackbody at σT_eff⁴ = F (Page & Thorne
-//! 1974; [`crate::page_thorne`]), or the Shakura–Sunyaev shape where the spacetime has no
-//! circular orbits to build it from.
+//! The geometrically thin, optically thick disk in the plane z = 0: each face radiates
+//! a blackbody at σT_eff⁴ = F(r), with the flux of `disk.temperature_profile`: the
+//! Page–Thorne flux (Page & Thorne 1974; [`crate::page_thorne`]; the Shakura–Sunyaev
+//! shape where the spacetime has no circular orbits to build it from), the
+//! Shakura–Sunyaev shape F ∝ r⁻³(1 − √(r_in/r)), or a uniform temperature.
 
 use super::{disk_direction, inner_radius, Accumulated, Emitters};
 use crate::page_thorne::DiskFlux;
 use crate::shift::Brightness;
 use crate::thin_disk::shakura_sunyaev_flux;
-use scene::Scene;
+use scene::{Scene, TemperatureProfile};
 use spacetime::Spacetime;
 use std::f64::consts::PI;
 
-/// The geometrically thin, optically thick Novikov–Thorne disk in the plane z = 0.
+/// The flux F(r) that one face of the thin disk radiates, by `disk.temperature_profile`.
+#[derive(Clone, Debug)]
+enum ThinFlux {
+    /// Page–Thorne from the spacetime's circular orbits (Novikov–Thorne), in Page–Thorne
+    /// units (Ṁ = M = 1).
+    PageThorne(DiskFlux),
+    /// The Newtonian shape F ∝ r⁻³(1 − √(r_in/r)), asked for or where no Page–Thorne
+    /// flux exists; no physical scale.
+    ShakuraSunyaev,
+    /// One temperature, `disk.temperature`, from r_in to r_out: F = F_max.
+    Uniform,
+}
+
+/// The geometrically thin, optically thick disk in the plane z = 0.
 #[derive(Clone, Debug)]
 pub struct ThinEmitter {
     pub r_in: f64,
     pub r_out: f64,
-    /// The Page–Thorne flux (`None`: the Shakura–Sunyaev shape).
-    pub(super) disk: Option<DiskFlux>,
+    flux: ThinFlux,
     pub(super) temperature: f64,
     pub(super) brightness: f64,
     /// Brightness relative to the blackbody at the peak temperature (`temperature`).
@@ -25,27 +38,33 @@ pub struct ThinEmitter {
 }
 
 impl ThinEmitter {
-    /// The scene's thin disk, and a note when the spacetime has no Novikov–Thorne flux
-    /// (saying what is drawn instead).
+    /// The scene's thin disk, and a note when the Novikov–Thorne profile was asked for
+    /// but the spacetime has no Page–Thorne flux (saying what is drawn instead).
     pub(super) fn new(scene: &Scene, spacetime: &Spacetime) -> (ThinEmitter, Option<String>) {
         let d = &scene.disk;
         let r_in = inner_radius(scene, spacetime);
-        let (disk, note) = match DiskFlux::new(spacetime, disk_direction(scene), r_in, d.outer) {
-            Ok(flux) => (Some(flux), None),
-            Err(why) => (
-                None,
-                Some(format!(
-                    "disk.model = \"thin\": no Novikov–Thorne flux in this \
-                     spacetime ({why}); using the Shakura–Sunyaev shape \
-                     F ∝ r⁻³(1 − √(r_in/r)) from r_in = {r_in:.4} instead (the \
-                     bolometric channel is then F/F_max)"
-                )),
-            ),
+        let (flux, note) = match d.temperature_profile {
+            TemperatureProfile::Uniform => (ThinFlux::Uniform, None),
+            TemperatureProfile::ShakuraSunyaev => (ThinFlux::ShakuraSunyaev, None),
+            TemperatureProfile::NovikovThorne => {
+                match DiskFlux::new(spacetime, disk_direction(scene), r_in, d.outer) {
+                    Ok(flux) => (ThinFlux::PageThorne(flux), None),
+                    Err(why) => (
+                        ThinFlux::ShakuraSunyaev,
+                        Some(format!(
+                            "disk.model = \"thin\": no Novikov–Thorne flux in this \
+                             spacetime ({why}); using the Shakura–Sunyaev shape \
+                             F ∝ r⁻³(1 − √(r_in/r)) from r_in = {r_in:.4} instead (the \
+                             bolometric channel is then F/F_max)"
+                        )),
+                    ),
+                }
+            }
         };
         let thin = ThinEmitter {
             r_in,
             r_out: d.outer,
-            disk,
+            flux,
             temperature: d.temperature,
             brightness: d.brightness,
             law: Brightness::new(scene.effects.shift_law, d.temperature),
@@ -54,26 +73,42 @@ impl ThinEmitter {
     }
 
     /// Flux F(r) in units of its maximum (Page–Thorne from the spacetime's circular
-    /// orbits; the Shakura–Sunyaev shape F ∝ r⁻³(1 − √(r_in/r)) where there is none),
-    /// and the emitted temperature.
+    /// orbits; the Shakura–Sunyaev shape F ∝ r⁻³(1 − √(r_in/r)); 1 for the uniform
+    /// disk, 0 inside r_in), and the emitted temperature T = T_peak (F/F_max)^¼.
     pub(super) fn flux_and_temperature(&self, r: f64) -> (f64, f64) {
-        let f = match &self.disk {
-            Some(d) => d.flux(r) / d.max_flux(),
-            None => shakura_sunyaev_flux(r, self.r_in),
+        let f = match &self.flux {
+            ThinFlux::PageThorne(d) => d.flux(r) / d.max_flux(),
+            ThinFlux::ShakuraSunyaev => shakura_sunyaev_flux(r, self.r_in),
+            ThinFlux::Uniform => {
+                if r >= self.r_in {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
         };
         (f, self.temperature * f.max(0.0).powf(0.25))
     }
 
-    /// Bolometric flux F(r) in Page–Thorne units (Ṁ = M = 1), for the float channel.
+    /// Whether the flux is Page–Thorne's, with its physical scale (Page–Thorne units).
+    pub fn page_thorne(&self) -> bool {
+        matches!(self.flux, ThinFlux::PageThorne(_))
+    }
+
+    /// Bolometric flux F(r) in Page–Thorne units (Ṁ = M = 1), for the float channel; 0
+    /// for the profiles without a physical scale.
     pub fn physical_flux(&self, r: f64) -> f64 {
-        self.disk.as_ref().map_or(0.0, |d| d.flux(r))
+        match &self.flux {
+            ThinFlux::PageThorne(d) => d.flux(r),
+            _ => 0.0,
+        }
     }
 
     /// What the bolometric channel records at r, where the normalised flux is `f`: the
     /// intensity F/π of a Lambertian face in Page–Thorne units, or F/F_max for the
-    /// Shakura–Sunyaev shape (which has no physical scale).
+    /// Shakura–Sunyaev shape and the uniform disk (which have no physical scale).
     fn bolometric(&self, r: f64, f: f64) -> f64 {
-        if self.disk.is_some() {
+        if self.page_thorne() {
             self.physical_flux(r) / PI
         } else {
             f
@@ -129,7 +164,16 @@ mod tests {
     use scene::{DiskModel, InnerEdge, ShiftLaw, SpacetimeKind};
 
     fn emitters(kind: SpacetimeKind, inner: InnerEdge) -> Emitters {
+        emitters_with(kind, inner, TemperatureProfile::NovikovThorne)
+    }
+
+    fn emitters_with(
+        kind: SpacetimeKind,
+        inner: InnerEdge,
+        profile: TemperatureProfile,
+    ) -> Emitters {
         let mut scene = Scene::default();
+        scene.disk.temperature_profile = profile;
         scene.spacetime.kind = kind;
         scene.disk.model = DiskModel::Thin;
         scene.disk.inner = inner;
@@ -208,5 +252,98 @@ mod tests {
             (luminance / bright - 1.0).abs() < 1e-3,
             "{luminance} vs {bright}"
         );
+    }
+
+    /// `disk.temperature_profile` is the thin disk's too: uniform is T_peak at every
+    /// radius from r_in (F = F_max, no physical scale), Shakura–Sunyaev the Newtonian
+    /// shape even where Page–Thorne exists, and neither leaves a note.
+    #[test]
+    fn the_thin_disk_follows_its_temperature_profile() {
+        let isco = || InnerEdge::Named("isco".into());
+        let e = emitters_with(
+            SpacetimeKind::Schwarzschild,
+            isco(),
+            TemperatureProfile::Uniform,
+        );
+        assert!(e.notes.is_empty(), "{:?}", e.notes);
+        let thin = e.thin.as_ref().unwrap();
+        assert!(!thin.page_thorne());
+        for r in [6.0, 6.5, 9.0, 12.0, 39.9] {
+            assert_eq!(thin.flux_and_temperature(r), (1.0, 8000.0), "r = {r}");
+        }
+        assert_eq!(thin.flux_and_temperature(5.99).0, 0.0);
+        assert_eq!(thin.physical_flux(9.0), 0.0);
+        assert_eq!(thin.flux_table(4), vec![[1.0, 1.0]; 5]);
+
+        let e = emitters_with(
+            SpacetimeKind::Schwarzschild,
+            isco(),
+            TemperatureProfile::ShakuraSunyaev,
+        );
+        assert!(e.notes.is_empty(), "{:?}", e.notes);
+        let thin = e.thin.as_ref().unwrap();
+        assert!(!thin.page_thorne());
+        // Peak at 49 r_in/36; at 2 r_in the closed form of the fallback test above.
+        assert!((thin.flux_and_temperature(6.0 * 49.0 / 36.0).0 - 1.0).abs() < 1e-14);
+        let expected = (1.0 - 0.5f64.sqrt()) / 8.0 * 7.0 * (49.0f64 / 36.0).powi(3);
+        let (f, t) = thin.flux_and_temperature(12.0);
+        assert!((f - expected).abs() < 1e-14, "{f} vs {expected}");
+        assert!((t - 8000.0 * expected.powf(0.25)).abs() < 1e-10);
+        // Page–Thorne at 12 M is not that: the profile was honoured, not the default.
+        let nt = schwarzschild_from_the_isco();
+        let (f_nt, _) = nt.thin.as_ref().unwrap().flux_and_temperature(12.0);
+        assert!((f_nt - f).abs() > 0.05, "{f_nt} vs {f}");
+    }
+
+    /// A uniform disk seen with two shifts: under the spectral law each point is the
+    /// blackbody at gT, so the brightness ratio is Y(g₁T)/Y(g₂T) of the colour table,
+    /// whatever the radius.
+    #[test]
+    fn a_uniform_thin_disk_is_the_blackbody_at_g_t_everywhere() {
+        let mut scene = Scene::default();
+        scene.spacetime.kind = SpacetimeKind::Schwarzschild;
+        scene.disk.model = DiskModel::Thin;
+        scene.disk.temperature = 6500.0;
+        scene.disk.temperature_profile = TemperatureProfile::Uniform;
+        let st = scene.build_spacetime().unwrap();
+        let e = Emitters::new(&scene, &st).unwrap();
+        let thin = e.thin.as_ref().unwrap();
+        let luminance = |g: f64, r: f64| {
+            let mut acc = Accumulated {
+                transmittance: 1.0,
+                ..Default::default()
+            };
+            thin.shade(&e, g, r, &mut acc);
+            0.2126 * acc.rgb[0] + 0.7152 * acc.rgb[1] + 0.0722 * acc.rgb[2]
+        };
+        let y = |t: f64| e.table.ln_luminance_interp(t).exp();
+        let expected = y(1.3 * 6500.0) / y(0.7 * 6500.0);
+        for r in [7.0, 12.0, 20.0] {
+            let ratio = luminance(1.3, r) / luminance(0.7, r);
+            assert!(
+                (ratio / expected - 1.0).abs() < 2e-3,
+                "r = {r}: {ratio} vs {expected}"
+            );
+        }
+    }
+
+    /// A disk from the ISCO that ends inside it would be empty: refused, naming the key
+    /// and the ISCO (a retrograde disk around a = 0.9 starts at 8.7174 M).
+    #[test]
+    fn a_disk_ending_inside_its_isco_is_refused() {
+        for model in [DiskModel::Thin, DiskModel::Volume] {
+            let mut scene = Scene::default();
+            scene.disk.model = model;
+            scene.disk.prograde = false;
+            scene.disk.outer = 7.0;
+            let st = scene.build_spacetime().unwrap();
+            let why = Emitters::new(&scene, &st).err().expect("refused");
+            assert!(
+                why.starts_with("disk.outer = 7") && why.contains("8.7174"),
+                "{why}"
+            );
+            scene.disk.outer = 9.0;
+            assert!(Emitters::new(&scene, &st).is_ok());
+        }
     }
 }
