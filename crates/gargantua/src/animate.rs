@@ -24,8 +24,8 @@
 use crate::render_cmd::Backend;
 use crate::Failure;
 use clap::Args;
-use render::movie::{frame_path, frames_dir_pattern, manifest_path, parse_pattern};
-use render::output::{write_atomically, write_frame, Format, ImageMetadata};
+use media::movie::{frame_path, frames_dir_pattern, manifest_path, parse_pattern};
+use media::output::{write_atomically, write_frame, Format, ImageMetadata};
 use render::reshade::{check_shading_only, CacheError, ShadingCache};
 use render::Renderer;
 use scene::Scene;
@@ -280,7 +280,7 @@ fn existing_frame_ok(path: &Path, width: usize, height: usize) -> Result<bool, F
     if !path.is_file() {
         return Ok(false);
     }
-    let size = render::movie::frame_size(path);
+    let size = media::movie::frame_size(path);
     match size {
         Ok((w, h)) if (w, h) == (width, height) => Ok(true),
         Ok((w, h)) => Err(Failure::input(format!(
@@ -298,7 +298,7 @@ fn existing_frame_ok(path: &Path, width: usize, height: usize) -> Result<bool, F
 /// another scene does not silently keep stale frames.
 fn check_manifest(pattern: &str, scene: &Scene) -> Result<(), Failure> {
     let first = frame_path(pattern, 0);
-    let dir = render::output::directory_of(&first).to_path_buf();
+    let dir = media::output::directory_of(&first).to_path_buf();
     std::fs::create_dir_all(&dir).map_err(|e| {
         Failure::runtime(format!(
             "cannot create the directory {}: {e}",
@@ -349,11 +349,11 @@ pub fn run(args: &AnimateArgs) -> Result<(), Failure> {
         Output::Sequence(p, _) => p.clone(),
         _ => frames_dir_pattern(&args.output),
     };
-    if matches!(kind, Output::Video(_)) && n == 1 && !render::movie::ffmpeg_available() {
+    if matches!(kind, Output::Video(_)) && n == 1 && !media::movie::ffmpeg_available() {
         return Err(no_ffmpeg(&pattern));
     }
     if let Output::Video(_) | Output::Gif | Output::Apng = kind {
-        render::output::check_output_directory(&args.output).map_err(Failure::input)?;
+        media::output::check_output_directory(&args.output).map_err(Failure::input)?;
     }
     check_manifest(&pattern, &scene)?;
     let (width, height) = (scene.image.width as usize, scene.image.height as usize);
@@ -363,7 +363,7 @@ pub fn run(args: &AnimateArgs) -> Result<(), Failure> {
             .build_spacetime()
             .map_err(|e| Failure::input(e.to_string()))?;
         let emitters =
-            render::emitters::Emitters::new(first, &spacetime).map_err(Failure::input)?;
+            emission::emitters::Emitters::new(first, &spacetime).map_err(Failure::input)?;
         crate::render_cmd::say_notes(&emitters.notes);
     }
 
@@ -651,7 +651,7 @@ fn gpu_frame(
         .ok_or_else(|| failed(gpu::GpuError::Device("nothing read back".into())))?;
     frame.rgb = post.rgb;
     let meta = ImageMetadata::new(scene_k, format!("gpu: {device}"));
-    render::output::write_processed(
+    media::output::write_processed(
         &frame,
         Some(&post.display),
         scene_k.post.tone_map,
@@ -741,7 +741,7 @@ fn assemble_command(args: &AnimateArgs, kind: &Output, from: &str) -> Result<(),
         )));
     }
     if let Output::Video(_) = kind {
-        if !render::movie::ffmpeg_available() {
+        if !media::movie::ffmpeg_available() {
             return Err(no_ffmpeg(&pattern));
         }
     }
@@ -775,12 +775,12 @@ fn assemble(
     let t = Instant::now();
     let fail = |e: String| Failure::runtime(format!("cannot write {}: {e}", output.display()));
     let path = |k| frame_path(pattern, k);
-    let frames = render::movie::Frames { count, path: &path };
+    let frames = media::movie::Frames { count, path: &path };
     match kind {
-        Output::Gif => render::movie::write_gif(&frames, fps, output).map_err(fail)?,
-        Output::Apng => render::movie::write_apng(&frames, fps, animation, output).map_err(fail)?,
+        Output::Gif => media::movie::write_gif(&frames, fps, output).map_err(fail)?,
+        Output::Apng => media::movie::write_apng(&frames, fps, animation, output).map_err(fail)?,
         Output::Video(container) => {
-            render::movie::write_video(pattern, container, fps, output).map_err(fail)?
+            media::movie::write_video(pattern, container, fps, output).map_err(fail)?
         }
         Output::Sequence(..) => {}
     }

@@ -1,12 +1,12 @@
 //! `gargantua geodesics`: the classic figure of light rays in the equatorial plane,
-//! drawn by [`render::figure::geodesics`]. This module checks the options and the
+//! drawn by [`figure::geodesics`]. This module checks the options and the
 //! output file name and writes the file in one piece.
 
 // `!(x > 0.0)` is used on purpose: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use render::figure::geodesics::Figure;
-pub use render::figure::geodesics::{GeodesicsOptions, GeodesicsSummary};
+use figure::geodesics::Figure;
+pub use figure::geodesics::{GeodesicsOptions, GeodesicsSummary};
 use spacetime::Spacetime;
 use std::path::Path;
 
@@ -20,9 +20,9 @@ pub fn draw(
 ) -> Result<GeodesicsSummary, String> {
     validate(options)?;
     let format = output_format(output)?;
-    render::output::check_output_directory(output)?;
+    media::output::check_output_directory(output)?;
     let figure = Figure::trace(spacetime, title, options)?;
-    render::output::write_atomically(output, |tmp| match format {
+    media::output::write_atomically(output, |tmp| match format {
         Format::Png => figure.png().and_then(|c| c.write(tmp)),
         Format::Svg => figure.svg().and_then(|c| c.write(tmp)),
     })?;

@@ -14,7 +14,7 @@
 
 pub mod trace;
 
-use render::output::Format;
+use media::output::Format;
 use render::Renderer;
 use scene::presets::{DEFAULT_PRESET, PRESETS};
 use scene::{Scene, SceneError};
@@ -60,7 +60,7 @@ pub fn scene_source(arg: Option<&str>) -> Result<(String, String), Failure> {
     let name = arg.unwrap_or(DEFAULT_PRESET);
     let path = Path::new(name);
     if path.is_file() {
-        let text = render::output::read_scene_text(path).map_err(Failure::input)?;
+        let text = media::output::read_scene_text(path).map_err(Failure::input)?;
         return Ok((text, path.display().to_string()));
     }
     if Format::from_path(path).is_ok() {

@@ -161,7 +161,7 @@ impl SceneArgs {
     fn load(&self) -> Result<Scene, SceneError> {
         let (text, origin) = match &self.scene {
             Some(path) => (
-                render::output::read_scene_text(path).map_err(|e| SceneError::new("", e))?,
+                media::output::read_scene_text(path).map_err(|e| SceneError::new("", e))?,
                 path.display().to_string(),
             ),
             None => (String::new(), "(defaults)".to_string()),

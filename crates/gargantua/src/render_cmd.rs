@@ -1,7 +1,7 @@
 //! `gargantua render`, `gargantua scene`, `gargantua presets`.
 
 use crate::Failure;
-use render::output::{write_frame, Format, ImageMetadata};
+use media::output::{write_frame, Format, ImageMetadata};
 use render::Renderer;
 use scene::Scene;
 use std::io::IsTerminal;
@@ -46,7 +46,7 @@ pub struct RenderRequest<'a> {
 
 pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
     Format::from_path(req.output).map_err(Failure::input)?;
-    render::output::check_output_directory(req.output).map_err(Failure::input)?;
+    media::output::check_output_directory(req.output).map_err(Failure::input)?;
     let renderer = Renderer::new(scene).map_err(Failure::input)?;
     if Format::from_path(req.output) == Ok(Format::Fits) && renderer.physical_scale().is_none() {
         return Err(Failure::input(format!(
@@ -100,7 +100,7 @@ pub fn render(scene: &Scene, req: &RenderRequest) -> Result<(), Failure> {
         render::tiles::fnv1a(scene.resolved().to_toml().as_bytes(), 0xcbf2_9ce4_8422_2325);
     // The film keeps only the channels the output needs (a PNG: 12 bytes per pixel).
     let format = Format::from_path(req.output).map_err(Failure::input)?;
-    let channels = render::output::channels_for(format, &scene.post);
+    let channels = media::output::channels_for(format, &scene.post);
     let outcome = render::tiles::render_tiled_with(
         &renderer,
         scene_hash,
@@ -207,7 +207,7 @@ fn render_on_gpu(
     let seconds = start.elapsed().as_secs_f64();
     frame.rgb = post.rgb;
     let meta = ImageMetadata::new(scene, format!("gpu: {device}"));
-    render::output::write_processed(
+    media::output::write_processed(
         &frame,
         Some(&post.display),
         scene.post.tone_map,
@@ -257,7 +257,7 @@ fn report(
         }
         let text =
             serde_json::to_string_pretty(&json).map_err(|e| Failure::runtime(e.to_string()))?;
-        render::output::write_atomically(path, |tmp| {
+        media::output::write_atomically(path, |tmp| {
             std::fs::write(tmp, &text).map_err(|e| e.to_string())
         })
         .map_err(Failure::runtime)?;

@@ -13,7 +13,7 @@ use spacetime::{Direction, Fate, RayState, Spacetime, StepObserver};
 struct TraceObserver<'a> {
     spacetime: &'a Spacetime,
     path: PathRecorder,
-    disk: Option<(f64, f64, render::gas::GasMotion)>,
+    disk: Option<(f64, f64, emission::gas::GasMotion)>,
     camera_energy: f64,
     crossings: Vec<Value>,
     /// Smallest |r| inside a step (a turning point between its ends), when smaller than
@@ -71,7 +71,7 @@ impl TraceObserver<'_> {
     }
 
     /// Where the step crosses the mid-plane z = 0 on the home sheet, if it does: the
-    /// crossing on the step's interpolant ([`render::emitters::midplane_crossing`]),
+    /// crossing on the step's interpolant ([`emission::emitters::midplane_crossing`]),
     /// then Newton's method on z of exact sub-steps from the step's start, so the point
     /// is the ray's own however long the step. Position, backward momentum, radius.
     fn plane_crossing(
@@ -80,7 +80,7 @@ impl TraceObserver<'_> {
         to: &RayState,
         dlambda: f64,
     ) -> Option<([f64; 4], [f64; 4], f64)> {
-        let hermite = render::emitters::midplane_crossing(self.spacetime, from, to, dlambda)?;
+        let hermite = emission::emitters::midplane_crossing(self.spacetime, from, to, dlambda)?;
         let (z0, z1) = (from.pos[3], to.pos[3]);
         let mut s = z0 / (z0 - z1);
         for _ in 0..20 {
@@ -120,7 +120,7 @@ impl StepObserver for TraceObserver<'_> {
         if let Some((r_in, r_out, motion)) = &self.disk {
             if let Some((pos, k, r)) = self.plane_crossing(from, to, dlambda) {
                 if r >= *r_in && r <= *r_out {
-                    let g = render::emitters::gas_redshift(
+                    let g = emission::emitters::gas_redshift(
                         self.spacetime,
                         motion,
                         &pos,
@@ -227,9 +227,9 @@ pub fn report(scene: &Scene, alpha: f64, beta: f64, with_path: bool) -> Result<V
     };
     let disk = scene.disk.enabled.then(|| {
         (
-            render::emitters::inner_radius(scene, &spacetime),
+            emission::emitters::inner_radius(scene, &spacetime),
             scene.disk.outer,
-            render::gas::GasMotion::new(&spacetime, direction),
+            emission::gas::GasMotion::new(&spacetime, direction),
         )
     });
     // A ray certain to fall in ends as soon as nothing recorded lies further in: the

@@ -85,7 +85,7 @@ fn main() {
         let r = Renderer::new(&full).expect("renderer");
         let t0 = Instant::now();
         let mut f = r.render(&|_| {});
-        render::output::post_process(&mut f, &full.post);
+        render::post::post_process(&mut f, &full.post);
         let s = t0.elapsed().as_secs_f64();
         println!(
             "| CPU back end, same frame ({} threads) | {:.1} | {:.3} fps |",

@@ -105,7 +105,7 @@ shared_constants! {
     /// volume disk.
     FLAG_CLOSED_FORM: u32 = 1 << 9;
 
-    /// `Params::sky_kind`: `render::sky::SkyData`'s variants.
+    /// `Params::sky_kind`: `emission::sky::SkyData`'s variants.
     SKY_BLACK: u32 = 0;
     SKY_UNIFORM: u32 = 1;
     SKY_STARS: u32 = 2;
@@ -148,21 +148,21 @@ shared_constants! {
     REFINEMENT_SALT: u32 = render::renderer::REFINEMENT_SALT;
 
     /// Entries of the Perlin permutation less one: lattice indices are taken `& 255`.
-    PERMUTATION_MASK: u32 = render::noise::REFERENCE_PERMUTATION.len() as u32 - 1;
+    PERMUTATION_MASK: u32 = emission::noise::REFERENCE_PERMUTATION.len() as u32 - 1;
 
     /// Transmittance below which a ray stops gathering emission (the emitters' rule).
-    MIN_TRANSMITTANCE: f32 = render::emitters::MIN_TRANSMITTANCE as f32;
+    MIN_TRANSMITTANCE: f32 = emission::emitters::MIN_TRANSMITTANCE as f32;
 
     /// The closed-form volume's chord straightness (a fraction of H) and the radius it
     /// samples within, over r_max (`kerr_rays.wgsl`, `cf_volume`).
-    CHORD_SAG: f32 = render::emitters::CHORD_SAG as f32;
-    CLOSED_FORM_GAS_MARGIN: f32 = render::emitters::CLOSED_FORM_GAS_MARGIN as f32;
+    CHORD_SAG: f32 = emission::emitters::CHORD_SAG as f32;
+    CLOSED_FORM_GAS_MARGIN: f32 = emission::emitters::CLOSED_FORM_GAS_MARGIN as f32;
 
     /// Temperature (K) of the grey body the image and uniform skies shift like.
-    GREY_SKY_KELVIN: f32 = render::sky::GREY_SKY_KELVIN as f32;
+    GREY_SKY_KELVIN: f32 = emission::sky::GREY_SKY_KELVIN as f32;
 
-    /// The offset between the noise's octaves (`render::noise::OCTAVE_OFFSET`).
-    OCTAVE_OFFSET: [f32; 3] = render::noise::OCTAVE_OFFSET;
+    /// The offset between the noise's octaves (`emission::noise::OCTAVE_OFFSET`).
+    OCTAVE_OFFSET: [f32; 3] = emission::noise::OCTAVE_OFFSET;
 }
 
 const _: () = assert!(
@@ -188,10 +188,10 @@ pub fn shared() -> Vec<(String, Value)> {
 /// (`kerr_rays.wgsl`, `cf_radial_piece`: the azimuth's and t̄'s).
 pub const CLOSED_FORM_GL_ORDER: usize = 16;
 
-/// The Gauss–Legendre rule of the closed form (`render::quadrature`, rounded to f32) as
+/// The Gauss–Legendre rule of the closed form (`emission::quadrature`, rounded to f32) as
 /// WGSL `const` arrays `CF_GL_NODES`, `CF_GL_WEIGHTS` and their length `CF_GL_ORDER`.
 pub fn quadrature_declarations() -> String {
-    let rule = render::quadrature::GaussLegendre::new(CLOSED_FORM_GL_ORDER);
+    let rule = emission::quadrature::GaussLegendre::new(CLOSED_FORM_GL_ORDER);
     let list = |v: &[f64]| {
         v.iter()
             .map(|x| f32_literal(*x as f32))
@@ -300,7 +300,7 @@ mod tests {
     #[test]
     fn the_quadrature_table_is_the_hosts_rule() {
         let module = crate::shaders::validated(&quadrature_declarations());
-        let rule = render::quadrature::GaussLegendre::new(CLOSED_FORM_GL_ORDER);
+        let rule = emission::quadrature::GaussLegendre::new(CLOSED_FORM_GL_ORDER);
         for (name, want) in [
             ("CF_GL_NODES", &rule.nodes),
             ("CF_GL_WEIGHTS", &rule.weights),

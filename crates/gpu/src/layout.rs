@@ -219,7 +219,7 @@ shared_struct! {
         /// The volume's polar band |cos θ| ≤ vol_band, beyond which no sample holds gas
         /// (`VolumeDisk::polar_band`; the closed form jumps over the rest).
         vol_band: f32,
-        /// The volume disk (`render::emitters::volume`): radii, shape, opacity,
+        /// The volume disk (`emission::emitters::volume`): radii, shape, opacity,
         /// brightness, temperature and the largest noise factor exp(1.2 c W).
         vol_r_in, vol_r_max, vol_thickness, vol_flare: f32,
         vol_kappa, vol_brightness, vol_temperature, vol_max_turbulence: f32,
@@ -227,9 +227,9 @@ shared_struct! {
         noise_scale_r, noise_scale_z, noise_contrast, noise_lacunarity, noise_gain: f32,
         /// The two cross-faded copies of the pattern: weight and rotation time each.
         copy1_weight, copy1_time, copy2_weight, copy2_time: f32,
-        /// The thin disk (`render::emitters::thin`): radii, temperature, brightness.
+        /// The thin disk (`emission::emitters::thin`): radii, temperature, brightness.
         thin_r_in, thin_r_out, thin_temperature, thin_brightness: f32,
-        /// The hydrogen orbital (`render::emitters::orbital`): normalisations, Bohr
+        /// The hydrogen orbital (`emission::emitters::orbital`): normalisations, Bohr
         /// radius, extent, 1/max density, brightness, opacity, then n, l, m and
         /// whether the real form is drawn.
         orb_radial_norm, orb_angular_norm2, orb_bohr, orb_radius, orb_inv_max: f32,
@@ -238,10 +238,10 @@ shared_struct! {
         orb_m: i32,
         orb_real: u32,
         /// ln Y(T_REF) and ln Y(thin_temperature): the brightness references of the
-        /// spectral shift law (`render::shift::Brightness`).
+        /// spectral shift law (`emission::shift::Brightness`).
         vol_ln_y_ref, thin_ln_y_ref: f32,
         orb_color: [f32; 4],
-        /// Unit-luminance blackbody colour at 6500 K (`render::sky::grey_tint`'s base),
+        /// Unit-luminance blackbody colour at 6500 K (`emission::sky::grey_tint`'s base),
         /// and ln Y(6500 K) in w.
         grey_base: [f32; 4],
         /// Light-travel time (FLAG_LIGHT_TRAVEL): cross-fade rate k, frac(k t_camera) and
@@ -255,7 +255,7 @@ shared_struct! {
         sky_kind, sky_cells, sky_seed, sky_width, sky_height, sky_offset: [u32; 4],
         /// Per sky: brightness, and the stars' probability per cell and angular width σ.
         sky_brightness, sky_probability, sky_sigma: [f32; 4],
-        /// The disk's gas inside the ISCO (`render::gas::Plunge`): r_isco, E, L, and 1
+        /// The disk's gas inside the ISCO (`emission::gas::Plunge`): r_isco, E, L, and 1
         /// when it plunges (0: no ISCO).
         plunge: [f32; 4],
         /// The Perlin permutation, four entries per word.

@@ -1,5 +1,5 @@
 //! Runs parts of the shaders on the device at given points, so tests can hold them
-//! against the CPU: the disk's noise (`render::noise::Perlin`) and the closed-form Kerr
+//! against the CPU: the disk's noise (`emission::noise::Perlin`) and the closed-form Kerr
 //! rays (`spacetime::kerr_rays`).
 
 use crate::context::{Gpu, GpuError};

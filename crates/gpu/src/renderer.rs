@@ -722,11 +722,11 @@ impl GpuRenderer {
         };
         let knee = b.knee as f32;
         let grey_scale = match (post.channel, bolometric) {
-            (Channel::Bolometric, Some(bol)) => render::output::bolometric_grey_scale(bol),
+            (Channel::Bolometric, Some(bol)) => render::post::bolometric_grey_scale(bol),
             (Channel::Bolometric, None) => {
                 let aux = self.read_texels(&self.film_aux)?;
                 let bol: Vec<f32> = aux.iter().map(|c| c[0]).collect();
-                render::output::bolometric_grey_scale(&bol[..self.width * self.height])
+                render::post::bolometric_grey_scale(&bol[..self.width * self.height])
             }
             _ => 0.0,
         };

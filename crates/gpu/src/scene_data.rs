@@ -5,9 +5,9 @@
 use crate::constants::*;
 use crate::layout::Params;
 use crate::GpuError;
-use render::emitters::{VolumeDiskData, T_REF};
-use render::gas::GasMotion;
-use render::sky::SkyData;
+use emission::emitters::{VolumeDiskData, T_REF};
+use emission::gas::GasMotion;
+use emission::sky::SkyData;
 use render::Renderer;
 use spacetime::Spacetime;
 
@@ -320,8 +320,8 @@ pub fn build(renderer: &Renderer, software: bool) -> Result<SceneData, GpuError>
     if closed_form(renderer) && (em.volume.is_none() || volume_fits(renderer, software)) {
         flags |= FLAG_CLOSED_FORM;
     }
-    let grey = table.lookup(render::sky::GREY_SKY_KELVIN);
-    let grey_ln_y = table.ln_luminance_interp(render::sky::GREY_SKY_KELVIN);
+    let grey = table.lookup(emission::sky::GREY_SKY_KELVIN);
+    let grey_ln_y = table.ln_luminance_interp(emission::sky::GREY_SKY_KELVIN);
     p.grey_base = [grey[0], grey[1], grey[2], grey_ln_y as f32];
     p.vol_ln_y_ref = table.ln_luminance_interp(T_REF) as f32;
     let mut tables: Vec<[f32; 4]> = Vec::new();

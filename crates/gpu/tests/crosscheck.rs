@@ -96,8 +96,8 @@ fn shadow_edges(img: &[[f32; 3]]) -> Option<[i64; 4]> {
 
 fn save(dir: &str, name: &str, frame: &Frame, scene: &scene::Scene, backend: &str) {
     let path = std::path::Path::new(dir).join(format!("{name}.png"));
-    let meta = render::output::ImageMetadata::new(scene, backend);
-    render::output::write_frame(frame.clone(), &scene.post, &meta, &path).expect("png");
+    let meta = media::output::ImageMetadata::new(scene, backend);
+    media::output::write_frame(frame.clone(), &scene.post, &meta, &path).expect("png");
 }
 
 /// Presets whose detail is at the pixel scale at 96 × 54, with the samples per pixel
@@ -541,9 +541,9 @@ fn post_processing_matches_the_cpu() {
             .unwrap()
             .unwrap();
         let mut expected = film.clone();
-        render::output::post_process(&mut expected, &s.post);
+        render::post::post_process(&mut expected, &s.post);
         let lin = compare(&expected.rgb, &out.rgb);
-        let curve = render::output::tone_curve(s.post.tone_map);
+        let curve = render::post::tone_curve(s.post.tone_map);
         let display: Vec<[f32; 3]> = expected
             .rgb
             .iter()
@@ -762,8 +762,8 @@ fn adaptive_sampling_matches_the_cpu() {
 /// channel, before sRGB encoding) of a film.
 fn display(film: &Frame, post: &scene::PostSection) -> Vec<[f32; 3]> {
     let mut f = film.clone();
-    render::output::post_process(&mut f, post);
-    let curve = render::output::tone_curve(post.tone_map);
+    render::post::post_process(&mut f, post);
+    let curve = render::post::tone_curve(post.tone_map);
     f.rgb
         .iter()
         .map(|c| {

@@ -1,15 +1,15 @@
-//! The shader's Perlin noise against the CPU's (render::noise), at the coordinates the
+//! The shader's Perlin noise against the CPU's (emission::noise), at the coordinates the
 //! disk uses: the f32 reference must agree to rounding, the f64 one to ~10⁻⁵.
 
 mod common;
-use render::noise::Perlin;
+use emission::noise::Perlin;
 
 #[test]
 fn shader_noise_matches_the_cpu() {
     let Some(gpu) = common::gpu() else { return };
     let perlin = Perlin::new(7);
     let mut state = 12345u32;
-    let mut next = || render::noise::pcg32_next(&mut state) as f32 / u32::MAX as f32;
+    let mut next = || emission::noise::pcg32_next(&mut state) as f32 / u32::MAX as f32;
     for (period, octaves, range) in [(48, 6, 48.0f32), (160, 8, 160.0), (7, 3, 7.0)] {
         let points: Vec<[f32; 4]> = (0..4096)
             .map(|_| {

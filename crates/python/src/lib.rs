@@ -15,7 +15,7 @@
 //! - `gargantua.trace(scene, alpha, beta, path=False)`: the report of `gargantua trace`.
 //!
 //! Everything goes through the command line's own code (the `gargantua` library: scene
-//! loading, back-end choice, trace reports, render statistics; `render::output`: post-
+//! loading, back-end choice, trace reports, render statistics; `media::output`: post-
 //! processing and files), so Python and the command line give the same pixels and the
 //! same messages. Renders run on a thread of their own without the GIL; the calling
 //! thread waits, checks for signals every few milliseconds and on Ctrl-C raises the
@@ -23,6 +23,7 @@
 //! `KeyboardInterrupt`.
 
 use gargantua::{Backend, Failure};
+use media::output::{Format, ImageMetadata};
 use numpy::ndarray::{Array2, Array3};
 use numpy::IntoPyArray;
 use pyo3::exceptions::{
@@ -32,7 +33,6 @@ use pyo3::exceptions::{
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use pyo3::IntoPyObjectExt;
-use render::output::{Format, ImageMetadata};
 use render::{Frame, Renderer};
 use scene::Scene;
 use std::ffi::CString;
@@ -251,7 +251,7 @@ fn render_picture(scene: &Scene, asked: Backend, stop: &AtomicBool) -> Result<Pi
             let Some(mut frame) = renderer.render_until(stop, &|_| {}) else {
                 return Err(interrupted(0, renderer.height()));
             };
-            render::output::post_process(&mut frame, &scene.post);
+            render::post::post_process(&mut frame, &scene.post);
             (frame, None, "cpu", None)
         }
         Some((r, device)) => {
@@ -301,8 +301,8 @@ fn render_picture(scene: &Scene, asked: Backend, stop: &AtomicBool) -> Result<Pi
 fn srgb8(p: &Picture) -> Vec<u8> {
     match &p.display {
         // Already tone-mapped: ToneMap::None only clamps, as write_processed does.
-        Some(d) => render::output::to_srgb8(d, scene::ToneMapKind::None),
-        None => render::output::to_srgb8(&p.frame.rgb, p.scene.post.tone_map),
+        Some(d) => render::post::to_srgb8(d, scene::ToneMapKind::None),
+        None => render::post::to_srgb8(&p.frame.rgb, p.scene.post.tone_map),
     }
 }
 
@@ -586,7 +586,7 @@ impl PyScene {
         backend: Option<&str>,
     ) -> PyResult<()> {
         Format::from_path(&path).map_err(PyValueError::new_err)?;
-        render::output::check_output_directory(&path).map_err(PyFileNotFoundError::new_err)?;
+        media::output::check_output_directory(&path).map_err(PyFileNotFoundError::new_err)?;
         let last = self.last.as_ref().map(|p| {
             (
                 p.asked,
@@ -621,7 +621,7 @@ impl PyScene {
         let p = self.last.as_ref().expect("rendered");
         let meta = ImageMetadata::new(&p.scene, p.label.clone());
         py.detach(|| {
-            render::output::write_processed(
+            media::output::write_processed(
                 &p.frame,
                 p.display.as_deref(),
                 p.scene.post.tone_map,

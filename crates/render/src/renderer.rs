@@ -7,8 +7,8 @@
 
 use crate::adaptive::{fate_bit, Refinement};
 use crate::camera::Camera;
-use crate::emitters::{Emitters, PixelObserver};
-use crate::sky::Sky;
+use emission::emitters::{Emitters, PixelObserver};
+use emission::sky::Sky;
 use scene::Scene;
 use spacetime::kerr_rays::{trace_many_with, Method};
 use spacetime::{Fate, FateKind, Spacetime, TraceOptions};
@@ -42,7 +42,7 @@ pub struct Frame {
 #[derive(Clone, Debug)]
 pub struct IntensityPlane {
     pub values: Vec<f32>,
-    pub scale: crate::formula::PhysicalScale,
+    pub scale: emission::formula::PhysicalScale,
 }
 
 impl IntensityPlane {
@@ -84,7 +84,7 @@ impl Frame {
     }
 
     /// This film with an I_ν plane of the scale's picture (all zero), when given.
-    pub fn with_intensity(mut self, scale: Option<crate::formula::PhysicalScale>) -> Frame {
+    pub fn with_intensity(mut self, scale: Option<emission::formula::PhysicalScale>) -> Frame {
         let n = self.width * self.height;
         self.intensity = scale.map(|scale| IntensityPlane {
             values: vec![0.0; n],
@@ -352,7 +352,7 @@ impl Renderer {
     }
 
     /// The physical scale of the picture (an emitter in cgs units: `[formula]`).
-    pub fn physical_scale(&self) -> Option<crate::formula::PhysicalScale> {
+    pub fn physical_scale(&self) -> Option<emission::formula::PhysicalScale> {
         self.emitters.formula.as_ref().map(|f| f.scale())
     }
 
@@ -679,7 +679,7 @@ pub(crate) fn add_sample(
     rgb: &mut [f64; 3],
     extra: &mut [f64; 5],
     c: &[f64; 3],
-    acc: &crate::emitters::Accumulated,
+    acc: &emission::emitters::Accumulated,
 ) {
     for k in 0..3 {
         rgb[k] += c[k];
@@ -733,4 +733,142 @@ pub(crate) fn finish_row(
         chans.push(ch.map(|v| if v.is_finite() { v } else { 0.0 }));
     }
     (out, chans)
+}
+
+/// The closed-form volume's chords against the ray itself (the renderer launches the
+/// rays and hands them its pixel observers, so the test lives with it).
+#[cfg(test)]
+mod closed_form_chords {
+    use emission::emitters::PixelObserver;
+    use spacetime::linalg::Vec4;
+    use spacetime::{RayState, StepObserver};
+
+    /// Records the chords a closed-form ray hands its pixel observer.
+    struct Chords<'a> {
+        inner: PixelObserver<'a>,
+        chords: Vec<(RayState, RayState, f64)>,
+    }
+
+    impl StepObserver for Chords<'_> {
+        fn max_step(&mut self, state: &RayState, velocity: &Vec4) -> f64 {
+            self.inner.max_step(state, velocity)
+        }
+        fn closed_form(&mut self) -> f64 {
+            self.inner.closed_form()
+        }
+        fn closed_form_band(&self) -> Option<f64> {
+            self.inner.closed_form_band()
+        }
+        fn axisymmetric(&self) -> bool {
+            self.inner.axisymmetric()
+        }
+        fn needs_time(&self) -> bool {
+            self.inner.needs_time()
+        }
+        fn accept(&mut self, from: &RayState, to: &RayState, dlambda: f64) -> bool {
+            self.chords.push((*from, *to, dlambda));
+            self.inner.accept(from, to, dlambda)
+        }
+    }
+
+    /// The ray's own path from a state, every `step` of affine parameter up to `length`.
+    struct Path {
+        step: f64,
+        length: f64,
+        travelled: f64,
+        points: Vec<Vec4>,
+    }
+
+    impl StepObserver for Path {
+        fn max_step(&mut self, _: &RayState, _: &Vec4) -> f64 {
+            self.step
+        }
+        fn accept(&mut self, _: &RayState, to: &RayState, dlambda: f64) -> bool {
+            self.travelled += dlambda;
+            if self.travelled <= self.length * (1.0 + 1e-9) {
+                self.points.push(to.pos);
+            }
+            self.travelled < self.length
+        }
+    }
+
+    /// In closed form the volume's chords between states are not the integrator's 2H but
+    /// as long as keeps the straight chord within 1 % of H of the curved ray (κ ≤ 3M/r²,
+    /// `PixelObserver::max_step`). Checked on the default scene's rays: every chord with
+    /// both ends in the gas (r_in ≤ r ≤ r_max, |z| ≤ 6H) against the ray integrated from
+    /// its start at tolerance 10⁻¹² — the largest distance of the path from the chord's
+    /// line is at most 1.2 % of H at the chord's middle, and chords reach beyond 3H.
+    #[test]
+    fn closed_form_chords_stay_within_a_hundredth_of_the_scale_height() {
+        use crate::Renderer;
+        use spacetime::kerr_rays::{trace_with, Method};
+        let text = scene::presets::find("interstellar").unwrap();
+        let o = ["image.width=64".to_string(), "image.height=36".to_string()];
+        let scene = scene::Scene::from_toml_with_overrides(text, "t", &o).unwrap();
+        let renderer = Renderer::new(&scene).unwrap();
+        let disk = renderer.emitters.volume.as_ref().unwrap();
+        let tight = spacetime::TraceOptions {
+            tolerance: 1e-12,
+            ..Default::default()
+        };
+        let (mut checked, mut worst, mut longest) = (0, 0.0f64, 0.0f64);
+        let mut stats = crate::Stats::default();
+        for y in (0..36).step_by(3) {
+            let launch = renderer.launch_row(y, 1, &mut stats);
+            for start in launch.starts.iter().step_by(2) {
+                let mut obs = Chords {
+                    inner: renderer.pixel_observer(start),
+                    chords: Vec::new(),
+                };
+                let (_, closed) = trace_with(
+                    Method::Analytic,
+                    &renderer.spacetime,
+                    *start,
+                    renderer.options(),
+                    &mut obs,
+                );
+                assert!(closed);
+                for (from, to, dl) in obs.chords {
+                    let r = |x: &RayState| renderer.spacetime.radius(&x.pos, 1.0);
+                    let (ra, rb) = (r(&from), r(&to));
+                    let in_gas = |x: &RayState, r: f64| {
+                        r >= disk.r_in
+                            && r <= disk.r_max()
+                            && x.pos[3].abs() <= 6.0 * disk.height(r)
+                    };
+                    if !(in_gas(&from, ra) && in_gas(&to, rb)) {
+                        continue;
+                    }
+                    let mut path = Path {
+                        step: dl / 24.0,
+                        length: dl,
+                        travelled: 0.0,
+                        points: Vec::new(),
+                    };
+                    spacetime::trace(&renderer.spacetime, from, &tight, &mut path);
+                    let a = [from.pos[1], from.pos[2], from.pos[3]];
+                    let d = [to.pos[1] - a[0], to.pos[2] - a[1], to.pos[3] - a[2]];
+                    let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                    let u = d.map(|c| c / len);
+                    let mut far: f64 = 0.0;
+                    for q in &path.points {
+                        let v = [q[1] - a[0], q[2] - a[1], q[3] - a[2]];
+                        let along = v[0] * u[0] + v[1] * u[1] + v[2] * u[2];
+                        let off = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] - along * along)
+                            .max(0.0)
+                            .sqrt();
+                        far = far.max(off);
+                    }
+                    let h = disk.height(0.5 * (ra + rb));
+                    worst = worst.max(far / h);
+                    longest = longest.max(len / h);
+                    checked += 1;
+                }
+            }
+        }
+        println!("{checked} chords, farthest {worst:.4} H from the path, longest {longest:.2} H");
+        assert!(checked > 500, "{checked} chords in the gas");
+        assert!(worst <= 0.012, "a chord strays {worst} H from the ray");
+        assert!(longest > 3.0, "chords no longer than {longest} H");
+    }
 }

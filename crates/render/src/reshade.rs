@@ -29,10 +29,10 @@
 //! the smallest opacity of any frame); once τ_min > ln 10⁴ + 1 every frame has stopped
 //! and the ray is cut there. Beyond that the cache is capped by a byte budget.
 
-use crate::emitters::{Accumulated, Emitters, NoisePoint, PixelObserver, MIN_TRANSMITTANCE};
-use crate::noise_lanes::LANES;
 use crate::renderer::{add_sample, finish_row, merge, Channels, Frame, Renderer, RowLaunch, Stats};
-use crate::sky::Sky;
+use emission::emitters::{Accumulated, Emitters, NoisePoint, PixelObserver, MIN_TRANSMITTANCE};
+use emission::noise_lanes::LANES;
+use emission::sky::Sky;
 use scene::{Scene, SceneError};
 use spacetime::{Fate, RayState, StepObserver};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};

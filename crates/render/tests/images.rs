@@ -107,7 +107,7 @@ fn beaming_ratio_and_redshift_match_the_keplerian_formula() {
     }
     // Same radius on both sides → same F(r); the ratio is the beaming alone. Correct the
     // small difference in the radii actually hit with the Page–Thorne flux.
-    let disk = render::thin_disk::ThinDisk::new(0.0, None).unwrap();
+    let disk = emission::thin_disk::ThinDisk::new(0.0, None).unwrap();
     let ratio = (frame.bolometric[il] as f64 / disk.flux(frame.radius[il] as f64))
         / (frame.bolometric[ir] as f64 / disk.flux(frame.radius[ir] as f64));
     let gl = g_analytic(frame.radius[il] as f64, 0.0, lambda_of(il));
@@ -389,7 +389,7 @@ fn doppler_brightness_of_a_thin_disk_is_that_of_the_blackbody_at_gt() {
         );
         Renderer::new(&s).unwrap().render(&|_| {})
     };
-    let thin = render::thin_disk::ThinDisk::new(a, None).unwrap();
+    let thin = emission::thin_disk::ThinDisk::new(a, None).unwrap();
     let temperature = |r: f64| t_peak * (thin.flux(r) / thin.max_flux()).powf(0.25);
     let y_of = |c: [f32; 3]| {
         let m = color::srgb::LINEAR_SRGB_TO_XYZ[1];
@@ -471,7 +471,7 @@ fn thin_disk_in_reissner_nordstrom_radiates_its_own_page_thorne_flux() {
         .spacetime
         .isco(spacetime::Direction::Prograde)
         .unwrap();
-    let table = render::page_thorne::PageThorneTable::new(
+    let table = emission::page_thorne::PageThorneTable::new(
         |r| renderer.spacetime.equatorial(r),
         spacetime::Direction::Prograde,
         isco,

@@ -2,7 +2,7 @@
 //! disks and `gargantua trace`'s `disk_crossings` both use it. A ray lying in the plane
 //! (z ≡ 0 up to rounding) never crosses it; a real crossing counts once.
 
-use render::emitters::{midplane_crossing, MIDPLANE_ROUNDING};
+use emission::emitters::{midplane_crossing, MIDPLANE_ROUNDING};
 use render::Renderer;
 use scene::Scene;
 use spacetime::{RayState, Spacetime};

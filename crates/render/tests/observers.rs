@@ -7,7 +7,7 @@
 //! sees a sky source at angle θ from its velocity (measured at rest) at θ′ with
 //! cos θ′ = (cos θ + β)/(1 + β cos θ), shifted by D = 1/(γ(1 − β cos θ′)).
 
-use render::sky::Sky;
+use emission::sky::Sky;
 use render::Renderer;
 use scene::{Scene, ShiftLaw};
 use spacetime::linalg::{self, Vec4};

@@ -890,8 +890,8 @@ impl ViewerApp {
             return Err("an image is being saved already; wait or cancel it".into());
         }
         let path = PathBuf::from(path.trim());
-        let format = render::output::Format::from_path(&path)?;
-        if format == render::output::Format::Fits
+        let format = media::output::Format::from_path(&path)?;
+        if format == media::output::Format::Fits
             && !self.scene.formula.as_ref().is_some_and(|f| f.enabled)
         {
             return Err(format!(

@@ -73,7 +73,7 @@ pub struct DisplayFrame {
     pub seconds: f64,
     pub stats: Stats,
     /// What the renderer could not do as the scene asks and does instead
-    /// (`render::emitters::Emitters::notes`), for the status bar.
+    /// (`emission::emitters::Emitters::notes`), for the status bar.
     pub notes: Vec<String>,
 }
 
@@ -139,7 +139,7 @@ pub struct PreviewSettings {
     /// Integrator tolerance of the preview (pictures use `image.tolerance`, 10⁻⁶ by
     /// default); the preview uses the looser of the two.
     pub tolerance: f64,
-    /// Coarseness of the gas sampling (see `render::emitters::Emitters::coarseness`).
+    /// Coarseness of the gas sampling (see `emission::emitters::Emitters::coarseness`).
     pub coarseness: f64,
     /// Noise octaves at most: the finest octaves are below a preview pixel anyway.
     pub max_octaves: u32,
@@ -289,9 +289,9 @@ pub fn render_cancellable(
 
 /// Post-processes a film (exposure, bloom) and tone-maps it to 8-bit sRGB.
 pub fn to_display(mut frame: Frame, scene: &Scene) -> (Vec<u8>, Stats) {
-    render::output::post_process(&mut frame, &scene.post);
+    render::post::post_process(&mut frame, &scene.post);
     (
-        render::output::to_srgb8(&frame.rgb, scene.post.tone_map),
+        render::post::to_srgb8(&frame.rgb, scene.post.tone_map),
         frame.stats,
     )
 }

@@ -1,8 +1,8 @@
 //! Hints for the status bar about pictures that look wrong but are not: the renderer's
-//! own notes (`render::emitters::Emitters::notes`, carried by each frame) say what it
+//! own notes (`emission::emitters::Emitters::notes`, carried by each frame) say what it
 //! could not do; these say why a scene it renders as asked may surprise.
 
-use render::page_thorne::DiskFlux;
+use emission::page_thorne::DiskFlux;
 use scene::{Scene, SpacetimeKind, TemperatureProfile};
 use spacetime::Direction;
 
@@ -26,7 +26,7 @@ pub fn novikov_thorne_extent(scene: &Scene) -> Option<(f64, f64)> {
     } else {
         Direction::Retrograde
     };
-    let r_in = render::emitters::inner_radius(scene, &st);
+    let r_in = emission::emitters::inner_radius(scene, &st);
     let flux = DiskFlux::new(&st, direction, r_in, d.outer).ok()?;
     // The profile on 2000 radii evenly in ln r.
     let n = 2000;

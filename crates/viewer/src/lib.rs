@@ -122,7 +122,7 @@ pub fn load_scene_source(arg: &str) -> Result<(Scene, String), String> {
     let (text, origin) = if path.is_file() {
         // A scene file, or the scene a PNG/EXR written by Gargantua carries.
         (
-            render::output::read_scene_text(path)?,
+            media::output::read_scene_text(path)?,
             path.display().to_string(),
         )
     } else if let Some(text) = scene::presets::find(arg) {
@@ -157,7 +157,7 @@ pub fn save_scene(scene: &Scene, origin: &str, path: &Path) -> Result<(), String
         ));
     }
     let text = scene_file_text(scene, origin);
-    render::output::write_atomically(path, |tmp| {
+    media::output::write_atomically(path, |tmp| {
         std::fs::write(tmp, &text).map_err(|e| format!("cannot write {}: {e}", path.display()))
     })
 }
@@ -177,8 +177,8 @@ pub fn render_to_file(
     let frame = backend::render_cancellable(&renderer, keep_going, rows_done)
         .ok_or_else(|| format!("saving {} was cancelled; nothing written", path.display()))?;
     let (w, h, spp) = (frame.width, frame.height, frame.stats.spp);
-    let meta = render::output::ImageMetadata::new(scene, "cpu");
-    render::output::write_frame(frame, &scene.post, &meta, path)?;
+    let meta = media::output::ImageMetadata::new(scene, "cpu");
+    media::output::write_frame(frame, &scene.post, &meta, path)?;
     Ok(format!(
         "saved {} ({w} × {h}, {spp} spp) in {:.1} s",
         path.display(),

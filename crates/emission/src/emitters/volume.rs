@@ -22,15 +22,15 @@ pub struct VolumeDisk {
     pub(super) flare: f64,
     density_power: f64,
     /// Absorption coefficient per unit density: the mid-plane optical depth at r_in is `opacity`.
-    pub(crate) kappa: f64,
-    pub(crate) brightness: f64,
-    pub(crate) temperature: f64,
+    pub kappa: f64,
+    pub brightness: f64,
+    pub temperature: f64,
     profile: Profile,
-    pub(crate) noise: Option<NoiseField>,
-    pub(crate) crossfade: Crossfade,
+    pub noise: Option<NoiseField>,
+    pub crossfade: Crossfade,
     /// Frame time, cross-fade rate and rotation switch (to rebuild the cross-fade at
     /// the retarded time of each sample when `light_travel_time` is on).
-    pub(crate) time: f64,
+    pub time: f64,
     pub(super) crossfade_rate: f64,
     pub(super) crossfade_blend: CrossfadeBlend,
     pub(super) rotate: bool,
@@ -46,7 +46,7 @@ pub struct VolumeDisk {
 /// z/H(r)), the azimuth φ, the angular velocity Ω of the gas there, and the coordinate
 /// time since the camera event (for light-travel time).
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct NoisePoint {
+pub struct NoisePoint {
     pub ln_r: f64,
     pub z_over_h: f64,
     pub phi: f64,
@@ -63,10 +63,10 @@ const RADIAL_CELLS: usize = 4096;
 /// The turbulence's Perlin field and its parameters; the parameters are the GPU's
 /// [`NoiseData`] itself (read through `Deref`), so that both back ends hold one copy.
 #[derive(Clone, Debug)]
-pub(crate) struct NoiseField {
+pub struct NoiseField {
     /// The Perlin field, evaluated eight points at a time in f32 (`noise_lanes`; bit for
     /// bit the f32 reference, which the GPU's shader computes too).
-    pub(crate) lanes: LaneNoise,
+    pub lanes: LaneNoise,
     params: NoiseData,
 }
 
@@ -166,7 +166,7 @@ impl Profile {
 /// One sample of the gas along a ray, before the time-dependent turbulence: everything
 /// here is fixed by the ray's path (and so can be cached for re-shading, `reshade`).
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct VolumeSample {
+pub struct VolumeSample {
     /// Radius, azimuth φ (Boyer–Lindquist-like, see `sample_volume`), height z.
     pub r: f64,
     pub phi: f64,
@@ -228,7 +228,7 @@ impl VolumeDisk {
     }
 
     /// Scale height H(r) = thickness · r · (r/r_in)^flare.
-    pub(crate) fn height(&self, r: f64) -> f64 {
+    pub fn height(&self, r: f64) -> f64 {
         if self.flare == 0.0 {
             self.thickness * r
         } else {
@@ -243,7 +243,7 @@ impl VolumeDisk {
     /// ray moves through the rest of the sphere it samples without states
     /// (`StepObserver::closed_form_band`). Plus 2 % for the table's linear interpolation
     /// between its radii.
-    pub(crate) fn polar_band(&self) -> f64 {
+    pub fn polar_band(&self) -> f64 {
         self.band
     }
 
@@ -263,7 +263,7 @@ impl VolumeDisk {
     }
 
     /// Radial extent including the soft outer edge.
-    pub(super) fn r_max(&self) -> f64 {
+    pub fn r_max(&self) -> f64 {
         self.r_out + 3.0 * self.outer_falloff
     }
 
@@ -328,7 +328,7 @@ impl VolumeDisk {
 
     /// The cross-fade at which a sample `dt` before the camera's time is seen: the
     /// frame's own, or with `light_travel_time` the one at the retarded time t + dt.
-    pub(crate) fn crossfade_at(&self, dt: f64) -> Crossfade {
+    pub fn crossfade_at(&self, dt: f64) -> Crossfade {
         if self.light_travel_time {
             Crossfade::new(
                 self.time + dt,
@@ -345,14 +345,7 @@ impl VolumeDisk {
     /// between the two copies, each rotated back by Ω(r)·t to where the gas was at t = 0:
     /// the f64 reference of [`Self::turbulence_lanes`], which the renderer uses.
     #[cfg(test)]
-    pub(crate) fn turbulence(
-        &self,
-        r: f64,
-        phi: f64,
-        z: f64,
-        omega: f64,
-        crossfade: &Crossfade,
-    ) -> f64 {
+    pub fn turbulence(&self, r: f64, phi: f64, z: f64, omega: f64, crossfade: &Crossfade) -> f64 {
         let Some(nf) = &self.noise else { return 1.0 };
         let h = self.height(r);
         let u_r = r.ln() * nf.scale_r;
@@ -382,7 +375,7 @@ impl VolumeDisk {
     /// in f32 lanes (`noise_lanes`; the f32 and f64 noise agree to ~10⁻⁶ of its range).
     /// Each point's cross-fade is the disk's, or with light-travel time the one at its
     /// retarded time. Lanes beyond `points.len()` are 1.
-    pub(crate) fn turbulence_lanes(&self, points: &[NoisePoint]) -> [f64; LANES] {
+    pub fn turbulence_lanes(&self, points: &[NoisePoint]) -> [f64; LANES] {
         let mut out = [1.0f64; LANES];
         let Some(nf) = &self.noise else {
             return out;
@@ -443,7 +436,7 @@ impl VolumeDisk {
 
     /// The largest noise factor exp(1.2 c W), W the cross-fade's largest weight sum (for
     /// skipping empty space cheaply; its inverse bounds the factor from below).
-    pub(crate) fn max_turbulence(&self) -> f64 {
+    pub fn max_turbulence(&self) -> f64 {
         let w = Crossfade::max_weight_sum(self.rotate, self.crossfade_blend);
         self.noise
             .as_ref()

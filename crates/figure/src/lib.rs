@@ -6,6 +6,10 @@
 //! [`svg::SvgCanvas`] writes the same primitives as SVG elements, so both files show the
 //! same elements. [`geodesics`] is the `gargantua geodesics` figure, with the fan of
 //! rays it draws traced in [`fan`].
+//!
+//! The crate's job is figures of rays, not pictures of the sky: it depends on
+//! `spacetime` (the rays, their fates and the spacetime's orbits) and the drawing
+//! crates only, and nothing of the renderer.
 
 pub mod fan;
 pub mod geodesics;
@@ -89,7 +93,7 @@ pub(crate) fn font_ready() -> Result<(), String> {
         plotters::style::register_font(
             "sans-serif",
             plotters::style::FontStyle::Normal,
-            include_bytes!("../../assets/DejaVuSans.ttf"),
+            include_bytes!("../assets/DejaVuSans.ttf"),
         )
         .map_err(|_| "the embedded DejaVu Sans font could not be loaded".to_string())
     })

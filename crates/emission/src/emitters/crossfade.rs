@@ -16,9 +16,9 @@ use scene::CrossfadeBlend;
 /// of the contrast at rate 2k) with copy 2 on t − floor(kt − ½)/k (in [½/k, 3/(2k))), is
 /// kept bit for bit for comparison.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Crossfade {
+pub struct Crossfade {
     /// Weight and pattern time of each copy.
-    pub(crate) copies: [(f64, f64); 2],
+    pub copies: [(f64, f64); 2],
 }
 
 impl Crossfade {

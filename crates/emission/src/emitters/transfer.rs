@@ -27,7 +27,7 @@ pub struct Accumulated {
 impl Accumulated {
     /// Adds one emitting and absorbing sample: (1 − e^{−Δτ}) of its source function,
     /// through the transmittance of what is in front.
-    pub(crate) fn add(&mut self, rgb: [f64; 3], bright: f64, dtau: f64, g: f64, r: f64) {
+    pub fn add(&mut self, rgb: [f64; 3], bright: f64, dtau: f64, g: f64, r: f64) {
         let w = self.absorb(dtau);
         for (a, c) in self.rgb.iter_mut().zip(rgb) {
             *a += w * c;
@@ -57,7 +57,7 @@ impl Accumulated {
     /// with Δτ = ∞), adding `colour` × `bright` and `gain` × `bolometric` through it; the
     /// redshift and radius channels record the surface's g and r once, and the ray's
     /// first hit is remembered in `thin_hit`.
-    pub(crate) fn add_opaque(
+    pub fn add_opaque(
         &mut self,
         colour: [f32; 3],
         bright: f64,
@@ -83,7 +83,7 @@ impl Accumulated {
     /// same update with the source function S = emitted/Δτ, and the plain emission
     /// T · emitted for gas that does not absorb. g and r weight the redshift and radius
     /// channels by the light added.
-    pub(crate) fn add_emission(&mut self, emitted: f64, dtau: f64, g: f64, r: f64) {
+    pub fn add_emission(&mut self, emitted: f64, dtau: f64, g: f64, r: f64) {
         let before = self.transmittance;
         let w = self.absorb(dtau);
         let added = if dtau > 1e-8 {
@@ -105,7 +105,7 @@ impl Accumulated {
     /// arithmetic the hydrogen pictures were made with: written through `absorb` it
     /// rounds differently, and the EXRs of the hydrogen presets change in the last bit
     /// of ~150 of their values (measured; their PNGs stay identical).
-    pub(crate) fn add_emission_colour(&mut self, colour: [f32; 3], emitted: f64, dtau: f64) {
+    pub fn add_emission_colour(&mut self, colour: [f32; 3], emitted: f64, dtau: f64) {
         let tr = self.transmittance;
         let transmitted = if dtau > 1e-8 {
             (1.0 - (-dtau).exp()) / dtau

@@ -22,8 +22,8 @@
 //!   [`read_scene_text`] is the one function that turns a scene argument (a TOML file or
 //!   an image) into scene text.
 
-use crate::post::{apply_bloom, apply_exposure, BloomSettings};
-use crate::renderer::Frame;
+use render::post::{post_process, srgb8_into};
+use render::renderer::Frame;
 use scene::{Channel, PostSection, Scene, ToneMapKind};
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -85,127 +85,6 @@ impl Format {
                 "cannot tell the image format of {}: use a .png, .exr or .fits file name",
                 path.display()
             )),
-        }
-    }
-}
-
-/// Applies exposure and bloom in linear light, in place on the film's colour (for the
-/// bolometric channel, the colour is first replaced by that channel as grey), so a large
-/// render holds one float film and the bloom's own buffer, never a second copy.
-pub fn post_process(frame: &mut Frame, post: &PostSection) {
-    if post.channel == Channel::Intensity {
-        if let Some(plane) = &frame.intensity {
-            // I_ν over its peak in the EHT images' false colours (afmhot), decoded from
-            // the map's sRGB values to linear light so that the PNG shows the map.
-            let peak = plane.values.iter().copied().fold(0.0f32, f32::max);
-            let scale = if peak > 0.0 { peak } else { 1.0 };
-            for (c, v) in frame.rgb.iter_mut().zip(&plane.values) {
-                *c = afmhot_linear(*v / scale);
-            }
-        }
-    }
-    if post.channel == Channel::Bolometric {
-        // Grey from the bolometric channel, normalised so its 99.5th percentile is 1
-        // before exposure (the channel's absolute units depend on the emitter). The
-        // colour is overwritten anyway, so it holds the values while the bolometric
-        // plane itself becomes the scratch space of the percentile: no extra image.
-        for (c, b) in frame.rgb.iter_mut().zip(&frame.bolometric) {
-            c[0] = *b;
-        }
-        let scale = grey_scale_of(std::mem::take(&mut frame.bolometric));
-        frame.bolometric = frame.rgb.iter().map(|c| c[0]).collect();
-        for c in frame.rgb.iter_mut() {
-            *c = [c[0] / scale; 3];
-        }
-    }
-    apply_exposure(&mut frame.rgb, post.exposure as f32);
-    let b = &post.bloom;
-    if b.enabled && b.strength > 0.0 && b.passes > 0 {
-        let settings = BloomSettings {
-            threshold: b.threshold as f32,
-            knee: b.knee as f32,
-            radius: (b.radius * frame.height as f64).max(0.5) as f32,
-            passes: b.passes,
-            strength: b.strength as f32,
-        };
-        // The scene was validated against the same ranges, so this cannot fail; a
-        // failure would leave the image without bloom rather than abort the render.
-        let _ = apply_bloom(&mut frame.rgb, frame.width, frame.height, &settings);
-    }
-}
-
-/// matplotlib's `afmhot` colour map at x ∈ [0, 1] (black → red → orange → yellow →
-/// white: r = 2x, g = 2x − ½, b = 2x − 1, clipped), as linear sRGB.
-pub fn afmhot_linear(x: f32) -> [f32; 3] {
-    let x = x.clamp(0.0, 1.0) as f64;
-    let c = |v: f64| color::srgb::decode(v.clamp(0.0, 1.0)) as f32;
-    [c(2.0 * x), c(2.0 * x - 0.5), c(2.0 * x - 1.0)]
-}
-
-/// The divisor that turns the bolometric channel into grey for `post.channel =
-/// "bolometric"`: its 99.5th percentile over the pixels that received light, so that
-/// value is 1 before exposure (the channel's absolute units depend on the emitter).
-pub fn bolometric_grey_scale(bolometric: &[f32]) -> f32 {
-    grey_scale_of(bolometric.to_vec())
-}
-
-/// [`bolometric_grey_scale`] using `v` itself as the scratch space.
-fn grey_scale_of(mut v: Vec<f32>) -> f32 {
-    v.retain(|b| *b > 0.0);
-    let k = (v.len() as f64 * 0.995) as usize;
-    let scale = if k < v.len() {
-        *v.select_nth_unstable_by(k, f32::total_cmp).1
-    } else {
-        1.0
-    };
-    if scale > 0.0 {
-        scale
-    } else {
-        1.0
-    }
-}
-
-/// Tone maps and encodes to 8-bit sRGB with triangular-PDF dither (deterministic).
-pub fn to_srgb8(img: &[[f32; 3]], tone: ToneMapKind) -> Vec<u8> {
-    let mut out = Vec::with_capacity(img.len() * 3);
-    srgb8_into(img, 0, tone, &mut out);
-    out
-}
-
-/// The tone curve of `post.tone_map`.
-pub fn tone_curve(tone: ToneMapKind) -> color::ToneMap {
-    match tone {
-        ToneMapKind::Aces => color::ToneMap::Aces,
-        ToneMapKind::Reinhard => color::ToneMap::Reinhard,
-        ToneMapKind::None => color::ToneMap::None,
-    }
-}
-
-/// A linear colour (after exposure) as displayed, 0..1 per channel: the tone curve, then
-/// the sRGB transfer; what [`srgb8_into`] quantises to 8 bits with its dither.
-pub fn displayed(px: [f64; 3], curve: color::ToneMap) -> [f64; 3] {
-    curve
-        .apply(px, 1.0)
-        .map(|v| color::srgb::encode(v.clamp(0.0, 1.0)))
-}
-
-/// [`to_srgb8`] of pixels `first..first + img.len()` of an image, appended to `out`
-/// (the dither depends on the pixel's index, so a row encoded alone equals the same row
-/// of the whole image).
-pub fn srgb8_into(img: &[[f32; 3]], first: usize, tone: ToneMapKind, out: &mut Vec<u8>) {
-    let curve = tone_curve(tone);
-    for (i, px) in (first..).zip(img) {
-        let px = [px[0] as f64, px[1] as f64, px[2] as f64];
-        for (c, v) in displayed(px, curve).iter().enumerate() {
-            let e = v * 255.0;
-            let h = (i as u32)
-                .wrapping_mul(3)
-                .wrapping_add(c as u32)
-                .wrapping_mul(0x9e37_79b9);
-            let h = h ^ (h >> 15);
-            let (a, b) = ((h & 0xffff) as f64 / 65536.0, (h >> 16) as f64 / 65536.0);
-            let dither = a - b; // triangular on (−1, 1): removes banding in dark gradients
-            out.push((e + 0.5 + 0.5 * dither).floor().clamp(0.0, 255.0) as u8);
         }
     }
 }
@@ -386,8 +265,8 @@ pub fn read_scene_text(path: &Path) -> Result<String, String> {
 
 /// The film channels an output needs: an EXR holds them all; a PNG holds the colours, or
 /// the bolometric channel as grey.
-pub fn channels_for(format: Format, post: &PostSection) -> crate::renderer::Channels {
-    use crate::renderer::Channels;
+pub fn channels_for(format: Format, post: &PostSection) -> render::renderer::Channels {
+    use render::renderer::Channels;
     match (format, post.channel) {
         (Format::Exr | Format::Fits, _) => Channels::All,
         (Format::Png, Channel::Bolometric) => Channels::ColorAndBolometric,
@@ -556,6 +435,7 @@ pub fn write_processed(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use render::post::to_srgb8;
 
     #[test]
     fn streamed_png_holds_the_same_bytes_as_the_whole_image_encoding() {
@@ -595,7 +475,7 @@ mod tests {
 
     /// A film with structure in every channel, several EXR chunks tall.
     fn test_frame(w: usize, h: usize) -> Frame {
-        use crate::renderer::Channels;
+        use render::renderer::Channels;
         let mut f = Frame::empty(w, h, 1, Channels::All);
         for i in 0..w * h {
             let (x, y) = ((i % w) as f32, (i / w) as f32);
@@ -696,7 +576,7 @@ mod tests {
 
     #[test]
     fn a_png_film_keeps_only_what_the_picture_shows() {
-        use crate::renderer::Channels;
+        use render::renderer::Channels;
         let mut post = PostSection::default();
         assert_eq!(channels_for(Format::Png, &post), Channels::ColorOnly);
         assert_eq!(channels_for(Format::Exr, &post), Channels::All);
@@ -716,7 +596,7 @@ mod tests {
 
     #[test]
     fn bolometric_post_processing_keeps_the_channel_for_the_exr() {
-        use crate::renderer::Channels;
+        use render::renderer::Channels;
         let mut f = Frame::empty(10, 10, 1, Channels::All);
         for (i, b) in f.bolometric.iter_mut().enumerate() {
             *b = i as f32;

@@ -806,10 +806,9 @@ mod tests {
         let text = scene::presets::find("gold-1").unwrap();
         let s = Scene::from_toml_with_overrides(text, "test", &[]).unwrap();
         let st = s.build_spacetime().unwrap();
-        let cam = crate::camera::Camera::new(&st, &s, 128, 128).unwrap();
-        let p = FormulaPlasma::new(&s, &st, cam.pixel_angle())
-            .unwrap()
-            .unwrap();
+        // The camera's angular pixel at the centre (render's `Camera::pixel_angle`).
+        let pixel_angle = 2.0 * (s.camera.fov.to_radians() * 0.5).tan() / 128.0;
+        let p = FormulaPlasma::new(&s, &st, pixel_angle).unwrap().unwrap();
         let sc = p.scale();
         // GM/c² of 4.063e6 M☉ = 5.9995e11 cm; 7778 pc = 2.4000e22 cm.
         assert!(

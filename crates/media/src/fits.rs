@@ -4,11 +4,11 @@
 //! the pixel scale (µas, and as a celestial WCS in degrees with RA growing to the left),
 //! the source's mass and distance and the total flux in the header.
 
-use crate::formula::UAS_PER_RAD;
 use crate::output::ImageMetadata;
-use crate::renderer::Frame;
+use emission::formula::UAS_PER_RAD;
 use fitsio::images::{ImageDescription, ImageType};
 use fitsio::FitsFile;
+use render::renderer::Frame;
 use std::path::Path;
 
 /// BUNIT of the data (FITS units: erg per second, square centimetre, hertz, steradian).

@@ -43,7 +43,7 @@ pub use orbital::OrbitalEmitter;
 pub use thin::ThinEmitter;
 pub use transfer::Accumulated;
 pub use volume::VolumeDisk;
-pub(crate) use volume::{NoisePoint, VolumeSample};
+pub use volume::{NoisePoint, VolumeSample};
 
 use crate::formula::FormulaPlasma;
 use crate::gas::GasMotion;
@@ -97,7 +97,7 @@ pub fn inner_radius(scene: &Scene, spacetime: &Spacetime) -> f64 {
 }
 
 /// The sense of the disk's orbits (`disk.prograde`).
-pub(crate) fn disk_direction(scene: &Scene) -> Direction {
+pub fn disk_direction(scene: &Scene) -> Direction {
     if scene.disk.prograde {
         Direction::Prograde
     } else {
@@ -106,7 +106,7 @@ pub(crate) fn disk_direction(scene: &Scene) -> Direction {
 }
 
 /// `a + s (b − a)` componentwise.
-pub(crate) fn lerp4(a: &Vec4, b: &Vec4, s: f64) -> Vec4 {
+pub fn lerp4(a: &Vec4, b: &Vec4, s: f64) -> Vec4 {
     [
         a[0] + s * (b[0] - a[0]),
         a[1] + s * (b[1] - a[1]),
@@ -254,7 +254,7 @@ impl Emitters {
     /// Colour (linear sRGB, unit luminance × brightness scale) of thermal emission at
     /// temperature `t_emit` seen with redshift factor g, following the effect switches
     /// and the shift law, and its bolometric brightness (T_b/T_ref)⁴.
-    pub(crate) fn thermal(&self, t_emit: f64, g: f64) -> ([f64; 3], f64) {
+    pub fn thermal(&self, t_emit: f64, g: f64) -> ([f64; 3], f64) {
         let (t_color, t_bright) = self.effects.shifted_temperatures(t_emit, g);
         let c = self.table.lookup(t_color.max(1.0));
         self.scaled(c, t_bright)
@@ -264,7 +264,7 @@ impl Emitters {
     /// colour; start with NaN): the same values, one table lookup per run of equal
     /// colour temperatures (every sample of a disk without colour shift and with a
     /// uniform profile).
-    pub(crate) fn thermal_remembered(
+    pub fn thermal_remembered(
         &self,
         t_emit: f64,
         g: f64,
