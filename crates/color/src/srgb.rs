@@ -175,7 +175,7 @@ pub fn clip_to_gamut(rgb: [f64; 3]) -> [f64; 3] {
 
 /// Like [`clip_to_gamut`] but also enforces the upper bound 1 of a display: desaturate
 /// towards (Y, Y, Y) until every channel is in [0, 1]. Y ≥ 1 gives (1, 1, 1); Y ≤ 0 gives
-/// black. Used by [`crate::tonemap::ToneMap::Reinhard`], whose luminance curve keeps
+/// black. Used by the Reinhard tone curve (`tonemap`), whose luminance curve keeps
 /// Y < 1 but can push saturated channels above 1.
 pub fn clip_to_unit_cube(rgb: [f64; 3]) -> [f64; 3] {
     let y = luminance(rgb);

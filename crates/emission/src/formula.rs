@@ -37,7 +37,7 @@
 //! step spans. Samples where n/n₀ < 10⁻⁶, chords wholly outside that sphere or wholly
 //! inside the empty polar cones cost one test each.
 
-use crate::emitters::{Accumulated, MIN_TRANSMITTANCE};
+use crate::transfer::{Accumulated, MIN_TRANSMITTANCE};
 use scene::Scene;
 use spacetime::linalg::Vec4;
 use spacetime::{RayState, Spacetime};

@@ -7,7 +7,8 @@
 //! units ([`formula`]), the gas's motion and redshift ([`gas`], [`shift`]), the
 //! Novikov–Thorne and Page–Thorne fluxes ([`thin_disk`], [`page_thorne`]), hydrogen
 //! orbitals ([`hydrogen`]), skies ([`sky`]), Perlin noise ([`noise`], its f32 lanes
-//! [`noise_lanes`]) and Gauss–Legendre rules ([`quadrature`]).
+//! [`noise_lanes`]), Gauss–Legendre rules ([`quadrature`]) and the one
+//! emission/absorption update every emitter shares ([`transfer`]).
 //!
 //! A new emitter is a module here (and its WGSL twin in `gpu`). It may depend on
 //! `spacetime` (the rays and the metric), `color` (blackbody light) and `scene` (its
@@ -26,3 +27,4 @@ pub mod quadrature;
 pub mod shift;
 pub mod sky;
 pub mod thin_disk;
+pub mod transfer;

@@ -14,7 +14,6 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::fmt_num;
-use super::geodesics::GeodesicsSummary;
 use spacetime::{
     equatorial, linalg, trace, Direction, Fate, RayState, Spacetime, StepObserver, TraceOptions,
 };
@@ -355,6 +354,19 @@ pub(crate) fn trace_ray(
         fate: result.fate,
         points,
     })
+}
+
+/// How the rays of a drawn fan ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GeodesicsSummary {
+    /// Rays that fell into the horizon.
+    pub captured: usize,
+    /// Rays that left the picture for infinity (either sky of a wormhole).
+    pub escaped: usize,
+    /// Everything else (singularity, step limit, numerical error).
+    pub other: usize,
+    /// All rays.
+    pub rays: usize,
 }
 
 pub(crate) fn summarize(rays: &[TracedRay]) -> GeodesicsSummary {

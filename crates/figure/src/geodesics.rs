@@ -19,6 +19,7 @@
 // `!(x > 0.0)` is used on purpose: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub use super::fan::GeodesicsSummary;
 use super::fan::{self, FanGeometry, Features, PlotMap, TracedRay};
 use super::png::PngCanvas;
 use super::svg::SvgCanvas;
@@ -51,19 +52,6 @@ impl Default for GeodesicsOptions {
             height: 1200,
         }
     }
-}
-
-/// How the rays of a drawn fan ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct GeodesicsSummary {
-    /// Rays that fell into the horizon.
-    pub captured: usize,
-    /// Rays that left the picture for infinity (either sky of a wormhole).
-    pub escaped: usize,
-    /// Everything else (singularity, step limit, numerical error).
-    pub other: usize,
-    /// All rays.
-    pub rays: usize,
 }
 
 /// A traced fan, ready to be drawn.

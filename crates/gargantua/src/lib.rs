@@ -1,6 +1,8 @@
 //! The library half of the `gargantua` command line: what the command line and the
 //! Python module (`crates/python`) share, so that both read scenes, choose back ends and
 //! report traced rays with the same code and the same messages.
+//! It may depend on every crate of the workspace; none depends on it but the Python
+//! module.
 //!
 //! - [`scene_source`], [`load_scene`]: a scene argument (a scene file, an image that
 //!   Gargantua wrote, or a preset name) and `--set` overrides to a validated scene.

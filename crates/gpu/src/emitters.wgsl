@@ -3,7 +3,7 @@
 // disk, hydrogen orbital) and the step-size limits they impose.
 
 // ---------------------------------------------------------------------------------------
-// Emitters (crates/render/src/emitters.rs)
+// Emitters (crates/emission/src/emitters)
 
 struct Acc {
     rgb: vec3<f32>,
@@ -58,7 +58,7 @@ fn table_at_log(offset: u32, cells: u32, r0: f32, r1: f32, r: f32) -> vec4<f32> 
 
 // (E_gas, E_local, ok) for gas circling the z axis at Ω (emitters::photon_energies).
 // Inside the ISCO (P.plunge = r_isco, E, L, on) the gas plunges with the ISCO's E and L
-// (render::gas::GasMotion::velocity): u = A ξ_t + B ξ_φ + C ∇r, G (A, B) = (−E, L),
+// (emission::gas::GasMotion::velocity): u = A ξ_t + B ξ_φ + C ∇r, G (A, B) = (−E, L),
 // C = −√((−1 + AE − BL)/g^{rr}); with g^{μν} = η^{μν} − f l^μ l^ν (l^μ = (−1, l)),
 // g^{rr} = |∇r|² − f (l·∇r)² and k_μ g^{μν} ∂_ν r = k·∇r + f (l·∇r)(k_t − l·k).
 // Returns E_gas = k·u, or a negative number where the plunge leaves no timelike u.
@@ -304,7 +304,7 @@ fn max_step(x: vec3<f32>, p: vec3<f32>, v: vec3<f32>, sheet: f32) -> f32 {
     return cap;
 }
 
-// ---- hydrogen orbital (crates/render/src/hydrogen.rs) ----
+// ---- hydrogen orbital (crates/emission/src/hydrogen.rs) ----
 
 fn laguerre(k: u32, alpha: f32, x: f32) -> f32 {
     if (k == 0u) {

@@ -1,5 +1,9 @@
 //! # gpu — the renderer on wgpu compute shaders (WGSL, f32)
 //!
+//! Depends on `render` and `emission` (the CPU objects its upload is built from and the
+//! post-processing it mirrors), `spacetime`, `scene`, `color` and wgpu; not on `media`
+//! (files are the callers').
+//!
 //! Same scene in, same film out as the CPU back end (`render::Renderer`): every built-in
 //! spacetime (Kerr–Newman family with any M, a, Q including the r < 0 sheet, flat, the
 //! Ellis wormhole), every emitter (volumetric disk with noise and the cross-faded

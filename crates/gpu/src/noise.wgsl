@@ -1,5 +1,5 @@
 // Seeded Improved Perlin noise (Perlin 2002) and its periodic fractal sum: a line-by-line
-// port of render::noise (the f32 instance `Perlin::noise3_periodic_x_f32` /
+// port of emission::noise (the f32 instance `Perlin::noise3_periodic_x_f32` /
 // `fbm_periodic_x_f32` is the reference): same permutation (uploaded from the CPU,
 // packed four entries per word in P.perm), same gradient table, fade, lerp, octave
 // offsets and evaluation order.
@@ -11,7 +11,7 @@ var<private> GRADIENTS: array<vec3<f32>, 16> = array<vec3<f32>, 16>(
     vec3<f32>(1.0, 1.0, 0.0), vec3<f32>(0.0, -1.0, 1.0), vec3<f32>(-1.0, 1.0, 0.0), vec3<f32>(0.0, -1.0, -1.0),
 );
 
-// OCTAVE_OFFSET (render::noise::OCTAVE_OFFSET) and PERMUTATION_MASK come from
+// OCTAVE_OFFSET (emission::noise::OCTAVE_OFFSET) and PERMUTATION_MASK come from
 // crates/gpu/src/constants.rs.
 
 fn perm(i: u32) -> u32 {

@@ -1,4 +1,4 @@
-// Post-processing on the GPU, the same operations as render::output::post_process and
+// Post-processing on the GPU, the same operations as media::output::post_process and
 // render::post: (optionally grey from the bolometric channel) → exposure 2^stops →
 // soft-knee bright pass on the max channel → `passes` × separable Gaussian (the CPU's
 // normalised half kernel, clamp-to-edge) → image + strength × halo → tone map

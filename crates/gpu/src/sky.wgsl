@@ -38,7 +38,7 @@ fn blackbody_ln_y(t: f32) -> f32 {
     return a + f * (b - a);
 }
 
-// render::shift::Brightness::at: a blackbody at t against one at t_ref (ln Y(t_ref)
+// emission::shift::Brightness::at: a blackbody at t against one at t_ref (ln Y(t_ref)
 // from the host), Y(t)/Y(t_ref) or, with the bolometric law, (t/t_ref)⁴.
 fn brightness_at(t: f32, t_ref: f32, ln_y_ref: f32) -> f32 {
     if (!(t > 0.0)) {
@@ -51,7 +51,7 @@ fn brightness_at(t: f32, t_ref: f32, ln_y_ref: f32) -> f32 {
     return x * x * x * x;
 }
 
-// render::shift::brightness_change: Y(gt)/Y(t), or g⁴.
+// emission::shift::brightness_change: Y(gt)/Y(t), or g⁴.
 fn brightness_change(t: f32, g: f32) -> f32 {
     if (g == 1.0) {
         return 1.0;
@@ -64,7 +64,7 @@ fn brightness_change(t: f32, g: f32) -> f32 {
 }
 
 // ---------------------------------------------------------------------------------------
-// Skies (crates/render/src/sky.rs)
+// Skies (crates/emission/src/sky.rs)
 
 fn hash(x_in: u32) -> u32 {
     var x = x_in;
@@ -187,7 +187,7 @@ fn sky_image(d: vec3<f32>, k: u32) -> vec3<f32> {
     return P.sky_brightness[k] * (top * (1.0 - fy) + bottom * fy);
 }
 
-// render::sky::grey_tint: the colour change of a 6500 K grey body seen with shift g.
+// emission::sky::grey_tint: the colour change of a 6500 K grey body seen with shift g.
 fn grey_tint(g: f32) -> vec3<f32> {
     if (g == 1.0) {
         return vec3<f32>(1.0);

@@ -1,7 +1,7 @@
 // The renderer on the GPU: one invocation per pixel traces its samples' backward rays
 // through the spacetime with the Dormand–Prince 5(4) integrator of
 // crates/spacetime/src/integrate.rs (same tableau, error norm, step controller and
-// fates), accumulating the emitters of crates/render/src/emitters.rs along each accepted
+// fates), accumulating the emitters of crates/emission/src/emitters along each accepted
 // step, and writes the same linear film as render::Renderer::render_row.
 //
 // Everything is f32. The state is x^i and k_i (i = x, y, z); k_t is constant (every

@@ -543,7 +543,7 @@ fn post_processing_matches_the_cpu() {
         let mut expected = film.clone();
         render::post::post_process(&mut expected, &s.post);
         let lin = compare(&expected.rgb, &out.rgb);
-        let curve = render::post::tone_curve(s.post.tone_map);
+        let curve = render::display::tone_curve(s.post.tone_map);
         let display: Vec<[f32; 3]> = expected
             .rgb
             .iter()
@@ -763,7 +763,7 @@ fn adaptive_sampling_matches_the_cpu() {
 fn display(film: &Frame, post: &scene::PostSection) -> Vec<[f32; 3]> {
     let mut f = film.clone();
     render::post::post_process(&mut f, post);
-    let curve = render::post::tone_curve(post.tone_map);
+    let curve = render::display::tone_curve(post.tone_map);
     f.rgb
         .iter()
         .map(|c| {

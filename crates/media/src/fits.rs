@@ -4,7 +4,7 @@
 //! the pixel scale (µas, and as a celestial WCS in degrees with RA growing to the left),
 //! the source's mass and distance and the total flux in the header.
 
-use crate::output::ImageMetadata;
+use crate::metadata::ImageMetadata;
 use emission::formula::UAS_PER_RAD;
 use fitsio::images::{ImageDescription, ImageType};
 use fitsio::FitsFile;

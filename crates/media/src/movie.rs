@@ -3,8 +3,8 @@
 //! frames are the 8-bit PNGs [`crate::output::write_frame`] writes; the command line
 //! only chooses which of these to call.
 
-use crate::output::SOFTWARE;
-use crate::output::{add_png_metadata, read_metadata, write_atomically, Format, ImageMetadata};
+use crate::metadata::{ImageMetadata, SOFTWARE};
+use crate::output::{add_png_metadata, read_metadata, write_atomically, Format};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

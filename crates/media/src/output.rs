@@ -22,44 +22,17 @@
 //!   [`read_scene_text`] is the one function that turns a scene argument (a TOML file or
 //!   an image) into scene text.
 
-use render::post::{post_process, srgb8_into};
+use render::display::srgb8_into;
+use render::post::post_process;
 use render::renderer::Frame;
-use scene::{Channel, PostSection, Scene, ToneMapKind};
+use scene::{Channel, PostSection, ToneMapKind};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-/// The program that writes the files, as their `Software` entry (every crate of the
-/// workspace shares the version of the `gargantua` binary).
-pub const SOFTWARE: &str = concat!("gargantua ", env!("CARGO_PKG_VERSION"));
-/// PNG iTXt keyword and EXR attribute name of the resolved scene TOML.
-pub const SCENE_KEY: &str = "gargantua:scene";
-/// PNG iTXt keyword and EXR attribute name of the back end that rendered the image.
-pub const BACKEND_KEY: &str = "gargantua:backend";
+pub use crate::metadata::{ImageMetadata, BACKEND_KEY, SCENE_KEY, SOFTWARE};
+
 /// The PNG keyword registered for the program that made the file.
 const PNG_SOFTWARE_KEY: &str = "Software";
-
-/// What an image file says about itself.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct ImageMetadata {
-    /// The resolved scene as TOML (as `gargantua scene` prints it): the image's actual
-    /// size, spp, overrides and, for an animation frame, its time.
-    pub scene: String,
-    /// "gargantua VERSION" ([`SOFTWARE`]).
-    pub software: String,
-    /// What rendered it: `cpu`, `cpu, ray cache (tolerance T)`, `gpu: DEVICE`.
-    pub backend: String,
-}
-
-impl ImageMetadata {
-    /// The metadata of an image of `scene` rendered by `backend`.
-    pub fn new(scene: &Scene, backend: impl Into<String>) -> ImageMetadata {
-        ImageMetadata {
-            scene: scene.resolved().to_toml(),
-            software: SOFTWARE.to_string(),
-            backend: backend.into(),
-        }
-    }
-}
 
 /// Output formats by extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -435,7 +408,7 @@ pub fn write_processed(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use render::post::to_srgb8;
+    use render::display::to_srgb8;
 
     #[test]
     fn streamed_png_holds_the_same_bytes_as_the_whole_image_encoding() {

@@ -1,5 +1,8 @@
 //! # gargantua (Python) — the renderer as a Python module
 //!
+//! Depends on the command line's library half and the crates below it; nothing depends
+//! on it.
+//!
 //! `pip install .` at the repository root builds this crate with maturin into the module
 //! `gargantua` (see `pyproject.toml` and `docs/python.md`):
 //!
@@ -301,8 +304,8 @@ fn render_picture(scene: &Scene, asked: Backend, stop: &AtomicBool) -> Result<Pi
 fn srgb8(p: &Picture) -> Vec<u8> {
     match &p.display {
         // Already tone-mapped: ToneMap::None only clamps, as write_processed does.
-        Some(d) => render::post::to_srgb8(d, scene::ToneMapKind::None),
-        None => render::post::to_srgb8(&p.frame.rgb, p.scene.post.tone_map),
+        Some(d) => render::display::to_srgb8(d, scene::ToneMapKind::None),
+        None => render::display::to_srgb8(&p.frame.rgb, p.scene.post.tone_map),
     }
 }
 

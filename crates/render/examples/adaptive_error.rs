@@ -17,11 +17,11 @@ use std::time::Instant;
 fn displayed(scene: &Scene, mut frame: render::Frame) -> Vec<[f32; 3]> {
     render::post::post_process(&mut frame, &scene.post);
     // `post_process` applied the exposure; the display curve only remains.
-    let curve = render::post::tone_curve(scene.post.tone_map);
+    let curve = render::display::tone_curve(scene.post.tone_map);
     frame
         .rgb
         .iter()
-        .map(|c| render::post::displayed(c.map(|v| v as f64), curve).map(|v| v as f32))
+        .map(|c| render::display::displayed(c.map(|v| v as f64), curve).map(|v| v as f32))
         .collect()
 }
 

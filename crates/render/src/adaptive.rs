@@ -51,12 +51,13 @@ impl Refinement {
         self.strata * self.strata
     }
 
-    /// The displayed value of a linear colour, 0..1 per channel, as `post::srgb8_into`
+    /// The displayed value of a linear colour, 0..1 per channel, as `display::srgb8_into`
     /// shows it (before its dither and bloom, which spread over many pixels).
     pub fn displayed(&self, c: [f32; 3]) -> [f32; 3] {
         let m = self.exposure.exp2();
         let exposed = [c[0] as f64 * m, c[1] as f64 * m, c[2] as f64 * m];
-        crate::post::displayed(exposed, crate::post::tone_curve(self.tone_map)).map(|v| v as f32)
+        crate::display::displayed(exposed, crate::display::tone_curve(self.tone_map))
+            .map(|v| v as f32)
     }
 
     /// Which pixels of a first pass (`rgb`, `fates` as [`fate_bit`] sets, row-major

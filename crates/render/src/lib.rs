@@ -1,4 +1,8 @@
-//! # render — scene in, picture out (CPU back end)
+//! # render — how a picture is made on the CPU
+//!
+//! Camera, the parallel renderer and its film, checkpointed tiles, adaptive sampling, the
+//! ray cache and post-processing. Depends on `spacetime`, `color`, `scene` and `emission`
+//! (everything a ray meets), never on the file formats (`media`), the GPU or a window.
 //!
 //! Invariants:
 //! - Work in linear light until the last step (tone mapping, then the sRGB curve).
@@ -7,11 +11,12 @@
 //!
 //! Modules: [`camera`] (pinhole in the observer's tetrad), [`renderer`] (the parallel
 //! driver), [`adaptive`] (adaptive sampling), [`tiles`] (checkpointed bands),
-//! [`reshade`] (the ray cache), [`post`] (bloom, exposure, tone curves and the
-//! displayed picture). What glows is the `emission` crate's; files are `media`'s.
+//! [`reshade`] (the ray cache), [`post`] (bloom, exposure, the channels as pictures),
+//! [`display`] (tone curve, sRGB, the 8-bit dither). What glows is the `emission` crate's; files are `media`'s.
 
 pub mod adaptive;
 pub mod camera;
+pub mod display;
 pub mod post;
 pub mod renderer;
 pub mod reshade;

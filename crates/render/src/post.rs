@@ -1,6 +1,6 @@
-//! Post-processing of the linear-light HDR frame: bloom and exposure, the bolometric and
-//! I_ν channels as pictures ([`post_process`]), and the tone curve and sRGB encoding
-//! that make the displayed picture ([`displayed`], [`srgb8_into`]).
+//! Post-processing of the linear-light HDR frame: bloom and exposure, and the bolometric
+//! and I_ν channels as pictures ([`post_process`]). The tone curve and sRGB encoding
+//! that make the displayed picture are [`crate::display`]'s.
 //!
 //! Images are `[f32; 3]` linear RGB pixels, row-major, `y` down, with explicit
 //! `width` and `height` (`image.len() == width * height`). Nothing here tone-maps
@@ -576,12 +576,11 @@ fn accumulate_taps<'a>(
 }
 
 // ---------------------------------------------------------------------------------------
-// From the film to what is displayed: the scene's post-processing (`[post]`: channel,
-// exposure, bloom) in place on the film, then the tone curve and the sRGB transfer with
-// the 8-bit dither every PNG is written with.
+// The scene's post-processing (`[post]`: channel, exposure, bloom) in place on the film;
+// what is then displayed is `crate::display`'s.
 
 use crate::renderer::Frame;
-use scene::{Channel, PostSection, ToneMapKind};
+use scene::{Channel, PostSection};
 
 /// Applies exposure and bloom in linear light, in place on the film's colour (for the
 /// bolometric channel, the colour is first replaced by that channel as grey), so a large
@@ -656,51 +655,6 @@ fn grey_scale_of(mut v: Vec<f32>) -> f32 {
         scale
     } else {
         1.0
-    }
-}
-
-/// Tone maps and encodes to 8-bit sRGB with triangular-PDF dither (deterministic).
-pub fn to_srgb8(img: &[[f32; 3]], tone: ToneMapKind) -> Vec<u8> {
-    let mut out = Vec::with_capacity(img.len() * 3);
-    srgb8_into(img, 0, tone, &mut out);
-    out
-}
-
-/// The tone curve of `post.tone_map`.
-pub fn tone_curve(tone: ToneMapKind) -> color::ToneMap {
-    match tone {
-        ToneMapKind::Aces => color::ToneMap::Aces,
-        ToneMapKind::Reinhard => color::ToneMap::Reinhard,
-        ToneMapKind::None => color::ToneMap::None,
-    }
-}
-
-/// A linear colour (after exposure) as displayed, 0..1 per channel: the tone curve, then
-/// the sRGB transfer; what [`srgb8_into`] quantises to 8 bits with its dither.
-pub fn displayed(px: [f64; 3], curve: color::ToneMap) -> [f64; 3] {
-    curve
-        .apply(px, 1.0)
-        .map(|v| color::srgb::encode(v.clamp(0.0, 1.0)))
-}
-
-/// [`to_srgb8`] of pixels `first..first + img.len()` of an image, appended to `out`
-/// (the dither depends on the pixel's index, so a row encoded alone equals the same row
-/// of the whole image).
-pub fn srgb8_into(img: &[[f32; 3]], first: usize, tone: ToneMapKind, out: &mut Vec<u8>) {
-    let curve = tone_curve(tone);
-    for (i, px) in (first..).zip(img) {
-        let px = [px[0] as f64, px[1] as f64, px[2] as f64];
-        for (c, v) in displayed(px, curve).iter().enumerate() {
-            let e = v * 255.0;
-            let h = (i as u32)
-                .wrapping_mul(3)
-                .wrapping_add(c as u32)
-                .wrapping_mul(0x9e37_79b9);
-            let h = h ^ (h >> 15);
-            let (a, b) = ((h & 0xffff) as f64 / 65536.0, (h >> 16) as f64 / 65536.0);
-            let dither = a - b; // triangular on (−1, 1): removes banding in dark gradients
-            out.push((e + 0.5 + 0.5 * dither).floor().clamp(0.0, 255.0) as u8);
-        }
     }
 }
 

@@ -3,7 +3,8 @@
 //! (Kerr or Schwarzschild, M > 0, |a| < M) rendered both ways must agree within 0.5/255
 //! on average over the 8-bit sRGB channels, after the same post-processing.
 
-use render::post::{post_process, to_srgb8};
+use render::display::to_srgb8;
+use render::post::post_process;
 use render::Renderer;
 use scene::Scene;
 

@@ -1,5 +1,8 @@
 //! # scene — the scene description and its file format
 //!
+//! Depends on `spacetime` (to build and check the spacetime a scene names) and serde/toml;
+//! nothing of the renderer.
+//!
 //! The only crate that knows the TOML format. A scene is read in three steps:
 //! 1. the text is parsed as TOML (syntax errors carry line and column);
 //! 2. `--set KEY=VALUE` overrides are merged into the table (VALUE is a TOML value;

@@ -631,7 +631,7 @@ pub fn validate_disk(d: &DiskSection) -> Result<(), SceneError> {
     range("disk.opacity", d.opacity, 0.0, 1e4, "an optical depth")?;
     if d.opacity == 0.0 && d.enabled && d.model == DiskModel::Volume {
         // The gas emits its source function in proportion to its optical depth
-        // (j = κS; `emission::emitters::transfer`), so at zero opacity it is invisible.
+        // (j = κS; `emission::transfer`), so at zero opacity it is invisible.
         return Err(SceneError::new(
             "disk.opacity",
             "must be > 0 for the volume disk: its gas emits in proportion to its optical \

@@ -1,6 +1,6 @@
 //! Legendre elliptic integrals of any real amplitude and Jacobi elliptic functions, in
 //! the parameter convention m = k² (DLMF §19.2, §22.2), for the closed-form Kerr rays of
-//! [`crate::kerr_rays`].
+//! `kerr_rays` (which uses this module; this one uses nothing of it).
 //!
 //! The integrals are Carlson's symmetric forms from the `ellip` crate (duplication
 //! algorithms, Carlson 1995; DLMF §19.36), which stay accurate where the Legendre forms

@@ -1,5 +1,8 @@
 //! # spacetime — metrics, observers and null geodesics
 //!
+//! The physics of light paths and nothing else: it depends on no other crate of ours
+//! (physics never imports rendering, files or wgpu), only on num-dual, ellip and strsim.
+//!
 //! Geometric units throughout: G = c = 1, lengths and times in units of the mass M
 //! (or of whatever length the parameters are given in). Coordinates are Cartesian
 //! (t, x, y, z) — Kerr–Schild for the Kerr–Newman family, isotropic for the Ellis

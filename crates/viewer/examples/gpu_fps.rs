@@ -32,7 +32,7 @@ fn main() -> Result<(), String> {
     // source's rows-in-parallel version).
     let film = vec![[0.3f32, 0.2, 0.1]; (width * height) as usize];
     let t = Instant::now();
-    let _ = render::post::to_srgb8(&film, scene::ToneMapKind::None);
+    let _ = render::display::to_srgb8(&film, scene::ToneMapKind::None);
     let serial = t.elapsed().as_secs_f64();
     let _ = viewer::gpu_source::display_to_srgb8(&film, width as usize); // warm-up
     let t = Instant::now();

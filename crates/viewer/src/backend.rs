@@ -291,7 +291,7 @@ pub fn render_cancellable(
 pub fn to_display(mut frame: Frame, scene: &Scene) -> (Vec<u8>, Stats) {
     render::post::post_process(&mut frame, &scene.post);
     (
-        render::post::to_srgb8(&frame.rgb, scene.post.tone_map),
+        render::display::to_srgb8(&frame.rgb, scene.post.tone_map),
         frame.stats,
     )
 }

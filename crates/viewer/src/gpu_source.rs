@@ -303,7 +303,7 @@ fn srgb_table() -> &'static [f32] {
 }
 
 /// The 8-bit sRGB picture of a tone-mapped film in [0, 1], as
-/// `render::post::to_srgb8(display, ToneMapKind::None)` with the same dither, but
+/// `render::display::to_srgb8(display, ToneMapKind::None)` with the same dither, but
 /// with the transfer function interpolated in a table (at most 0.01 of a level off, so
 /// a rare byte differs by one) and rows in parallel: the exact `powf` per channel took
 /// 180 ms for a 1920 × 1080 frame on this machine's two cores, more than a hardware
@@ -325,7 +325,7 @@ pub fn display_to_srgb8(display: &[[f32; 3]], width: usize) -> Vec<u8> {
                     let x = v * SRGB_TABLE as f32;
                     let k = (x as usize).min(SRGB_TABLE - 1);
                     let e = table[k] + (x - k as f32) * (table[k + 1] - table[k]);
-                    // The dither of `render::post::srgb8_into` (triangular on (−1, 1)).
+                    // The dither of `render::display::srgb8_into` (triangular on (−1, 1)).
                     let h = i
                         .wrapping_mul(3)
                         .wrapping_add(c as u32)

@@ -1,5 +1,8 @@
 //! # viewer — the interactive window (`gargantua view`)
 //!
+//! Depends on everything that makes a picture (`scene`, `emission`, `render`, `media`
+//! for saving, `gpu`) and eframe; only the command line depends on it.
+//!
 //! An eframe/egui window that edits the scene description and nothing else: every
 //! change goes through the scene crate's validation, and the picture comes from a
 //! [`backend::FrameSource`] working on its own threads, so the interface never waits

@@ -195,7 +195,7 @@ fn fast_encoding_matches_the_exact_one() {
         })
         .collect();
     let fast = viewer::gpu_source::display_to_srgb8(&film, w);
-    let exact = render::post::to_srgb8(&film, scene::ToneMapKind::None);
+    let exact = render::display::to_srgb8(&film, scene::ToneMapKind::None);
     assert_eq!(fast.len(), exact.len());
     let off: Vec<i32> = fast
         .iter()

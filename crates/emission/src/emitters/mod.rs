@@ -22,8 +22,9 @@
 //!
 //! Where each part lives: [`volume`] (the volumetric disk and its cross-faded turbulence,
 //! [`crossfade`]), [`thin`] (the Novikov–Thorne disk), [`orbital`] (the hydrogen cloud),
-//! [`transfer`] (the one emission/absorption update, [`Accumulated`], which the
-//! `[formula]` plasma shares), [`observer`] (step control along a ray and the redshift of
+//! [`crate::transfer`] (the one emission/absorption update, [`Accumulated`], which the
+//! `[formula]` plasma shares: a module of its own, so that the plasma and the disks
+//! use it and not each other), [`observer`] (step control along a ray and the redshift of
 //! the gas, [`PixelObserver`]), [`midplane`] (where a step crosses the disk's plane) and
 //! [`gpu_data`] (the same parameters and tables as plain data for the GPU back end).
 
@@ -33,15 +34,14 @@ mod midplane;
 mod observer;
 mod orbital;
 mod thin;
-mod transfer;
 mod volume;
 
+pub use crate::transfer::{Accumulated, MIN_TRANSMITTANCE};
 pub use gpu_data::{NoiseData, OrbitalData, ThinDiskData, VolumeDiskData};
 pub use midplane::{midplane_crossing, MIDPLANE_ROUNDING};
 pub use observer::{gas_redshift, PixelObserver};
 pub use orbital::OrbitalEmitter;
 pub use thin::ThinEmitter;
-pub use transfer::Accumulated;
 pub use volume::VolumeDisk;
 pub use volume::{NoisePoint, VolumeSample};
 
@@ -54,8 +54,6 @@ use spacetime::{Direction, Spacetime};
 
 /// Reference temperature of the brightness scale.
 pub const T_REF: f64 = 6500.0;
-/// Rays stop once this little light gets through.
-pub const MIN_TRANSMITTANCE: f64 = 1e-4;
 /// The largest distance, as a fraction of the scale height H, of a closed-form ray from
 /// the chords its volume samples lie on (`PixelObserver::max_step`; the shader's
 /// `cf_volume` too).

@@ -6,6 +6,9 @@
 //! cloud's [`Accumulated::add_emission_colour`] is the same update in the rounding its
 //! pictures were made with (see there).
 
+/// Rays stop once this little light gets through.
+pub const MIN_TRANSMITTANCE: f64 = 1e-4;
+
 /// What a ray accumulates.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Accumulated {
