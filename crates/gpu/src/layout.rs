@@ -206,7 +206,7 @@ shared_struct! {
         inner_horizon: f32,
         /// Emitter switches (the `constants::FLAG_*` bits).
         flags: u32,
-        /// Blackbody table (`render::blackbody`): entries, ln T of the first, ln-T step,
+        /// Blackbody table (`color::BlackbodyTable`): entries, ln T of the first, ln-T step,
         /// its highest T; and T_REF, the volume disk's reference temperature.
         bb_len: u32,
         bb_ln_t_min, bb_ln_step, bb_t_max, t_ref: f32,
