@@ -196,68 +196,6 @@ pub fn closed_form_states(
         .collect())
 }
 
-const INTEGRATOR_PROBE: &str = r#"
-@group(1) @binding(0) var<storage, read> it_in: array<vec4<f32>>;
-@group(1) @binding(1) var<storage, read_write> it_out: array<vec4<f32>>;
-
-@compute @workgroup_size(64, 1, 1)
-fn integrator_probe(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
-    if (i >= arrayLength(&it_in) / 2u) {
-        return;
-    }
-    let a = it_in[2u * i];
-    let b = it_in[2u * i + 1u];
-    var acc = acc_empty();
-    var carry: Carry;
-    let out = trace_ray(a.xyz, b.xyz, a.w, b.w, &acc, &carry, false, 0u);
-    it_out[2u * i] = vec4<f32>(f32(out.fate), f32(out.steps), f32(out.why), out.r_end);
-    it_out[2u * i + 1u] = vec4<f32>(out.direction, out.k_end);
-}
-"#;
-
-/// One ray of the shader's integrator (`trace.wgsl`, `trace_ray`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct IntegratedRay {
-    /// `spacetime::FateKind` code.
-    pub fate: u32,
-    pub steps: u32,
-    /// Why it ended in `error` (the shader's `ERROR_*`: 1 a non-finite start, 2 step-size
-    /// underflow, 3 too many rejected steps; 0 otherwise).
-    pub why: u32,
-    /// Boyer–Lindquist radius (signed by sheet) and |k| where it ended.
-    pub r_end: f32,
-    pub k_end: f32,
-    /// Escape direction (where it escapes).
-    pub direction: [f32; 3],
-}
-
-/// Each backward ray (Kerr–Schild Cartesian position, covariant spatial momentum, k_t,
-/// sheet) through the shader's integrator, in the spacetime and with the emitters and
-/// settings of `renderer` (none of a software rasteriser's loop caps).
-pub fn integrated_rays(
-    gpu: &Gpu,
-    renderer: &render::Renderer,
-    rays: &[([f32; 3], [f32; 3], f32, f32)],
-) -> Result<Vec<IntegratedRay>, GpuError> {
-    let input: Vec<[f32; 4]> = rays
-        .iter()
-        .flat_map(|(x, p, pt, sheet)| [[x[0], x[1], x[2], *pt], [p[0], p[1], p[2], *sheet]])
-        .collect();
-    let words = run_ray_probe(gpu, renderer, INTEGRATOR_PROBE, "integrator_probe", &input)?;
-    Ok(words
-        .chunks_exact(8)
-        .map(|w| IntegratedRay {
-            fate: w[0] as u32,
-            steps: w[1] as u32,
-            why: w[2] as u32,
-            r_end: w[3],
-            k_end: w[7],
-            direction: [w[4], w[5], w[6]],
-        })
-        .collect())
-}
-
 /// Runs a closed-form probe (`probe`, entry `entry`, appended to the trace shader) with
 /// the renderer's parameters, two input and two output vec4 per ray.
 fn run_ray_probe(
@@ -270,22 +208,26 @@ fn run_ray_probe(
     let data = crate::scene_data::build(renderer, false)?;
     let source = format!("{}\n{}", crate::shaders::trace_source(), probe);
     let rays = input.len() / 2;
-    let storage = wgpu::BufferUsages::STORAGE;
-    let mut inputs = vec![
-        (
-            (0, 0),
-            bytemuck::bytes_of(&data.params),
-            wgpu::BufferUsages::UNIFORM,
-        ),
-        ((1, 0), bytemuck::cast_slice(input), storage),
-    ];
-    // The integrator's emitters read the radial and colour tables (the bindings of
-    // `trace.wgsl`); the closed-form probes read neither.
-    if probe.contains("trace_ray(") {
-        inputs.push(((0, 2), bytemuck::cast_slice(&data.tables), storage));
-        inputs.push(((0, 3), bytemuck::cast_slice(&data.blackbody), storage));
-    }
-    run(gpu, &source, entry, &inputs, (1, 1), rays * 8, rays)
+    run(
+        gpu,
+        &source,
+        entry,
+        &[
+            (
+                (0, 0),
+                bytemuck::bytes_of(&data.params),
+                wgpu::BufferUsages::UNIFORM,
+            ),
+            (
+                (1, 0),
+                bytemuck::cast_slice(input),
+                wgpu::BufferUsages::STORAGE,
+            ),
+        ],
+        (1, 1),
+        rays * 8,
+        rays,
+    )
 }
 
 /// Compiles `source` and runs `entry` once per item (64 to a workgroup), with each input

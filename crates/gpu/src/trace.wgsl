@@ -445,14 +445,7 @@ fn termination(x: vec3<f32>, vel: vec3<f32>, r: f32, cap: Capture) -> u32 {
             return FATE_HORIZON;
         }
     }
-    let a2 = P.spin * P.spin;
-    var sigma: f32;
-    if (r != 0.0) {
-        sigma = r * r + a2 * (x.z / r) * (x.z / r);
-    } else {
-        sigma = max(a2 - x.x * x.x - x.y * x.y, 0.0);
-    }
-    if (sigma < P.singular_sigma) {
+    if (ring_sigma(x, r) < P.singular_sigma) {
         return FATE_SINGULARITY;
     }
     return FATE_NONE;
@@ -485,9 +478,7 @@ fn termination_inside(x: vec3<f32>, vel: vec3<f32>, vel_t: f32, r: f32, cap: Cap
     if (!(r > 0.0)) {
         return FATE_LEFT;
     }
-    let a2 = P.spin * P.spin;
-    let sigma = r * r + a2 * (x.z / r) * (x.z / r);
-    if (sigma < P.singular_sigma) {
+    if (ring_sigma(x, r) < P.singular_sigma) {
         return FATE_SINGULARITY;
     }
     if (r > P.inner_horizon && r >= cap.inside_end) {
@@ -570,9 +561,9 @@ fn sky_direction(x_in: vec3<f32>, v_in: vec3<f32>, sheet: f32, universe: i32) ->
 // ---------------------------------------------------------------------------------------
 // The integrator (integrate.rs: Dormand & Prince 1980; Hairer, Nørsett & Wanner table 5.2)
 
-// Σ = r² + a² cos²θ (r² + a²z²/r², or on the ring's disk a² − x² − y²).
-fn ring_sigma(x: vec3<f32>, sheet: f32) -> f32 {
-    let r = kn_radius(x, sheet);
+// Σ = r² + a² cos²θ at x, whose signed Boyer–Lindquist radius is r (r² + a²z²/r², or
+// on the ring's disk a² − x² − y²).
+fn ring_sigma(x: vec3<f32>, r: f32) -> f32 {
     let a2 = P.spin * P.spin;
     if (r != 0.0) {
         return r * r + a2 * (x.z / r) * (x.z / r);
@@ -644,19 +635,9 @@ struct RayOut {
     steps: u32,
     universe: i32,
     direction: vec3<f32>,
-    // Why a ray ended in FATE_ERROR (ERROR_*), for the probes.
-    why: u32,
-    // Its Boyer–Lindquist radius (signed by sheet) and |k| where it ended.
-    r_end: f32,
-    k_end: f32,
     // Units of work this call spent (steps and the emitters' samples, see trace_ray).
     work: u32,
 }
-
-// RayOut::why.
-const ERROR_NOT_FINITE_START: u32 = 1u;
-const ERROR_STEP_UNDERFLOW: u32 = 2u;
-const ERROR_REJECTED: u32 = 3u;
 
 // What a ray carries from one dispatch to the next when its dispatch's work budget
 // runs out (a software rasteriser's loop guard, see GpuRenderer::trace_band): the
@@ -693,7 +674,6 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
     out.steps = 0u;
     out.universe = 0;
     out.direction = vec3<f32>(0.0);
-    out.why = 0u;
     out.work = 0u;
     emitter_work = 0u;
     var x = x_start;
@@ -733,7 +713,6 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
         k1 = rhs(x, p, pt, x, sheet);
         if (!(finite3(x) && finite3(p) && finite3(k1.dx) && finite3(k1.dp))) {
             out.fate = FATE_ERROR;
-            out.why = ERROR_NOT_FINITE_START;
             return out;
         }
         // A ray from a camera inside the outer horizon (integrate.rs, Lane::inside).
@@ -798,12 +777,11 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
             // Within RING_SIGMA_F32 of a naked ring the f32 step can no longer resolve
             // the curvature (∝ M/Σ^{3/2}) or the sheet of each stage: the ray has met the
             // singularity (the CPU's f64 follows it to Σ < 10⁻⁶ M²).
-            if (P.metric == METRIC_KERR_NEWMAN && ring_sigma(x, sheet) < RING_SIGMA_F32 * scale * scale) {
+            if (P.metric == METRIC_KERR_NEWMAN && ring_sigma(x, radius(x, sheet)) < RING_SIGMA_F32 * scale * scale) {
                 out.fate = FATE_SINGULARITY;
                 break;
             }
             out.fate = FATE_ERROR;
-            out.why = ERROR_STEP_UNDERFLOW;
             break;
         }
         let k2 = rhs(x + h * A21 * k1.dx, p + h * A21 * k1.dp, pt, x, sheet);
@@ -842,7 +820,6 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
             last_rejected = true;
             if (rejected > P.max_rejected) {
                 out.fate = FATE_ERROR;
-                out.why = ERROR_REJECTED;
                 break;
             }
             continue;
@@ -921,8 +898,6 @@ fn trace_ray(x_start: vec3<f32>, p_start: vec3<f32>, pt: f32, sheet_start: f32,
         h = h * max(fac, 0.2) * (r_new / r_old);
         last_rejected = false;
     }
-    out.r_end = radius(x, sheet);
-    out.k_end = length(p);
     out.work = work + emitter_work;
     return out;
 }
@@ -937,6 +912,13 @@ fn hash2(a: u32, b: u32) -> u32 {
     x = x ^ (x >> 15u);
     x = x * 0x846ca68bu;
     return x ^ (x >> 16u);
+}
+
+// A pixel's sums so far (rgb, fate bits, the auxiliary channels' sums), marked
+// FILM_PARTIAL_BIT, for the dispatch that goes on with its samples.
+fn store_partial(idx: u32, rgb_sum: vec3<f32>, fates: u32, extra: vec4<f32>) {
+    film_rgb[idx] = vec4<f32>(rgb_sum, f32(fates | FILM_PARTIAL_BIT));
+    film_aux[idx] = extra;
 }
 
 // Texel 4's z bit of a pixel whose pending sample is a ray in flight (its Carry kept),
@@ -1035,12 +1017,6 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
     var left = T.work_budget;
     var s_first = T.sample_begin;
     var in_flight = false;
-    if (s_first > 0u && T.resume == 0u) {
-        let partial = film_rgb[idx];
-        rgb_sum = partial.xyz;
-        fates = u32(partial.w) & (FILM_PARTIAL_BIT - 1u);
-        extra = film_aux[idx];
-    }
     if (T.resume != 0u) {
         let head = bitcast<vec4<u32>>(ray_carry[slot + 4u]);
         if (head.w == 0u) {
@@ -1048,6 +1024,8 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         s_first = head.w - 1u;
         in_flight = (head.z & CARRY_IN_FLIGHT) != 0u;
+    }
+    if (T.resume != 0u || s_first > 0u) {
         let partial = film_rgb[idx];
         rgb_sum = partial.xyz;
         fates = u32(partial.w) & (FILM_PARTIAL_BIT - 1u);
@@ -1058,8 +1036,7 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (budgeted && left == 0u && !resumed) {
             // Out of budget between two samples: the next dispatch starts sample s.
             ray_carry[slot + 4u] = bitcast<vec4<f32>>(vec4<u32>(0u, 0u, 0u, s + 1u));
-            film_rgb[idx] = vec4<f32>(rgb_sum, f32(fates | FILM_PARTIAL_BIT));
-            film_aux[idx] = extra;
+            store_partial(idx, rgb_sum, fates, extra);
             atomicAdd(&counters[COUNTER_SUSPENDED], 1u);
             return;
         }
@@ -1118,8 +1095,7 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
             // Out of this dispatch's budget: the ray, the pixel's sums so far and which
             // sample it is wait for the next dispatch.
             store_carry(slot, acc, carry, s + 1u);
-            film_rgb[idx] = vec4<f32>(rgb_sum, f32(fates | FILM_PARTIAL_BIT));
-            film_aux[idx] = extra;
+            store_partial(idx, rgb_sum, fates, extra);
             atomicAdd(&counters[COUNTER_SUSPENDED], 1u);
             return;
         }
@@ -1157,8 +1133,7 @@ fn render_tile(@builtin(global_invocation_id) gid: vec3<u32>) {
         ray_carry[slot + 4u].w = bitcast<f32>(0u);
     }
     if (s_end < spp) {
-        film_rgb[idx] = vec4<f32>(rgb_sum, f32(fates | FILM_PARTIAL_BIT));
-        film_aux[idx] = extra;
+        store_partial(idx, rgb_sum, fates, extra);
         return;
     }
     let inv = 1.0 / f32(spp);

@@ -427,6 +427,14 @@ fn table_kind(table: &toml::Table) -> Option<SpacetimeKind> {
     }
 }
 
+/// A value left out by an override, as its note shows it: the value, or "a section".
+fn shown_in_note(value: &toml::Value) -> String {
+    match value {
+        toml::Value::Table(_) => "a section".to_string(),
+        v => v.to_string(),
+    }
+}
+
 /// Whether a table's `disk.model` is `"thin"`.
 fn table_thin_disk(table: &toml::Table) -> bool {
     matches!(
@@ -457,10 +465,7 @@ fn leave_out_volume_keys(
             continue;
         }
         if let Some(value) = disk.remove(*name) {
-            let shown = match &value {
-                toml::Value::Table(_) => "a section".to_string(),
-                v => v.to_string(),
-            };
+            let shown = shown_in_note(&value);
             notes.push(format!(
                 "`{key}` ({shown}, from {origin}) applies to the volume disk only; left out for disk.model = \"thin\""
             ));
@@ -555,10 +560,7 @@ pub fn apply_overrides(
             continue;
         }
         if let Some(value) = st.remove(name) {
-            let shown = match &value {
-                toml::Value::Table(_) => "a section".to_string(),
-                v => v.to_string(),
-            };
+            let shown = shown_in_note(&value);
             notes.push(format!(
                 "`{key}` ({shown}, from {origin}) does not apply to spacetime.kind = \"{}\"; left out",
                 after.name()

@@ -143,3 +143,35 @@ fn a_volume_disk_without_opacity_is_refused() {
     load("[disk]\nopacity = 1e-3\n", &[]).unwrap();
     load("[disk]\nenabled = false\nopacity = 0\n", &[]).unwrap();
 }
+
+/// `DiskSection::reset_volume_only` covers every key of `VOLUME_ONLY_DISK_KEYS` (the
+/// viewer resets and restores the gas's keys through it).
+#[test]
+fn resetting_the_volume_keys_clears_every_one_of_them() {
+    let text = "[disk]\ninner_falloff = 1\nouter_falloff = 2\nthickness = 0.1\nflare = 0.5\n\
+                density_power = -2\nopacity = 3\nrotate = false\ncrossfade_rate = 0.1\n\
+                crossfade_blend = \"linear\"\n[disk.noise]\nenabled = false\noctaves = 3\n\
+                scale_r = 3\ncells_phi = 12\nscale_z = 2\ncontrast = 1\nseed = 9\n\
+                lacunarity = 3\ngain = 0.4\n";
+    let (mut s, _) = load(text, &[]).unwrap();
+    let changed: Vec<String> = s
+        .disk
+        .volume_only_changes()
+        .into_iter()
+        .map(|(k, _)| k)
+        .collect();
+    for key in scene::VOLUME_ONLY_DISK_KEYS {
+        assert!(
+            changed
+                .iter()
+                .any(|k| k == &format!("disk.{key}") || k.starts_with(&format!("disk.{key}."))),
+            "{key} not among {changed:?}"
+        );
+    }
+    s.disk.reset_volume_only();
+    assert!(
+        s.disk.volume_only_changes().is_empty(),
+        "{:?}",
+        s.disk.volume_only_changes()
+    );
+}
